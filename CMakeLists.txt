@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.18...3.31)
+project(cpu_renderer LANGUAGES CXX)
+
+if(NOT SKBUILD)
+  message(WARNING "This CMake file is meant to be run by pip (scikit-build-core):\n"
+                  "  scripts/setup.sh            # once: system packages, .venv and the editable build\n"
+                  "  .venv/bin/pip install --no-build-isolation -e .   # rebuild after a C++ change")
+endif()
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+
+option(CPU_RENDERER_WERROR "Treat compiler warnings as errors" OFF)
+option(CPU_RENDERER_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+find_package(Python 3.10 COMPONENTS Interpreter Development.Module REQUIRED)
+execute_process(COMMAND "${Python_EXECUTABLE}" -m nanobind --cmake_dir
+                OUTPUT_STRIP_TRAILING_WHITESPACE OUTPUT_VARIABLE nanobind_ROOT)
+find_package(nanobind CONFIG REQUIRED)
+
+# The core: plain C++, no Python headers, one static library.
+add_library(cpu_renderer_core STATIC
+  cpu_renderer/core/algorithm.cpp
+  cpu_renderer/core/color.cpp
+  cpu_renderer/core/image.cpp
+  cpu_renderer/core/image_drawable.cpp)
+target_include_directories(cpu_renderer_core PUBLIC cpu_renderer)
+target_compile_options(cpu_renderer_core PRIVATE -Wall -Wextra -Wpedantic)
+if(CPU_RENDERER_WERROR)
+  target_compile_options(cpu_renderer_core PRIVATE -Werror)
+endif()
+if(CPU_RENDERER_SANITIZE)
+  target_compile_options(cpu_renderer_core PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(cpu_renderer_core PUBLIC -fsanitize=address,undefined)
+endif()
+
+# The one binding file.
+nanobind_add_module(_core NB_STATIC cpu_renderer/_core.cpp)
+target_link_libraries(_core PRIVATE cpu_renderer_core)
+install(TARGETS _core LIBRARY DESTINATION cpu_renderer)

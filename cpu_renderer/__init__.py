@@ -1,0 +1,36 @@
+"""The CPU renderer under test: the lab's classes and stages, drawn by a C++ core."""
+
+from __future__ import annotations
+
+from cpu_renderer._core import (
+    MAX_IMAGE_SIDE,
+    Color,
+    Image,
+    ImageDrawable,
+    PixelInterp,
+    ScanlineData,
+    TriangleFill,
+    V3,
+    bresenham,
+    scanline_buffer,
+    triangle_scanline,
+)
+from cpu_renderer.frame import Frame
+from cpu_renderer.io import load_image, save_image
+
+__all__ = [
+    "MAX_IMAGE_SIDE",
+    "V3",
+    "Color",
+    "Frame",
+    "Image",
+    "ImageDrawable",
+    "PixelInterp",
+    "ScanlineData",
+    "TriangleFill",
+    "bresenham",
+    "load_image",
+    "save_image",
+    "scanline_buffer",
+    "triangle_scanline",
+]

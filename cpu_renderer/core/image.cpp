@@ -1,0 +1,163 @@
+#include "image.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace cpu_renderer {
+
+void check_image_size(int width, int height) {
+    if (width < 1 || height < 1 || width > max_image_side || height > max_image_side) {
+        throw std::invalid_argument("image size " + std::to_string(width) + "x" + std::to_string(height) +
+                                    " is outside 1.." + std::to_string(max_image_side) + " on a side");
+    }
+}
+
+image::image(int width, int height) : width_(width), height_(height) {
+    check_image_size(width, height);
+    pixels_.assign(3 * static_cast<std::size_t>(width) * height, 0);
+}
+
+void image::fill(const color& c) {
+    for (int y = 0; y < height_; ++y)
+        for (int x = 0; x < width_; ++x) put(x, y, c);
+}
+
+namespace {
+std::string describe_pixel(const p2d& u, int w, int h) {
+    return "pixel (" + std::to_string(u.x) + ", " + std::to_string(u.y) + ") is outside the " + std::to_string(w) +
+           "x" + std::to_string(h) + " image (x in 0.." + std::to_string(w - 1) + ", y in 0.." +
+           std::to_string(h - 1) + ")";
+}
+}  // namespace
+
+void image::set_pixel(const p2d& u, const color& c) {
+    if (!check_position(u)) throw std::out_of_range(describe_pixel(u, width_, height_));
+    put(u.x, u.y, c);
+}
+
+color image::get_pixel(const p2d& u) const {
+    if (!check_position(u)) throw std::out_of_range(describe_pixel(u, width_, height_));
+    const std::uint8_t* p = &pixels_[3 * (static_cast<std::size_t>(u.y) * width_ + u.x)];
+    return {p[0], p[1], p[2]};
+}
+
+void image::export_ppm(const std::string& path) const {
+    std::ofstream out(path, std::ios::binary);
+    if (!out) throw file_error("cannot open '" + path + "' for writing");
+    out << "P3\n" << width_ << " " << height_ << "\n255\n";
+    for (int y = 0; y < height_; ++y) {
+        for (int x = 0; x < width_; ++x) {
+            const std::uint8_t* p = &pixels_[3 * (static_cast<std::size_t>(y) * width_ + x)];
+            out << int(p[0]) << " " << int(p[1]) << " " << int(p[2]) << (x + 1 < width_ ? "  " : "\n");
+        }
+    }
+    if (!out) throw file_error("cannot write '" + path + "'");
+}
+
+image image::import_ppm(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw file_error("cannot open '" + path + "' for reading");
+    std::ostringstream contents;
+    contents << in.rdbuf();
+    return parse_ppm(contents.str(), path);
+}
+
+namespace {
+// Reads whitespace-separated header tokens and '#' comments while counting lines, for error messages.
+class ppm_reader {
+public:
+    ppm_reader(const std::string& text, const std::string& name) : text_(text), name_(name) {}
+
+    [[noreturn]] void fail(const std::string& what) const {
+        throw std::invalid_argument(name_ + ":" + std::to_string(line_) + ": " + what);
+    }
+
+    void skip_space_and_comments() {
+        while (pos_ < text_.size()) {
+            const char c = text_[pos_];
+            if (c == '#') {
+                while (pos_ < text_.size() && text_[pos_] != '\n') ++pos_;
+            } else if (std::isspace(static_cast<unsigned char>(c))) {
+                if (c == '\n') ++line_;
+                ++pos_;
+            } else {
+                break;
+            }
+        }
+    }
+
+    std::string token() {
+        skip_space_and_comments();
+        const std::size_t start = pos_;
+        while (pos_ < text_.size() && !std::isspace(static_cast<unsigned char>(text_[pos_])) && text_[pos_] != '#')
+            ++pos_;
+        return text_.substr(start, pos_ - start);
+    }
+
+    // A decimal integer in [lo, hi]; `what` names the field in the error.
+    int integer(const char* what, long lo, long hi) {
+        const std::string t = token();
+        if (t.empty()) fail(std::string("unexpected end of file, expected ") + what);
+        if (t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
+            fail(std::string("expected ") + what + " (an integer in " + std::to_string(lo) + ".." +
+                 std::to_string(hi) + "), got '" + t.substr(0, 20) + "'");
+        const long v = std::stol(t);
+        if (v < lo || v > hi)
+            fail(std::string(what) + " " + t + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+        return static_cast<int>(v);
+    }
+
+    // After maxval a binary PPM has exactly one whitespace byte before the pixel data.
+    std::size_t binary_start() {
+        if (pos_ >= text_.size() || !std::isspace(static_cast<unsigned char>(text_[pos_])))
+            fail("expected one whitespace byte after maxval before the binary pixel data");
+        return pos_ + 1;
+    }
+
+    const std::string& text() const { return text_; }
+    const std::string& name() const { return name_; }
+
+private:
+    const std::string& text_;
+    const std::string& name_;
+    std::size_t pos_ = 0;
+    int line_ = 1;
+};
+}  // namespace
+
+image image::parse_ppm(const std::string& contents, const std::string& source_name) {
+    ppm_reader reader(contents, source_name);
+    const std::string magic = reader.token();
+    if (magic != "P3" && magic != "P6")
+        reader.fail("expected the PPM magic 'P3' (ASCII) or 'P6' (binary), got '" + magic.substr(0, 8) + "'");
+    const int width = reader.integer("width", 1, max_image_side);
+    const int height = reader.integer("height", 1, max_image_side);
+    const int maxval = reader.integer("maxval", 1, 255);
+    image im(width, height);
+    const std::size_t count = 3 * static_cast<std::size_t>(width) * height;
+    // Values are rescaled to 0..255 when maxval is smaller, rounding to nearest.
+    const auto scale = [maxval](int v) { return static_cast<std::uint8_t>((v * 255 + maxval / 2) / maxval); };
+    if (magic == "P6") {
+        const std::size_t start = reader.binary_start();
+        const std::size_t available = contents.size() - std::min(start, contents.size());
+        if (available < count)
+            throw std::invalid_argument(source_name + ": truncated pixel data: expected " + std::to_string(count) +
+                                        " bytes for " + std::to_string(width) + "x" + std::to_string(height) +
+                                        ", got " + std::to_string(available));
+        for (std::size_t i = 0; i < count; ++i) {
+            const int v = static_cast<unsigned char>(contents[start + i]);
+            if (v > maxval)
+                throw std::invalid_argument(source_name + ": byte " + std::to_string(start + i) + ": value " +
+                                            std::to_string(v) + " exceeds maxval " + std::to_string(maxval));
+            im.pixels_[i] = scale(v);
+        }
+    } else {
+        for (std::size_t i = 0; i < count; ++i) im.pixels_[i] = scale(reader.integer("a channel value", 0, maxval));
+    }
+    return im;
+}
+
+}  // namespace cpu_renderer

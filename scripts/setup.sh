@@ -1,0 +1,31 @@
+#!/usr/bin/env bash
+# One-time set-up on a fresh Debian 12 machine: system packages, the virtual environment at .venv/,
+# the Python dependencies and the editable build of the C++ extension. Safe to run again.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+APT_PACKAGES=(
+  build-essential python3-venv python3-dev clang-format
+  libegl1 libegl-mesa0 libgl1-mesa-dri libosmesa6   # Mesa llvmpipe through EGL and OSMesa
+  chromium                                           # the report is tested in a real browser
+)
+
+missing=()
+for pkg in "${APT_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+  $SUDO apt-get update -q
+  DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
+fi
+
+[ -x .venv/bin/python ] || python3 -m venv .venv
+PIP=".venv/bin/python -m pip"
+$PIP install -q --upgrade pip
+$PIP install -q -r requirements-dev.txt
+# pyrender pins PyOpenGL 3.1.0, whose OSMesa platform is broken; 3.1.10 works with both EGL and OSMesa.
+$PIP install -q "PyOpenGL==3.1.10"
+# Build without isolation so that the build folder is reused and `import cpu_renderer` rebuilds on change.
+$PIP install -q --no-build-isolation -e .
+echo "set-up done: $(.venv/bin/python -c 'import cpu_renderer; print(cpu_renderer.__file__)')"
