@@ -1,0 +1,149 @@
+"""The OpenGL reference drawn with moderngl: GLSL computing the same model as the CPU renderer."""
+
+from __future__ import annotations
+
+import time
+
+import moderngl
+import numpy as np
+import numpy.typing as npt
+
+from cpu_renderer.frame import Frame
+from reference.context import GLInfo, create_context, gl_info
+from scenes.model import Scene
+
+# 2D stages: the lab's integer pixel (x, y), x right and y down, is the centre of pixel (x, y), i.e. window
+# coordinates (x + 1/2, H - y - 1/2) in GL's bottom-up convention; rows are flipped on read.
+_VERTEX_2D = """
+#version 330 core
+uniform vec2 viewport;
+in vec2 in_position;
+in vec3 in_color;
+{qualifier} out vec3 v_color;
+void main() {{
+    vec2 window = vec2(in_position.x + 0.5, viewport.y - in_position.y - 0.5);
+    gl_Position = vec4(window / viewport * 2.0 - 1.0, 0.0, 1.0);
+    v_color = in_color;
+}}
+"""
+# The primitive id is written plus one, so that the cleared value 0 reads back as -1 (empty).
+_FRAGMENT_2D = """
+#version 330 core
+uniform int primitive_offset;
+{qualifier} in vec3 v_color;
+layout(location = 0) out vec4 f_color;
+layout(location = 1) out int f_primitive;
+void main() {{
+    f_color = vec4(v_color, 1.0);
+    f_primitive = gl_PrimitiveID + primitive_offset + 1;
+}}
+"""
+
+
+class ModernGLRenderer:
+    """Draws scenes on one headless context (EGL or OSMesa)."""
+
+    name = "moderngl"
+
+    def __init__(self, platform: str = "egl") -> None:
+        self.platform = platform
+        self.ctx = create_context(platform)
+        self.info: GLInfo = gl_info(self.ctx, platform)
+        self._programs: dict[str, moderngl.Program] = {}
+
+    def _program(self, qualifier: str) -> moderngl.Program:
+        if qualifier not in self._programs:
+            self._programs[qualifier] = self.ctx.program(
+                vertex_shader=_VERTEX_2D.format(qualifier=qualifier),
+                fragment_shader=_FRAGMENT_2D.format(qualifier=qualifier),
+            )
+        return self._programs[qualifier]
+
+    def render(self, scene: Scene) -> Frame:
+        if scene.needs_depth:
+            raise NotImplementedError(f"{scene.id}: the moderngl reference does not draw {scene.stage!r} yet")
+        with self.ctx:
+            return self._render_2d(scene)
+
+    def _render_2d(self, scene: Scene) -> Frame:
+        ctx = self.ctx
+        width, height = scene.size
+        started = time.perf_counter()
+        color_rb = ctx.renderbuffer((width, height), components=4)
+        primitive_rb = ctx.renderbuffer((width, height), components=1, dtype="i4")
+        fbo = ctx.framebuffer(color_attachments=[color_rb, primitive_rb])
+        try:
+            _clear(ctx, color_rb, tuple(c / 255.0 for c in scene.background))
+            # moderngl clears an integer attachment with the float's bit pattern: 0.0 gives the integer 0.
+            _clear(ctx, primitive_rb, (0.0, 0.0, 0.0))
+            fbo.use()
+            ctx.viewport = (0, 0, width, height)
+            ctx.disable(moderngl.DEPTH_TEST | moderngl.BLEND | moderngl.CULL_FACE)
+            # Flat triangles use `flat` varyings (all vertices carry the one colour, so the provoking vertex
+            # does not matter); interpolated ones use `noperspective`, the lab's screen-space interpolation.
+            xy, rgb = scene.triangle_arrays()
+            qualifier = "flat" if scene.all_flat else "noperspective"
+            self._draw(self._program(qualifier), xy.reshape(-1, 2), rgb.reshape(-1, 3), moderngl.TRIANGLES, 0, scene)
+            line_xy, line_rgb = scene.line_arrays()
+            self._draw(
+                self._program("noperspective"),
+                line_xy.reshape(-1, 2),
+                line_rgb.reshape(-1, 3),
+                moderngl.LINES,
+                len(scene.triangles),
+                scene,
+            )
+            ctx.finish()
+            draw_time = time.perf_counter() - started
+            color = _read(fbo, 0, 4, "f1").reshape(height, width, 4)[::-1, :, :3]
+            primitive = _read(fbo, 1, 1, "i4").reshape(height, width)[::-1] - 1
+        finally:
+            fbo.release()
+            color_rb.release()
+            primitive_rb.release()
+        return Frame(
+            color=np.ascontiguousarray(color, dtype=np.uint8),
+            primitive_id=np.ascontiguousarray(primitive, dtype=np.int32),
+            timings={"render": draw_time},
+        )
+
+    def _draw(
+        self,
+        program: moderngl.Program,
+        positions: npt.NDArray[np.int32],
+        colors: npt.NDArray[np.uint8],
+        mode: int,
+        primitive_offset: int,
+        scene: Scene,
+    ) -> None:
+        if len(positions) == 0:
+            return
+        vertices = np.hstack([positions.astype(np.float32), colors.astype(np.float32) / 255.0]).astype(np.float32)
+        vbo = self.ctx.buffer(vertices.tobytes())
+        vao = self.ctx.vertex_array(program, [(vbo, "2f 3f", "in_position", "in_color")])
+        try:
+            program["viewport"].value = (float(scene.width), float(scene.height))
+            program["primitive_offset"].value = primitive_offset
+            vao.render(mode)
+        finally:
+            vao.release()
+            vbo.release()
+
+    def release(self) -> None:
+        for program in self._programs.values():
+            program.release()
+        self._programs.clear()
+        self.ctx.release()
+
+
+def _clear(ctx: moderngl.Context, attachment: moderngl.Renderbuffer, rgb: tuple[float, ...]) -> None:
+    single = ctx.framebuffer(color_attachments=[attachment])
+    try:
+        single.clear(rgb[0], rgb[1], rgb[2], 1.0)
+    finally:
+        single.release()
+
+
+def _read(fbo: moderngl.Framebuffer, attachment: int, components: int, dtype: str) -> npt.NDArray[np.generic]:
+    data = fbo.read(components=components, attachment=attachment, dtype=dtype, alignment=1)
+    return np.frombuffer(data, dtype=np.uint8 if dtype == "f1" else np.int32)

@@ -1,0 +1,260 @@
+"""Per-pixel and SSIM comparison of two frames, the classification of every differing pixel, and verdicts."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from skimage.metrics import structural_similarity
+
+from cpu_renderer.frame import Frame
+from scenes.model import Scene, Tolerance
+
+# Classes of differing pixels, in the order the report lists them.
+CLASSES = ("coverage", "endpoint", "edge", "depth_order", "shading")
+CLASS_INDEX = {name: i for i, name in enumerate(CLASSES)}
+# A differing pixel whose centre lies within this distance of a primitive's edge is an `edge` pixel: the two
+# sides sample that primitive's boundary by different rules (Bresenham's half-pixel minor-axis rounding against
+# GL's pixel-centre test), which moves coverage by at most one pixel.
+EDGE_DISTANCE = 1.0
+_UNKNOWN = -2  # drawn, by a primitive the renderer did not report
+
+
+@dataclass(frozen=True)
+class Primitives:
+    """The screen-space geometry of a scene's primitives, indexed by primitive id, for classification."""
+
+    starts: npt.NDArray[np.float64]  # [P, 3, 2]: the start of each boundary segment (a line repeats its one)
+    ends: npt.NDArray[np.float64]  # [P, 3, 2]
+    is_line: npt.NDArray[np.bool_]  # [P]
+
+    @staticmethod
+    def from_scene(scene: Scene) -> Primitives:
+        tri_xy, _ = scene.triangle_arrays()
+        line_xy, _ = scene.line_arrays()
+        tri = tri_xy.astype(np.float64)
+        starts = [tri, np.repeat(line_xy[:, :1].astype(np.float64), 3, axis=1)]
+        ends = [np.roll(tri, -1, axis=1), np.repeat(line_xy[:, 1:].astype(np.float64), 3, axis=1)]
+        is_line = np.concatenate([np.zeros(len(tri), bool), np.ones(len(line_xy), bool)])
+        return Primitives(np.concatenate(starts), np.concatenate(ends), is_line)
+
+    def __len__(self) -> int:
+        return len(self.is_line)
+
+    def edge_distance(self, points: npt.NDArray[np.float64], ids: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]:
+        """Distance from each point [N, 2] to the boundary of primitive ids[N]."""
+        a, b = self.starts[ids], self.ends[ids]  # [N, 3, 2]
+        ab = b - a
+        ap = points[:, None, :] - a
+        length2 = np.einsum("nij,nij->ni", ab, ab)
+        t = np.where(length2 > 0, np.einsum("nij,nij->ni", ap, ab) / np.where(length2 > 0, length2, 1), 0.0)
+        closest = a + np.clip(t, 0.0, 1.0)[..., None] * ab
+        return np.asarray(np.linalg.norm(points[:, None, :] - closest, axis=2).min(axis=1))
+
+    def nearest_edge_distance(self, points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """Distance from each point to the nearest boundary of any primitive (chunked to bound memory)."""
+        best = np.full(len(points), np.inf)
+        if len(self) == 0:
+            return best
+        for first in range(0, len(self), 256):
+            ids = np.arange(first, min(first + 256, len(self)))
+            for i in ids:
+                best = np.minimum(best, self.edge_distance(points, np.full(len(points), i)))
+        return best
+
+    def near_line_endpoint(self, points: npt.NDArray[np.float64], ids: npt.NDArray[np.int64]) -> npt.NDArray[np.bool_]:
+        """Whether each point is within one pixel (in x and y) of an endpoint of line primitive ids[N]."""
+        valid = ids >= 0
+        safe = np.where(valid, ids, 0)
+        start, end = self.starts[safe, 0], self.ends[safe, 0]
+        near = (np.abs(points - start).max(axis=1) <= 1) | (np.abs(points - end).max(axis=1) <= 1)
+        return np.asarray(valid & self.is_line[safe] & near)
+
+
+@dataclass
+class Comparison:
+    """The comparison of a candidate frame (the CPU renderer) against one reference."""
+
+    reference: str
+    differing: int
+    share: float
+    max_error: int
+    mean_error: float
+    psnr: float | None  # None when identical (infinite)
+    ssim: float | None  # None when the image is too small for a 3x3 window
+    classes: dict[str, int]
+    tolerance: Tolerance
+    passed: bool
+    verdict_reason: str
+    diff: npt.NDArray[np.uint8] = field(repr=False)  # per-channel absolute difference [H, W, 3]
+    class_map: npt.NDArray[np.int8] = field(repr=False)  # CLASS_INDEX per pixel, -1 where equal
+    ssim_map: npt.NDArray[np.float64] | None = field(repr=False, default=None)
+
+    def metrics(self) -> dict[str, Any]:
+        return {
+            "reference": self.reference,
+            "differing_pixels": self.differing,
+            "differing_share": self.share,
+            "max_error": self.max_error,
+            "mean_error": self.mean_error,
+            "psnr_db": self.psnr,
+            "ssim": self.ssim,
+            "classes": dict(self.classes),
+            "tolerance": {"model": self.tolerance.model, "lsb": self.tolerance.lsb, "reason": self.tolerance.reason},
+            "passed": self.passed,
+            "verdict": self.verdict_reason,
+        }
+
+
+def ssim(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> tuple[float | None, npt.NDArray[np.float64] | None]:
+    """SSIM over RGB with an explicit data range; the window shrinks (odd, >= 3) to fit small images."""
+    if a.shape != b.shape:
+        raise ValueError(f"SSIM needs images of the same shape, got {a.shape} and {b.shape}")
+    side = min(a.shape[0], a.shape[1])
+    if side < 3:
+        return None, None
+    win_size = min(7, side if side % 2 == 1 else side - 1)
+    value, full = structural_similarity(a, b, data_range=255, channel_axis=-1, win_size=win_size, full=True)
+    return float(value), np.asarray(full, dtype=np.float64).mean(axis=2)
+
+
+def _primitive_ids(frame: Frame, background: tuple[int, int, int]) -> npt.NDArray[np.int32]:
+    if frame.primitive_id is not None:
+        return frame.primitive_id
+    drawn = np.any(frame.color != np.array(background, dtype=np.uint8), axis=2)
+    return np.where(drawn, _UNKNOWN, -1).astype(np.int32)
+
+
+def classify(
+    candidate: Frame,
+    reference: Frame,
+    differs: npt.NDArray[np.bool_],
+    primitives: Primitives,
+    background: tuple[int, int, int],
+    has_depth: bool,
+) -> npt.NDArray[np.int8]:
+    """A class for every differing pixel (see CLASSES); -1 elsewhere."""
+    class_map = np.full(differs.shape, -1, dtype=np.int8)
+    ys, xs = np.nonzero(differs)
+    if len(ys) == 0:
+        return class_map
+    a = _primitive_ids(candidate, background)[ys, xs].astype(np.int64)
+    b = _primitive_ids(reference, background)[ys, xs].astype(np.int64)
+    # An unreported primitive matches whatever the other side drew there.
+    a = np.where((a == _UNKNOWN) & (b >= 0), b, a)
+    b = np.where((b == _UNKNOWN) & (a >= 0), a, b)
+    points = np.stack([xs, ys], axis=1).astype(np.float64)  # the lab's pixel centres are integer points
+
+    def near_edge(ids: npt.NDArray[np.int64], mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+        out = np.zeros(len(ids), bool)
+        known = mask & (ids >= 0)
+        if known.any():
+            out[known] = primitives.edge_distance(points[known], ids[known]) <= EDGE_DISTANCE
+        unknown = mask & (ids < 0)
+        if unknown.any():
+            out[unknown] = primitives.nearest_edge_distance(points[unknown]) <= EDGE_DISTANCE
+        return out
+
+    classes = np.full(len(ys), CLASS_INDEX["coverage"], dtype=np.int8)
+    same = (a == b) & (a >= 0)
+    classes[same] = CLASS_INDEX["shading"]
+    rest = ~same
+    edge = rest & (near_edge(a, rest) | near_edge(b, rest))
+    classes[edge] = CLASS_INDEX["edge"]
+    both_drawn = rest & (a != -1) & (b != -1)
+    if has_depth:
+        classes[both_drawn] = CLASS_INDEX["depth_order"]
+    one_sided = rest & ((a == -1) != (b == -1))
+    drawn_id = np.where(a >= 0, a, b)
+    endpoint = one_sided & primitives.near_line_endpoint(points, drawn_id)
+    classes[endpoint] = CLASS_INDEX["endpoint"]
+    class_map[ys, xs] = classes
+    return class_map
+
+
+def _deviation_ok(
+    a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int
+) -> npt.NDArray[np.bool_]:
+    """dEQP-style position deviation: each pixel of a matches some pixel of b within ±1 px (and lsb)."""
+    height, width = a.shape[:2]
+    padded = np.pad(b.astype(np.int16), ((1, 1), (1, 1), (0, 0)), mode="edge")
+    ok = np.zeros((height, width), bool)
+    for dy in (0, 1, 2):
+        for dx in (0, 1, 2):
+            shifted = padded[dy : dy + height, dx : dx + width]
+            ok |= np.abs(a.astype(np.int16) - shifted).max(axis=2) <= lsb
+    return ok
+
+
+def judge(
+    tolerance: Tolerance,
+    error: npt.NDArray[np.int16],
+    class_map: npt.NDArray[np.int8],
+    candidate: npt.NDArray[np.uint8],
+    reference: npt.NDArray[np.uint8],
+) -> tuple[bool, str]:
+    """Apply a tolerance model; the reason names the model and what decided it."""
+    over = error > tolerance.lsb
+    name = tolerance.describe()
+    if tolerance.model == "exact":
+        count = int((error > 0).sum())
+        return count == 0, f"{name}: {count} pixels differ" if count else f"{name}: identical"
+    if tolerance.model == "lsb":
+        count = int(over.sum())
+        return count == 0, f"{name}: {count} pixels beyond ±{tolerance.lsb}" if count else f"{name}: all within"
+    if tolerance.model == "edge":
+        excused = (class_map == CLASS_INDEX["edge"]) | (class_map == CLASS_INDEX["endpoint"])
+        bad = int((over & ~excused).sum())
+        if bad:
+            return False, f"{name}: {bad} pixels beyond ±{tolerance.lsb} away from edges and endpoints"
+        return True, f"{name}: {int((over & excused).sum())} edge/endpoint pixels excused, the rest within"
+    if tolerance.model == "deviation":
+        ok = _deviation_ok(candidate, reference, tolerance.lsb) & _deviation_ok(reference, candidate, tolerance.lsb)
+        bad = int((over & ~ok).sum())
+        if bad:
+            return False, f"{name}: {bad} pixels match nothing within ±1 px"
+        return True, f"{name}: every differing pixel matches within ±1 px"
+    raise ValueError(f"unknown tolerance model {tolerance.model!r}")
+
+
+def compare(
+    candidate: Frame,
+    reference: Frame,
+    reference_name: str,
+    scene: Scene,
+    tolerance: Tolerance,
+    primitives: Primitives | None = None,
+) -> Comparison:
+    if candidate.color.shape != reference.color.shape:
+        raise ValueError(
+            f"{scene.id}: image shapes differ: candidate {candidate.color.shape}, "
+            f"{reference_name} {reference.color.shape}"
+        )
+    primitives = primitives if primitives is not None else Primitives.from_scene(scene)
+    a, b = candidate.color, reference.color
+    diff = np.abs(a.astype(np.int16) - b.astype(np.int16))
+    error = diff.max(axis=2)
+    differs = error > 0
+    class_map = classify(candidate, reference, differs, primitives, scene.background, scene.needs_depth)
+    mse = float((diff.astype(np.float64) ** 2).mean())
+    ssim_value, ssim_map = ssim(a, b)
+    passed, reason = judge(tolerance, error, class_map, a, b)
+    return Comparison(
+        reference=reference_name,
+        differing=int(differs.sum()),
+        share=float(differs.mean()),
+        max_error=int(error.max()),
+        mean_error=float(diff.mean()),
+        psnr=None if mse == 0 else 10 * math.log10(255.0**2 / mse),
+        ssim=ssim_value,
+        classes={name: int((class_map == i).sum()) for i, name in enumerate(CLASSES)},
+        tolerance=tolerance,
+        passed=passed,
+        verdict_reason=reason,
+        diff=diff.astype(np.uint8),
+        class_map=class_map,
+        ssim_map=ssim_map,
+    )

@@ -1,0 +1,29 @@
+"""The default tolerance model of each stage, with the reason it is what it is."""
+
+from __future__ import annotations
+
+from scenes.model import Scene, Tolerance
+
+STAGE_DEFAULTS: dict[str, Tolerance] = {
+    # The lab's alpha is ||p - a|| / ||b - a|| while GL interpolates by the projection of the pixel centre on the
+    # segment: for a pixel up to 1/2 px off the segment at distance d they differ by <= 1/(8d) of the length,
+    # under 1 LSB on the library's segments, plus 1 LSB when GL's float32 and our double round differently.
+    # Bresenham and GL's diamond-exit rule choose different pixels near the ends and at rounding ties: those
+    # pixels are classified endpoint/edge and excused.
+    "lines": Tolerance("edge", 2, "lab alpha (distance ratio) vs GL's projected parameter, and rounding"),
+    # One colour per triangle: wherever both sides cover a pixel with the same primitive the colour is exact.
+    # The lab's Bresenham-edge scanline covers more than GL's pixel-centre rule: edge pixels are excused.
+    "triangles": Tolerance("edge", 0, "flat colours are exact; Bresenham edges vs GL's pixel-centre rule"),
+    # Direct barycentric weights are GL's noperspective weights at the same pixel centre; we evaluate in double,
+    # GL in float32, so a value within float rounding of a .5 boundary may round either way: 1 LSB.
+    "interpolation": Tolerance("edge", 1, "barycentric in double vs GL's float32 varyings: 1 LSB of rounding"),
+}
+
+
+def tolerance_for(scene: Scene) -> Tolerance:
+    """The scene's own override, else its stage's default."""
+    if scene.tolerance is not None:
+        return scene.tolerance
+    if scene.stage not in STAGE_DEFAULTS:
+        raise ValueError(f"{scene.id}: no default tolerance for stage {scene.stage!r}; give [tolerance]")
+    return STAGE_DEFAULTS[scene.stage]
