@@ -1,0 +1,193 @@
+"""`crosscheck`: run the cross-check and write the report, render one scene, list the scene library."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
+from rich.table import Table
+
+from reference.context import PLATFORMS, GLUnavailableError
+from scenes.loader import SceneError, library_paths, load_scene
+from scenes.model import STAGES
+
+EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
+DEFAULT_OUT = Path("reports/out")
+
+console = Console(stderr=True)
+
+
+class UsageError(Exception):
+    """Bad input from the command line: exit code 2 with one message."""
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="crosscheck", description=__doc__)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="cross-check scenes against OpenGL and write the report")
+    run.add_argument("--stage", action="append", default=[], choices=STAGES, help="only this stage (repeatable)")
+    run.add_argument("--scene", action="append", default=[], type=Path, help="a scene file (repeatable)")
+    run.add_argument("--reference", choices=("moderngl", "pyrender", "all"), default="all")
+    run.add_argument("--platform", choices=PLATFORMS, default="egl", help="headless GL platform (default egl)")
+    run.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT})")
+    run.add_argument("--junit", type=Path, help="also write JUnit XML here")
+    run.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes (default: cores)")
+    run.add_argument("--candidate", help='an external renderer under test: "CMD {scene} {out}" ({scene_json} too)')
+    run.add_argument("--candidate-timeout", type=float, default=60.0, help="seconds per scene (default 60)")
+
+    render = sub.add_parser("render", help="draw one scene into an image file")
+    render.add_argument("scene", type=Path)
+    render.add_argument("-o", "--output", type=Path, required=True, help="OUT.png or OUT.ppm")
+    render.add_argument("--renderer", choices=("cpu", "moderngl", "pyrender"), default="cpu")
+    render.add_argument("--platform", choices=PLATFORMS, default="egl")
+
+    scenes = sub.add_parser("scenes", help="list the built-in scene library")
+    scenes.add_argument("--stage", action="append", default=[], choices=STAGES)
+    return parser
+
+
+def _scene_paths(stages: list[str], files: list[Path]) -> tuple[Path, ...]:
+    paths = list(files)
+    if stages or not files:
+        paths += library_paths(stages)
+    for path in paths:
+        load_scene(path)  # validate everything before drawing anything
+    if not paths:
+        raise UsageError("no scenes to cross-check")
+    return tuple(dict.fromkeys(p.resolve() for p in paths))
+
+
+def command_run(args: argparse.Namespace) -> int:
+    from crosscheck.run import REFERENCES, RunOptions, run
+    from reports.html import write_report
+    from reports.junit import write_junit
+
+    if args.jobs < 1:
+        raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
+    if args.candidate:
+        from crosscheck.candidate import check_template
+
+        try:
+            check_template(args.candidate)
+        except ValueError as error:
+            raise UsageError(str(error)) from error
+    os.environ["PYOPENGL_PLATFORM"] = args.platform
+    references = REFERENCES if args.reference == "all" else (args.reference,)
+    paths = _scene_paths(args.stage, args.scene)
+    options = RunOptions(
+        scene_paths=paths,
+        out_dir=args.out.resolve(),
+        references=references,
+        platform=args.platform,
+        jobs=min(args.jobs, len(paths)),
+        candidate=args.candidate,
+        candidate_timeout=args.candidate_timeout,
+    )
+    started = time.perf_counter()
+    with Progress(
+        TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+        console=console, transient=True,
+    ) as progress:  # fmt: skip
+        task = progress.add_task("cross-checking", total=len(paths))
+
+        def advance(result: dict[str, Any]) -> None:
+            progress.update(task, advance=1, description=result["id"])
+
+        results = run(options, on_result=advance)
+    seconds = time.perf_counter() - started
+    meta = {
+        "references": list(references),
+        "candidate": args.candidate or "cpu_renderer",
+        "platform": args.platform,
+        "run_seconds": seconds,
+        "jobs": options.jobs,
+    }
+    index = write_report(results, options.out_dir, meta)
+    if args.junit:
+        write_junit(results, args.junit)
+    _print_summary(results, references, seconds, index)
+    return EXIT_PASS if all(r["passed"] for r in results) else EXIT_FAIL
+
+
+def _print_summary(results: list[dict[str, Any]], references: tuple[str, ...], seconds: float, index: Path) -> None:
+    table = Table(title="cross-check")
+    table.add_column("stage")
+    table.add_column("scenes", justify="right")
+    table.add_column("passed", justify="right", style="green")
+    table.add_column("failed", justify="right")
+    for ref in references:
+        table.add_column(f"px ≠ {ref}", justify="right")
+    for stage in dict.fromkeys(r["stage"] for r in results):
+        rows = [r for r in results if r["stage"] == stage]
+        failed = sum(1 for r in rows if not r["passed"])
+        cells = [stage, str(len(rows)), str(len(rows) - failed), f"[red]{failed}[/red]" if failed else "0"]
+        for ref in references:
+            drawn = [r["references"][ref] for r in rows if "differing_pixels" in r["references"].get(ref, {})]
+            cells.append(str(sum(o["differing_pixels"] for o in drawn)) if drawn else "—")
+        table.add_row(*cells)
+    console.print(table)
+    for r in results:
+        if not r["passed"]:
+            for ref, o in r["references"].items():
+                if not o.get("passed"):
+                    console.print(f"[red]FAIL[/red] {r['id']} vs {ref}: {o.get('verdict')}")
+    console.print(f"report: {index}  ({seconds:.1f} s)")
+
+
+def command_render(args: argparse.Namespace) -> int:
+    from cpu_renderer.io import save_image
+
+    scene = load_scene(args.scene)
+    if args.output.suffix.lower() not in (".png", ".ppm"):
+        raise UsageError(f"{args.output}: the output must end in .png or .ppm")
+    if args.renderer == "cpu":
+        from cpu_renderer.render import render_scene
+
+        frame = render_scene(scene)
+    elif args.renderer == "moderngl":
+        from reference.moderngl_renderer import ModernGLRenderer
+
+        frame = ModernGLRenderer(args.platform).render(scene)
+    else:
+        os.environ["PYOPENGL_PLATFORM"] = args.platform
+        from reference.pyrender_renderer import PyrenderRenderer
+
+        frame = PyrenderRenderer(args.platform).render(scene)
+    save_image(frame.color, args.output)
+    console.print(f"{scene.id}: {args.renderer} → {args.output}")
+    return EXIT_PASS
+
+
+def command_scenes(args: argparse.Namespace) -> int:
+    table = Table(title="scene library")
+    for column in ("stage", "scene", "size", "primitives", "name"):
+        table.add_column(column)
+    for path in library_paths(args.stage):
+        scene = load_scene(path)
+        table.add_row(scene.stage, path.stem, f"{scene.width}×{scene.height}", str(scene.primitive_count), scene.name)
+    Console().print(table)
+    return EXIT_PASS
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    commands = {"run": command_run, "render": command_render, "scenes": command_scenes}
+    try:
+        return commands[args.command](args)
+    except (SceneError, UsageError, GLUnavailableError) as error:
+        console.print(f"[red]error:[/red] {error}", highlight=False)
+        return EXIT_BAD_INPUT
+    except (ValueError, OSError) as error:
+        console.print(f"[red]error:[/red] {error}", highlight=False)
+        return EXIT_BAD_INPUT
+
+
+if __name__ == "__main__":
+    sys.exit(main())

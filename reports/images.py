@@ -1,0 +1,47 @@
+"""Images for the report: the difference heat map, the SSIM map and the class mask, as RGB uint8 arrays."""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from reports.compare import CLASSES
+
+# One colour per class of differing pixel; chosen to stay distinct for colour-blind readers.
+CLASS_COLORS: dict[str, tuple[int, int, int]] = {
+    "coverage": (230, 25, 75),
+    "endpoint": (245, 130, 48),
+    "edge": (0, 130, 200),
+    "depth_order": (145, 30, 180),
+    "shading": (255, 225, 25),
+}
+# Heat-map ramp: 1 LSB is already dark red, 255 LSB is white, logarithmic in between so small errors show.
+_RAMP = np.array([(0, 0, 0), (110, 0, 0), (230, 30, 0), (255, 170, 0), (255, 255, 140), (255, 255, 255)], float)
+
+
+def heat_map(diff: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
+    """The largest channel difference of each pixel, amplified: black where equal."""
+    error = diff.max(axis=2).astype(np.float64)
+    t = np.where(error > 0, 1 + np.log2(np.maximum(error, 1)) / 8 * (len(_RAMP) - 2), 0.0)
+    t = np.clip(t, 0, len(_RAMP) - 1)
+    low = np.floor(t).astype(int)
+    high = np.minimum(low + 1, len(_RAMP) - 1)
+    frac = (t - low)[..., None]
+    return np.asarray((_RAMP[low] * (1 - frac) + _RAMP[high] * frac).round(), dtype=np.uint8)
+
+
+def ssim_image(ssim_map: npt.NDArray[np.float64] | None, shape: tuple[int, int]) -> npt.NDArray[np.uint8]:
+    """Local dissimilarity (1 - SSIM) in grey: white where the two images differ in structure."""
+    if ssim_map is None:
+        return np.zeros((*shape, 3), dtype=np.uint8)
+    grey = (np.clip(1.0 - ssim_map, 0.0, 1.0) * 255).round().astype(np.uint8)
+    return np.repeat(grey[..., None], 3, axis=2)
+
+
+def class_mask(class_map: npt.NDArray[np.int8], context: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
+    """Differing pixels in their class colour over a faded grey copy of the image for context."""
+    grey = context.astype(np.float64).mean(axis=2)
+    out = np.repeat((170 + grey / 255 * 70)[..., None], 3, axis=2).round().astype(np.uint8)
+    for index, name in enumerate(CLASSES):
+        out[class_map == index] = CLASS_COLORS[name]
+    return out
