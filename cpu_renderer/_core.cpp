@@ -233,7 +233,7 @@ NB_MODULE(_core, m) {
                 nb::gil_scoped_release release;
                 im.lines(xy.data(), colors.data(), xy.shape(0));
             },
-            "xy"_a, "colors"_a, "Draws n segments: xy int32 [n, 2, 2], colors uint8 [n, 2, 3].")
+            "xy"_a.noconvert(), "colors"_a.noconvert(), "Draws n segments: xy int32 [n, 2, 2], colors uint8 [n, 2, 3].")
         .def(
             "triangles",
             [](image_drawable& im, const triangle_xy& xy, const triangle_rgb& colors, triangle_fill fill) {
@@ -241,7 +241,7 @@ NB_MODULE(_core, m) {
                 nb::gil_scoped_release release;
                 im.triangles(xy.data(), colors.data(), xy.shape(0), fill);
             },
-            "xy"_a, "colors"_a, "fill"_a, "Draws n triangles: xy int32 [n, 3, 2], colors uint8 [n, 3, 3].")
+            "xy"_a.noconvert(), "colors"_a.noconvert(), "fill"_a, "Draws n triangles: xy int32 [n, 3, 2], colors uint8 [n, 3, 3].")
         .def_prop_ro(
             "primitive_ids",
             [](image_drawable& im) {

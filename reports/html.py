@@ -16,7 +16,7 @@ from reports.tolerance import STAGE_DEFAULTS
 from scenes.model import STAGES
 
 # Small scenes are shown enlarged by an integer factor so that single pixels stay visible.
-TARGET_DISPLAY = 240
+TARGET_DISPLAY = 200
 
 
 def display_size(size: list[int]) -> tuple[int, int]:
