@@ -57,7 +57,7 @@ class PyrenderRenderer:
     def __init__(self, platform: str = "egl") -> None:
         self.platform = platform
         self._pyrender = _import_pyrender(platform)
-        self._renderers: dict[tuple[int, int], Any] = {}
+        self._renderer: Any = None  # one context per process: pyrender's EGL teardown ends the display
 
     @staticmethod
     def supports(scene: Scene) -> tuple[bool, str]:
@@ -65,16 +65,17 @@ class PyrenderRenderer:
             return False, f"pyrender's model does not coincide with stage {scene.stage!r} yet"
         return True, ""
 
-    def _renderer(self, size: tuple[int, int]) -> Any:
-        if size not in self._renderers:
+    def _offscreen(self, size: tuple[int, int]) -> Any:
+        if self._renderer is None:
             try:
-                self._renderers[size] = self._pyrender.OffscreenRenderer(*size)
+                self._renderer = self._pyrender.OffscreenRenderer(*size)
             except Exception as error:
                 raise GLUnavailableError(
                     f"pyrender cannot create an offscreen context on {self.platform} ({error}); "
                     f"install it with: apt-get install {APT_PACKAGES[self.platform]}"
                 ) from error
-        return self._renderers[size]
+        self._renderer.viewport_width, self._renderer.viewport_height = size
+        return self._renderer
 
     def render(self, scene: Scene) -> Frame:
         ok, why = self.supports(scene)
@@ -107,7 +108,7 @@ class PyrenderRenderer:
             nodes.append(world.add(pr.Mesh([primitive])))
         camera = pr.OrthographicCamera(xmag=width / 2.0, ymag=height / 2.0, znear=0.5, zfar=count + 1.0)
         world.add(camera, pose=np.array([[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, count + 0.5], [0, 0, 0, 1]], float))
-        renderer = self._renderer((width, height))
+        renderer = self._offscreen((width, height))
         color, _ = renderer.render(world, flags=pr.RenderFlags.FLAT)
         draw_time = time.perf_counter() - started
         # A second pass in segmentation mode (single-sampled by pyrender itself) gives each pixel's primitive.
@@ -122,9 +123,9 @@ class PyrenderRenderer:
         )
 
     def release(self) -> None:
-        for renderer in self._renderers.values():
-            renderer.delete()
-        self._renderers.clear()
+        if self._renderer is not None:
+            self._renderer.delete()
+            self._renderer = None
 
 
 def _signed_area(positions: np.ndarray) -> float:

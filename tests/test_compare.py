@@ -1,0 +1,107 @@
+"""The comparison on hand-made frame pairs with known answers: classes, metrics and tolerance verdicts."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from cpu_renderer.frame import Frame
+from reports.compare import CLASSES, compare, ssim
+from scenes.model import Line2D, Scene, Tolerance, Triangle2D
+
+WHITE = (255, 255, 255)
+SQUARE = Scene(
+    name="square",
+    stage="triangles",
+    size=(12, 12),
+    triangles=(Triangle2D(((2, 2), (9, 2), (2, 9)), ((255, 0, 0),) * 3, True),),
+)
+
+
+def frame_of(scene: Scene) -> Frame:
+    from cpu_renderer.render import render_scene
+
+    frame = render_scene(scene)
+    return Frame(np.array(frame.color), None, np.array(frame.primitive_id))
+
+
+def classes_of(a: Frame, b: Frame, scene: Scene = SQUARE, model: str = "edge", lsb: int = 0) -> dict[str, int]:
+    return compare(a, b, "ref", scene, Tolerance(model, lsb)).classes
+
+
+def test_compare_identical_frames() -> None:
+    a = frame_of(SQUARE)
+    result = compare(a, frame_of(SQUARE), "ref", SQUARE, Tolerance("exact"))
+    assert result.differing == 0 and result.passed and result.psnr is None and result.ssim == pytest.approx(1.0)
+    assert result.verdict_reason == "exact: identical"
+
+
+def test_compare_one_pixel_off_on_an_edge_is_edge() -> None:
+    a, b = frame_of(SQUARE), frame_of(SQUARE)
+    b.color[5, 5] = WHITE  # on the hypotenuse x + y = 11... (5, 5) is 0.7 px from it
+    b.primitive_id[5, 5] = -1
+    assert classes_of(a, b) == dict.fromkeys(CLASSES, 0) | {"edge": 1}
+    assert compare(a, b, "ref", SQUARE, Tolerance("edge")).passed
+    assert not compare(a, b, "ref", SQUARE, Tolerance("exact")).passed
+
+
+def test_compare_interior_colour_is_shading_and_missing_is_coverage() -> None:
+    a, b = frame_of(SQUARE), frame_of(SQUARE)
+    b.color[4, 4] = (250, 0, 0)  # interior, same primitive, another colour
+    assert classes_of(a, b) == dict.fromkeys(CLASSES, 0) | {"shading": 1}
+    assert compare(a, b, "ref", SQUARE, Tolerance("lsb", 5)).passed
+    assert not compare(a, b, "ref", SQUARE, Tolerance("lsb", 4)).passed
+    assert not compare(a, b, "ref", SQUARE, Tolerance("edge", 0)).passed
+    b.color[4, 4] = WHITE
+    b.primitive_id[4, 4] = -1  # a hole 2 px inside: coverage, not excused by `edge`
+    result = compare(a, b, "ref", SQUARE, Tolerance("edge", 0))
+    assert result.classes["coverage"] == 1 and not result.passed
+    assert "1 pixels beyond ±0 away from edges" in result.verdict_reason
+
+
+def test_compare_line_endpoint_class() -> None:
+    scene = Scene(name="l", stage="lines", size=(20, 20), lines=(Line2D((2, 2), (15, 9), ((0, 0, 0),) * 2),))
+    a, b = frame_of(scene), frame_of(scene)
+    b.color[9, 15] = WHITE
+    b.primitive_id[9, 15] = -1
+    assert classes_of(a, b, scene) == dict.fromkeys(CLASSES, 0) | {"endpoint": 1}
+
+
+def test_compare_unreported_primitive_ids_are_inferred_from_colour() -> None:
+    a, b = frame_of(SQUARE), frame_of(SQUARE)
+    b.color[5, 5] = WHITE
+    candidate = Frame(b.color)  # an external program: no primitive ids
+    assert compare(candidate, a, "ref", SQUARE, Tolerance("edge")).classes["edge"] == 1
+
+
+def test_compare_deviation_model_accepts_a_shift_by_one_pixel() -> None:
+    a = frame_of(SQUARE)
+    shifted = Frame(np.ascontiguousarray(np.roll(a.color, 1, axis=1)), None, np.roll(a.primitive_id, 1, axis=1))
+    assert compare(a, shifted, "ref", SQUARE, Tolerance("deviation")).passed
+    far = Frame(np.ascontiguousarray(np.roll(a.color, 3, axis=1)), None, np.roll(a.primitive_id, 3, axis=1))
+    assert not compare(a, far, "ref", SQUARE, Tolerance("deviation")).passed
+
+
+def test_compare_metrics_known_values() -> None:
+    a, b = frame_of(SQUARE), frame_of(SQUARE)
+    b.color[4, 4] = (245, 0, 0)
+    result = compare(a, b, "ref", SQUARE, Tolerance("lsb", 10))
+    assert result.differing == 1 and result.share == pytest.approx(1 / 144) and result.max_error == 10
+    assert result.mean_error == pytest.approx(10 / (144 * 3))
+    assert result.psnr == pytest.approx(10 * np.log10(255**2 / (100 / 432)))
+
+
+@pytest.mark.parametrize("side", [1, 2, 3, 4, 6, 7, 50])
+def test_compare_ssim_never_fails_on_small_images(side: int) -> None:
+    a = np.zeros((side, side + 1, 3), np.uint8)
+    value, full = ssim(a, a.copy())
+    if side < 3:
+        assert value is None and full is None
+    else:
+        assert value == pytest.approx(1.0) and full is not None and full.shape == (side, side + 1)
+
+
+def test_compare_rejects_mismatched_shapes() -> None:
+    a = frame_of(SQUARE)
+    with pytest.raises(ValueError, match="image shapes differ"):
+        compare(a, Frame(np.zeros((5, 5, 3), np.uint8)), "ref", SQUARE, Tolerance("exact"))

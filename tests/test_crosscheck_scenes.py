@@ -1,0 +1,72 @@
+"""Every library scene cross-checked against moderngl and pyrender; `pytest -k lines` selects a stage."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+from cpu_renderer.render import render_scene
+from reports.compare import compare
+from reports.tolerance import tolerance_for
+from scenes import Tolerance, library_paths, load_scene
+
+SCENES = library_paths()
+IDS = [f"{p.parent.name}/{p.stem}" for p in SCENES]
+
+pytestmark = pytest.mark.gl
+
+
+@pytest.mark.parametrize("path", SCENES, ids=IDS)
+def test_crosscheck_against_moderngl(path: Any, moderngl_renderer: Any) -> None:
+    scene = load_scene(path)
+    result = compare(render_scene(scene), moderngl_renderer.render(scene), "moderngl", scene, tolerance_for(scene))
+    assert result.passed, result.verdict_reason
+    assert result.classes["coverage"] == 0  # every coverage difference lies within a pixel of an edge
+
+
+@pytest.mark.parametrize("path", SCENES, ids=IDS)
+def test_crosscheck_against_pyrender(path: Any, pyrender_renderer: Any) -> None:
+    scene = load_scene(path)
+    result = compare(render_scene(scene), pyrender_renderer.render(scene), "pyrender", scene, tolerance_for(scene))
+    assert result.passed, result.verdict_reason
+
+
+@pytest.mark.parametrize("path", SCENES, ids=IDS)
+def test_crosscheck_references_agree_with_each_other(path: Any, moderngl_renderer: Any, pyrender_renderer: Any) -> None:
+    # Two independent GL paths on the same implementation: colours within 1 LSB of rounding; coverage equal but
+    # at line endpoints that sit exactly on pixel centres, where the diamond-exit test is a tie that the two
+    # paths' float transforms (moderngl: ours; pyrender: its camera matrices) may break differently.
+    scene = load_scene(path)
+    a, b = moderngl_renderer.render(scene), pyrender_renderer.render(scene)
+    result = compare(a, b, "pyrender", scene, Tolerance("edge", 1))
+    assert result.passed, result.verdict_reason
+    assert result.classes["coverage"] == result.classes["edge"] == 0
+
+
+def test_crosscheck_lines_lab_segment_36_pixels_by_bresenham_35_in_gl(moderngl_renderer: Any) -> None:
+    scene = load_scene(library_paths(["lines"])[[p.stem for p in library_paths(["lines"])].index("lab_fig3_constant")])
+    cpu, gl = render_scene(scene), moderngl_renderer.render(scene)
+    assert (cpu.primitive_id == 0).sum() == 36
+    assert (gl.primitive_id == 0).sum() == 35
+    assert cpu.primitive_id[32, 45] == 0 and gl.primitive_id[32, 45] == -1  # GL drops the last endpoint
+    assert np.array_equal(gl.primitive_id >= 0, (cpu.primitive_id >= 0) & ~_at(cpu.primitive_id.shape, 45, 32))
+
+
+def _at(shape: tuple[int, ...], x: int, y: int) -> np.ndarray:
+    mask = np.zeros(shape, bool)
+    mask[y, x] = True
+    return mask
+
+
+def test_crosscheck_triangles_lab_scanline_covers_a_superset_of_gl(moderngl_renderer: Any) -> None:
+    for path in library_paths(["triangles"]):
+        scene = load_scene(path)
+        cpu, gl = render_scene(scene), moderngl_renderer.render(scene)
+        assert not np.any((gl.primitive_id >= 0) & (cpu.primitive_id < 0)), scene.id
+
+
+def test_crosscheck_gl_info_is_recorded(moderngl_renderer: Any) -> None:
+    info = moderngl_renderer.info.as_dict()
+    assert info["renderer"] and info["version"] and info["platform"] in ("egl", "osmesa") and info["cpu"]
