@@ -71,7 +71,14 @@ class Primitives:
         safe = np.where(valid, ids, 0)
         start, end = self.starts[safe, 0], self.ends[safe, 0]
         near = (np.abs(points - start).max(axis=1) <= 1) | (np.abs(points - end).max(axis=1) <= 1)
-        return np.asarray(valid & self.is_line[safe] & near)
+        result = valid & self.is_line[safe] & near
+        unknown = ids == _UNKNOWN
+        if unknown.any() and self.is_line.any():
+            # An unreported primitive: near the endpoint of any line.
+            ends = np.concatenate([self.starts[self.is_line, 0], self.ends[self.is_line, 0]])
+            gap = np.abs(points[unknown][:, None, :] - ends[None, :, :]).max(axis=2).min(axis=1)
+            result[unknown] = gap <= 1
+        return np.asarray(result)
 
 
 @dataclass
@@ -168,7 +175,7 @@ def classify(
     if has_depth:
         classes[both_drawn] = CLASS_INDEX["depth_order"]
     one_sided = rest & ((a == -1) != (b == -1))
-    drawn_id = np.where(a >= 0, a, b)
+    drawn_id = np.where(a != -1, a, b)
     endpoint = one_sided & primitives.near_line_endpoint(points, drawn_id)
     classes[endpoint] = CLASS_INDEX["endpoint"]
     class_map[ys, xs] = classes

@@ -1,0 +1,124 @@
+"""`crosscheck` end to end: exit codes, report files, JUnit, external candidates."""
+
+from __future__ import annotations
+
+import json
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+
+from crosscheck.cli import main
+from tests.conftest import PLATFORM
+
+pytestmark = pytest.mark.gl
+LAB_LINE = Path(__file__).resolve().parents[1] / "scenes" / "lines" / "lab_fig3_constant.toml"
+LAB_TRIANGLE = Path(__file__).resolve().parents[1] / "scenes" / "triangles" / "lab_flat.toml"
+
+
+def run(*args: str) -> int:
+    return main(["run", "--platform", PLATFORM, "--jobs", "1", *args])
+
+
+def test_cli_run_writes_report_results_and_junit(tmp_path: Path) -> None:
+    out = tmp_path / "report"
+    assert run("--scene", str(LAB_LINE), "--scene", str(LAB_TRIANGLE), "--out", str(out), "--junit", str(tmp_path / "j.xml")) == 0
+    assert {"index.html", "lines.html", "triangles.html", "results.json"} <= {p.name for p in out.iterdir()}
+    results = json.loads((out / "results.json").read_text())
+    line = next(s for s in results["scenes"] if s["id"] == "lines/lab_fig3_constant")
+    assert line["references"]["moderngl"]["differing_pixels"] == 1
+    assert line["references"]["moderngl"]["classes"]["endpoint"] == 1
+    assert line["references"]["moderngl"]["gl"]["renderer"]
+    assert line["tolerance"]["model"] == "edge"
+    for image in line["references"]["moderngl"]["images"].values():
+        assert (out / image).is_file()
+    suites = ET.parse(tmp_path / "j.xml").getroot()
+    assert {s.get("name") for s in suites} == {"lines", "triangles"}
+    assert all(s.get("failures") == "0" for s in suites)
+
+
+def test_cli_run_fails_with_exit_1_under_a_stricter_tolerance(tmp_path: Path) -> None:
+    strict = tmp_path / "strict.toml"
+    strict.write_text(LAB_LINE.read_text() + '\n[tolerance]\nmodel = "exact"\nreason = "test"\n')
+    out = tmp_path / "r"
+    assert run("--scene", str(strict), "--out", str(out), "--reference", "moderngl") == 1
+    result = json.loads((out / "results.json").read_text())["scenes"][0]
+    assert result["passed"] is False and "exact: 1 pixels differ" in result["references"]["moderngl"]["verdict"]
+
+
+def test_cli_bad_input_exits_2_with_one_message(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    bad = tmp_path / "bad.toml"
+    bad.write_text('[scene]\nname = "x"\nstage = "lines"\nsize = [0, 4]\n')
+    assert run("--scene", str(bad), "--out", str(tmp_path / "r")) == 2
+    assert "scene.size[0]: expected an integer in 1..16384, got 0" in capsys.readouterr().err
+    assert run("--scene", str(tmp_path / "missing.toml")) == 2
+    assert run("--candidate", "echo no placeholder", "--scene", str(LAB_LINE)) == 2
+
+
+CANDIDATE = """
+import sys
+from cpu_renderer.render import render_scene
+from cpu_renderer.io import save_image
+from scenes import load_scene
+mode = sys.argv[3]
+if mode == "hang":
+    import time; time.sleep(30)
+if mode == "crash":
+    sys.exit("student renderer crashed")
+frame = render_scene(load_scene(sys.argv[1]))
+pixels = frame.color if mode != "small" else frame.color[:-1]
+save_image(pixels.copy(), sys.argv[2])
+"""
+
+
+@pytest.mark.parametrize(
+    ("mode", "code", "reason"),
+    [
+        ("ok", 0, ""),
+        ("crash", 1, "exited with status 1: student renderer crashed"),
+        ("hang", 1, "timed out after 2 s"),
+        ("small", 1, "wrote a 50x49 image; the scene is 50x50"),
+    ],
+)
+def test_cli_external_candidate(tmp_path: Path, mode: str, code: int, reason: str) -> None:
+    script = tmp_path / "student.py"
+    script.write_text(CANDIDATE)
+    out = tmp_path / "r"
+    command = f"{sys.executable} {script} {{scene}} {{out}} {mode}"
+    assert run("--scene", str(LAB_LINE), "--out", str(out), "--candidate", command, "--candidate-timeout", "2") == code
+    result = json.loads((out / "results.json").read_text())["scenes"][0]
+    assert result["candidate"]["name"] == "candidate"
+    if reason:
+        assert reason in result["candidate"]["error"]
+    else:
+        assert result["references"]["moderngl"]["classes"]["endpoint"] == 1
+
+
+def test_cli_candidate_gets_resolved_json(tmp_path: Path) -> None:
+    script = tmp_path / "student_json.py"
+    script.write_text(
+        "import json, sys, shutil\n"
+        "scene = json.load(open(sys.argv[1]))\n"
+        "assert scene['scene']['background'] == [0, 0, 0], scene\n"
+        "from cpu_renderer.render import render_scene\nfrom cpu_renderer.io import save_image\nfrom scenes import load_scene\n"
+        "save_image(render_scene(load_scene(scene['scene']['source'])).color.copy(), sys.argv[2])\n"
+    )
+    command = f"{sys.executable} {script} {{scene_json}} {{out}}"
+    assert run("--scene", str(LAB_LINE), "--out", str(tmp_path / "r"), "--candidate", command) == 0
+
+
+@pytest.mark.parametrize("renderer", ["cpu", "moderngl", "pyrender"])
+def test_cli_render_one_scene(tmp_path: Path, renderer: str) -> None:
+    from cpu_renderer.io import load_image
+
+    out = tmp_path / f"{renderer}.png"
+    assert main(["render", str(LAB_LINE), "-o", str(out), "--renderer", renderer, "--platform", PLATFORM]) == 0
+    pixels = load_image(out)
+    assert pixels.shape == (50, 50, 3)
+    assert int((pixels == 255).all(axis=2).sum()) == (36 if renderer == "cpu" else 35)
+
+
+def test_cli_scenes_lists_the_library(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["scenes", "--stage", "lines"]) == 0
+    assert "lab_fig3_constant" in capsys.readouterr().out
