@@ -1,0 +1,39 @@
+# The two commands of the README: `make report` (the cross-check, writing reports/out/) and `make test`.
+# Both run scripts/setup.sh first, which installs what is missing (apt packages, .venv, the editable build).
+PY := .venv/bin/python
+JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+
+.PHONY: setup build report test test-egl test-osmesa bench stubs lint clean
+
+setup:
+	bash scripts/setup.sh
+
+# Rebuild the C++ extension after a change (incremental, in build/).
+build:
+	$(PY) -m pip install -q --no-build-isolation --no-deps -e .
+
+report: setup
+	$(PY) -m crosscheck run --jobs $(JOBS) --junit reports/out/junit.xml
+
+test: setup
+	$(MAKE) --no-print-directory test-egl test-osmesa
+
+# The whole suite on EGL, then everything that draws with OpenGL again on OSMesa.
+test-egl:
+	CROSSCHECK_PLATFORM=egl $(PY) -m pytest -n $(JOBS)
+
+test-osmesa:
+	CROSSCHECK_PLATFORM=osmesa $(PY) -m pytest -n $(JOBS) -m gl
+
+bench: setup
+	$(PY) -m pytest benchmarks --benchmark-only -p no:randomly --benchmark-columns=min,median,max,rounds
+
+stubs: build
+	$(PY) -m nanobind.stubgen -q -m cpu_renderer._core -o cpu_renderer/_core.pyi
+
+lint:
+	$(PY) -m ruff check . && $(PY) -m ruff format --check . && $(PY) -m mypy
+	clang-format --dry-run --Werror cpu_renderer/_core.cpp cpu_renderer/core/*.cpp cpu_renderer/core/*.hpp
+
+clean:
+	rm -rf build reports/out .pytest_cache
