@@ -26,7 +26,7 @@ test-osmesa:
 	CROSSCHECK_PLATFORM=osmesa $(PY) -m pytest -n $(JOBS) -m gl
 
 bench: setup
-	$(PY) -m pytest benchmarks --benchmark-only -p no:randomly --benchmark-columns=min,median,max,rounds
+	$(PY) -m pytest benchmarks --benchmark-only --benchmark-columns=min,median,max,rounds
 
 stubs: build
 	$(PY) -m nanobind.stubgen -q -m cpu_renderer._core -o cpu_renderer/_core.pyi

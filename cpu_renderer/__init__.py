@@ -4,13 +4,13 @@ from __future__ import annotations
 
 from cpu_renderer._core import (
     MAX_IMAGE_SIDE,
+    V3,
     Color,
     Image,
     ImageDrawable,
     PixelInterp,
     ScanlineData,
     TriangleFill,
-    V3,
     bresenham,
     scanline_buffer,
     triangle_scanline,

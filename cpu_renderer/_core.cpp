@@ -85,7 +85,7 @@ NB_MODULE(_core, m) {
                  if (i < 0 || i > 2) throw nb::index_error("Color index out of range 0..2");
                  return int(i == 0 ? c.r : i == 1 ? c.g : c.b);
              })
-        .def("__eq__", [](const color& a, const color& b) { return a == b; })
+        .def("__eq__", [](const color& a, nb::handle b) { return nb::isinstance<color>(b) && a == nb::cast<color>(b); })
         .def("__hash__", [](const color& c) { return (int(c.r) << 16) | (int(c.g) << 8) | int(c.b); })
         .def("__repr__", [](const color& c) {
             return "Color(" + std::to_string(c.r) + ", " + std::to_string(c.g) + ", " + std::to_string(c.b) + ")";

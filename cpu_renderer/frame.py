@@ -31,9 +31,7 @@ class Frame:
         hw = self.color.shape[:2]
         if self.depth is not None and (self.depth.dtype != np.float32 or self.depth.shape != hw):
             raise ValueError(f"Frame.depth must be float32 {hw}, got {self.depth.dtype} {self.depth.shape}")
-        if self.primitive_id is not None and (
-            self.primitive_id.dtype != np.int32 or self.primitive_id.shape != hw
-        ):
+        if self.primitive_id is not None and (self.primitive_id.dtype != np.int32 or self.primitive_id.shape != hw):
             raise ValueError(
                 f"Frame.primitive_id must be int32 {hw}, got {self.primitive_id.dtype} {self.primitive_id.shape}"
             )

@@ -161,7 +161,9 @@ def run(options: RunOptions, on_result: Callable[[dict[str, Any]], None] | None 
                 on_result(results[path])
     else:
         context = multiprocessing.get_context("spawn")  # a GL context must not be inherited through fork
-        with ProcessPoolExecutor(options.jobs, mp_context=context, initializer=_init_worker, initargs=(options,)) as pool:
+        with ProcessPoolExecutor(
+            options.jobs, mp_context=context, initializer=_init_worker, initargs=(options,)
+        ) as pool:
             futures = {pool.submit(process_scene, path): path for path in options.scene_paths}
             for future in as_completed(futures):
                 results[futures[future]] = future.result()

@@ -88,7 +88,13 @@ class _OSMesaLoader:
         lib.OSMesaCreateContextAttribs.restype = ctypes.c_void_p
         lib.OSMesaCreateContextAttribs.argtypes = [ctypes.POINTER(ctypes.c_int), ctypes.c_void_p]
         lib.OSMesaMakeCurrent.restype = ctypes.c_int
-        lib.OSMesaMakeCurrent.argtypes = [ctypes.c_void_p, ctypes.c_void_p, ctypes.c_int, ctypes.c_int, ctypes.c_int]
+        lib.OSMesaMakeCurrent.argtypes = [
+            ctypes.c_void_p,
+            ctypes.c_void_p,
+            ctypes.c_int,
+            ctypes.c_int,
+            ctypes.c_int,
+        ]
         lib.OSMesaGetProcAddress.restype = ctypes.c_void_p
         lib.OSMesaGetProcAddress.argtypes = [ctypes.c_char_p]
         lib.OSMesaDestroyContext.argtypes = [ctypes.c_void_p]
@@ -129,7 +135,7 @@ def create_context(platform: str) -> moderngl.Context:
         raise ValueError(f"unknown GL platform {platform!r}; expected one of {', '.join(PLATFORMS)}")
     try:
         if platform == "egl":
-            return moderngl.create_standalone_context(backend="egl", require=330)
+            return moderngl.create_standalone_context(backend="egl", require=330)  # type: ignore[arg-type]
         loader = _OSMesaLoader()
         return _context_from_loader(loader)
     except GLUnavailableError:
@@ -143,9 +149,9 @@ def create_context(platform: str) -> moderngl.Context:
 
 def _context_from_loader(loader: _OSMesaLoader) -> moderngl.Context:
     # moderngl.init_context() does this too but installs the result as the process-wide default context.
-    from moderngl import mgl
+    from moderngl import mgl  # type: ignore[attr-defined]
 
-    ctx = moderngl.Context.__new__(moderngl.Context)
+    ctx: Any = moderngl.Context.__new__(moderngl.Context)  # moderngl's private fields: untyped on purpose
     ctx.mglo, ctx.version_code = mgl.create_context(context=loader)
     ctx._info = None
     ctx._extensions = None
@@ -155,7 +161,7 @@ def _context_from_loader(loader: _OSMesaLoader) -> moderngl.Context:
     ctx._screen = ctx.detect_framebuffer(0)
     ctx.fbo = ctx.detect_framebuffer()
     ctx.mglo.fbo = ctx.fbo.mglo
-    return ctx
+    return ctx  # type: ignore[no-any-return]
 
 
 def gl_info(ctx: moderngl.Context, platform: str) -> GLInfo:

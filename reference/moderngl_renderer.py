@@ -122,8 +122,8 @@ class ModernGLRenderer:
         vbo = self.ctx.buffer(vertices.tobytes())
         vao = self.ctx.vertex_array(program, [(vbo, "2f 3f", "in_position", "in_color")])
         try:
-            program["viewport"].value = (float(scene.width), float(scene.height))
-            program["primitive_offset"].value = primitive_offset
+            _uniform(program, "viewport").value = (float(scene.width), float(scene.height))
+            _uniform(program, "primitive_offset").value = primitive_offset
             vao.render(mode)
         finally:
             vao.release()
@@ -134,6 +134,13 @@ class ModernGLRenderer:
             program.release()
         self._programs.clear()
         self.ctx.release()
+
+
+def _uniform(program: moderngl.Program, name: str) -> moderngl.Uniform:
+    member = program[name]
+    if not isinstance(member, moderngl.Uniform):
+        raise TypeError(f"{name} is not a uniform of the program")
+    return member
 
 
 def _clear(ctx: moderngl.Context, attachment: moderngl.Renderbuffer, rgb: tuple[float, ...]) -> None:

@@ -36,7 +36,6 @@ def _import_pyrender(platform: str) -> Any:
         raise GLUnavailableError(f"cannot import pyrender on {platform}: {error}") from error
     enable = pyrender.renderer.glEnable
     if not getattr(enable, "_single_sample", False):
-
         # GL_MULTISAMPLE is on by default, so pyrender's request to enable it becomes a disable.
         def single_sample_enable(capability: int) -> None:
             if capability == GL_MULTISAMPLE:

@@ -110,7 +110,11 @@ class Comparison:
             "psnr_db": self.psnr,
             "ssim": self.ssim,
             "classes": dict(self.classes),
-            "tolerance": {"model": self.tolerance.model, "lsb": self.tolerance.lsb, "reason": self.tolerance.reason},
+            "tolerance": {
+                "model": self.tolerance.model,
+                "lsb": self.tolerance.lsb,
+                "reason": self.tolerance.reason,
+            },
             "passed": self.passed,
             "verdict": self.verdict_reason,
         }
@@ -124,7 +128,9 @@ def ssim(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> tuple[float | No
     if side < 3:
         return None, None
     win_size = min(7, side if side % 2 == 1 else side - 1)
-    value, full = structural_similarity(a, b, data_range=255, channel_axis=-1, win_size=win_size, full=True)
+    value, full = structural_similarity(  # type: ignore[no-untyped-call]
+        a, b, data_range=255, channel_axis=-1, win_size=win_size, full=True
+    )
     return float(value), np.asarray(full, dtype=np.float64).mean(axis=2)
 
 
@@ -182,9 +188,7 @@ def classify(
     return class_map
 
 
-def _deviation_ok(
-    a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int
-) -> npt.NDArray[np.bool_]:
+def _deviation_ok(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int) -> npt.NDArray[np.bool_]:
     """dEQP-style position deviation: each pixel of a matches some pixel of b within ±1 px (and lsb)."""
     height, width = a.shape[:2]
     padded = np.pad(b.astype(np.int16), ((1, 1), (1, 1), (0, 0)), mode="edge")
@@ -211,7 +215,10 @@ def judge(
         return count == 0, f"{name}: {count} pixels differ" if count else f"{name}: identical"
     if tolerance.model == "lsb":
         count = int(over.sum())
-        return count == 0, f"{name}: {count} pixels beyond ±{tolerance.lsb}" if count else f"{name}: all within"
+        return (
+            count == 0,
+            f"{name}: {count} pixels beyond ±{tolerance.lsb}" if count else f"{name}: all within",
+        )
     if tolerance.model == "edge":
         excused = (class_map == CLASS_INDEX["edge"]) | (class_map == CLASS_INDEX["endpoint"])
         bad = int((over & ~excused).sum())

@@ -49,7 +49,7 @@ def write_report(results: list[dict[str, Any]], out_dir: Path, meta: dict[str, A
     """Write the report into out_dir; returns the path of index.html."""
     out_dir.mkdir(parents=True, exist_ok=True)
     env = _environment()
-    gl = next(
+    gl: dict[str, Any] = next(
         (o["gl"] for r in results for o in r["references"].values() if isinstance(o.get("gl"), dict)),
         {},
     )

@@ -31,7 +31,12 @@ def write_junit(results: list[dict[str, Any]], path: Path) -> None:
         failures = sum(1 for c in cases if c.find("failure") is not None)
         skipped = sum(1 for c in cases if c.find("skipped") is not None)
         suite = ET.SubElement(
-            suites, "testsuite", name=stage, tests=str(len(cases)), failures=str(failures), skipped=str(skipped)
+            suites,
+            "testsuite",
+            name=stage,
+            tests=str(len(cases)),
+            failures=str(failures),
+            skipped=str(skipped),
         )
         suite.extend(cases)
     path.parent.mkdir(parents=True, exist_ok=True)

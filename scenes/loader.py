@@ -3,10 +3,11 @@
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
+
+import tomllib
 
 from scenes.model import (
     INTERPOLATIONS,
@@ -72,9 +73,14 @@ class _Fields:
 
 
 def _kind(value: Any) -> str:
-    return {dict: "a table", list: "an array", str: "a string", bool: "a boolean", float: "a float", int: "an integer"}.get(
-        type(value), type(value).__name__
-    )
+    return {
+        dict: "a table",
+        list: "an array",
+        str: "a string",
+        bool: "a boolean",
+        float: "a float",
+        int: "an integer",
+    }.get(type(value), type(value).__name__)
 
 
 def _integer(fields: _Fields, key: str, value: Any, lo: int, hi: int) -> int:
@@ -138,7 +144,13 @@ def parse_scene(data: dict[str, Any], source: str, path: Path | None = None) -> 
     name = head.string("name", required=True)
     stage = head.string("stage", required=True, choices=STAGES)
     width, height = _int_list(
-        head, "scene.size", head.get("size", required=True), 2, 1, MAX_SIDE, f"[width, height] in 1..{MAX_SIDE}"
+        head,
+        "scene.size",
+        head.get("size", required=True),
+        2,
+        1,
+        MAX_SIDE,
+        f"[width, height] in 1..{MAX_SIDE}",
     )
     background = _color(head, "scene.background", head.get("background", [255, 255, 255]))
     interpolation = head.string("interpolation", "barycentric", choices=INTERPOLATIONS)

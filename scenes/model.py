@@ -127,7 +127,11 @@ class Scene:
                 "source": str(self.path.resolve()) if self.path else None,
             },
             "triangles": [
-                {"vertices": [list(v) for v in t.vertices], "colors": [list(c) for c in t.colors], "flat": t.flat}
+                {
+                    "vertices": [list(v) for v in t.vertices],
+                    "colors": [list(c) for c in t.colors],
+                    "flat": t.flat,
+                }
                 for t in self.triangles
             ],
             "lines": [

@@ -24,8 +24,9 @@ fi
 PIP=".venv/bin/python -m pip"
 $PIP install -q --upgrade pip
 $PIP install -q -r requirements-dev.txt
+# Build without isolation so that the build folder is reused; --no-deps since the requirements are installed
+# above and pip would otherwise reinstall the PyOpenGL that pyrender pins.
+$PIP install -q --no-build-isolation --no-deps -e .
 # pyrender pins PyOpenGL 3.1.0, whose OSMesa platform is broken; 3.1.10 works with both EGL and OSMesa.
 $PIP install -q "PyOpenGL==3.1.10"
-# Build without isolation so that the build folder is reused and `import cpu_renderer` rebuilds on change.
-$PIP install -q --no-build-isolation -e .
 echo "set-up done: $(.venv/bin/python -c 'import cpu_renderer; print(cpu_renderer.__file__)')"

@@ -23,7 +23,19 @@ def run(*args: str) -> int:
 
 def test_cli_run_writes_report_results_and_junit(tmp_path: Path) -> None:
     out = tmp_path / "report"
-    assert run("--scene", str(LAB_LINE), "--scene", str(LAB_TRIANGLE), "--out", str(out), "--junit", str(tmp_path / "j.xml")) == 0
+    assert (
+        run(
+            "--scene",
+            str(LAB_LINE),
+            "--scene",
+            str(LAB_TRIANGLE),
+            "--out",
+            str(out),
+            "--junit",
+            str(tmp_path / "j.xml"),
+        )
+        == 0
+    )
     assert {"index.html", "lines.html", "triangles.html", "results.json"} <= {p.name for p in out.iterdir()}
     results = json.loads((out / "results.json").read_text())
     line = next(s for s in results["scenes"] if s["id"] == "lines/lab_fig3_constant")

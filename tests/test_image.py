@@ -48,7 +48,7 @@ def test_image_colour_channels_are_checked(channel: str, value: int) -> None:
     rgb = {"r": 0, "g": 0, "b": 0} | {channel: value}
     with pytest.raises(ValueError, match=rf"color channel {channel}={value} is outside 0..255"):
         cr.Image(2, 2).fill((rgb["r"], rgb["g"], rgb["b"]))
-    with pytest.raises(ValueError, match="outside 0..255"):
+    with pytest.raises(ValueError, match=r"outside 0\.\.255"):
         cr.Color(rgb["r"], rgb["g"], rgb["b"])
 
 
@@ -74,13 +74,19 @@ def test_image_ppm_binary_comments_and_maxval(tmp_path: Path) -> None:
 @pytest.mark.parametrize(
     ("content", "message"),
     [
-        (b"P5\n1 1\n255\n\x00", r"bad.ppm:1: expected the PPM magic 'P3' \(ASCII\) or 'P6' \(binary\), got 'P5'"),
+        (
+            b"P5\n1 1\n255\n\x00",
+            r"bad.ppm:1: expected the PPM magic 'P3' \(ASCII\) or 'P6' \(binary\), got 'P5'",
+        ),
         (b"P3\n2 x\n255\n", r"bad.ppm:2: expected height \(an integer in 1..16384\), got 'x'"),
         (b"P3\n0 1\n255\n", r"bad.ppm:2: width 0 is outside 1..16384"),
         (b"P3\n1 1\n65535\n0 0 0", r"bad.ppm:3: maxval 65535 is outside 1..255"),
         (b"P3\n2 1\n255\n1 2 3\n4 5", r"bad.ppm:5: unexpected end of file, expected a channel value"),
         (b"P3\n1 1\n255\n1 2 300\n", r"bad.ppm:4: a channel value 300 is outside 0..255"),
-        (b"P6\n4 4\n255\n" + b"\x00" * 10, r"bad.ppm: truncated pixel data: expected 48 bytes for 4x4, got 10"),
+        (
+            b"P6\n4 4\n255\n" + b"\x00" * 10,
+            r"bad.ppm: truncated pixel data: expected 48 bytes for 4x4, got 10",
+        ),
         (b"", r"bad.ppm:1: expected the PPM magic"),
     ],
 )
@@ -92,7 +98,7 @@ def test_image_ppm_errors_name_file_and_line(tmp_path: Path, content: bytes, mes
 
 
 def test_image_ppm_missing_file_is_oserror(tmp_path: Path) -> None:
-    with pytest.raises(OSError, match="cannot open .*nope.ppm' for reading"):
+    with pytest.raises(OSError, match=r"cannot open .*nope\.ppm. for reading"):
         cr.Image.import_ppm(str(tmp_path / "nope.ppm"))
     with pytest.raises(OSError, match="for writing"):
         cr.Image(1, 1).export_ppm(str(tmp_path / "no" / "dir" / "x.ppm"))
