@@ -113,7 +113,9 @@ def test_cli_candidate_gets_resolved_json(tmp_path: Path) -> None:
         "import json, sys, shutil\n"
         "scene = json.load(open(sys.argv[1]))\n"
         "assert scene['scene']['background'] == [0, 0, 0], scene\n"
-        "from cpu_renderer.render import render_scene\nfrom cpu_renderer.io import save_image\nfrom scenes import load_scene\n"
+        "from cpu_renderer.render import render_scene\n"
+        "from cpu_renderer.io import save_image\n"
+        "from scenes import load_scene\n"
         "save_image(render_scene(load_scene(scene['scene']['source'])).color.copy(), sys.argv[2])\n"
     )
     command = f"{sys.executable} {script} {{scene_json}} {{out}}"
