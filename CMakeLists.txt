@@ -42,4 +42,8 @@ endif()
 # The one binding file.
 nanobind_add_module(_core NB_STATIC cpu_renderer/_core.cpp)
 target_link_libraries(_core PRIVATE cpu_renderer_core)
+target_compile_options(_core PRIVATE -Wall -Wextra)
+if(CPU_RENDERER_WERROR)
+  target_compile_options(_core PRIVATE -Werror)
+endif()
 install(TARGETS _core LIBRARY DESTINATION cpu_renderer)

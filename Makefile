@@ -2,6 +2,7 @@
 # Both run scripts/setup.sh first, which installs what is missing (apt packages, .venv, the editable build).
 PY := .venv/bin/python
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
+PLATFORM ?= egl
 
 .PHONY: setup build report test test-egl test-osmesa bench stubs lint clean
 
@@ -13,7 +14,7 @@ build:
 	$(PY) -m pip install -q --no-build-isolation --no-deps -e .
 
 report: setup
-	$(PY) -m crosscheck run --jobs $(JOBS) --junit reports/out/junit.xml
+	$(PY) -m crosscheck run --jobs $(JOBS) --platform $(PLATFORM) --junit reports/out/junit.xml
 
 test: setup
 	$(MAKE) --no-print-directory test-egl test-osmesa

@@ -32,10 +32,18 @@ namespace {
 using point = std::array<int, 2>;
 using rgb = std::array<int, 3>;
 
-p2d to_p2d(const point& u) { return {u[0], u[1]}; }
-point to_point(const p2d& u) { return {u.x, u.y}; }
-color to_color(const rgb& c) { return color::from_ints(c[0], c[1], c[2]); }
-std::tuple<int, int, int> to_tuple(const color& c) { return {c.r, c.g, c.b}; }
+p2d to_p2d(const point& u) {
+    return {u[0], u[1]};
+}
+point to_point(const p2d& u) {
+    return {u.x, u.y};
+}
+color to_color(const rgb& c) {
+    return color::from_ints(c[0], c[1], c[2]);
+}
+std::tuple<int, int, int> to_tuple(const color& c) {
+    return {c.r, c.g, c.b};
+}
 
 using pixels_view = nb::ndarray<nb::numpy, std::uint8_t, nb::shape<-1, -1, 3>, nb::c_contig>;
 using ids_view = nb::ndarray<nb::numpy, std::int32_t, nb::shape<-1, -1>, nb::c_contig>;
@@ -67,8 +75,8 @@ NB_MODULE(_core, m) {
 
     nb::class_<color>(m, "Color", "An (r, g, b) colour, each channel an integer in 0..255 (lab 2.2.4).")
         .def(
-            "__init__", [](color* self, int r, int g, int b) { new (self) color(color::from_ints(r, g, b)); },
-            "r"_a, "g"_a, "b"_a)
+            "__init__", [](color* self, int r, int g, int b) { new (self) color(color::from_ints(r, g, b)); }, "r"_a,
+            "g"_a, "b"_a)
         .def_prop_ro("r", [](const color& c) { return int(c.r); })
         .def_prop_ro("g", [](const color& c) { return int(c.g); })
         .def_prop_ro("b", [](const color& c) { return int(c.b); })
@@ -174,8 +182,8 @@ NB_MODULE(_core, m) {
         .def(
             "fill", [](image& im, const rgb& c) { im.fill(to_color(c)); }, "color"_a)
         .def(
-            "set_pixel", [](image& im, const point& u, const rgb& c) { im.set_pixel(to_p2d(u), to_color(c)); },
-            "u"_a, "color"_a)
+            "set_pixel", [](image& im, const point& u, const rgb& c) { im.set_pixel(to_p2d(u), to_color(c)); }, "u"_a,
+            "color"_a)
         .def(
             "get_pixel", [](const image& im, const point& u) { return to_tuple(im.get_pixel(to_p2d(u))); }, "u"_a)
         .def("export_ppm", &image::export_ppm, "path"_a, "Writes the lab's ASCII PPM (P3).",
@@ -241,12 +249,12 @@ NB_MODULE(_core, m) {
                 nb::gil_scoped_release release;
                 im.triangles(xy.data(), colors.data(), xy.shape(0), fill);
             },
-            "xy"_a.noconvert(), "colors"_a.noconvert(), "fill"_a, "Draws n triangles: xy int32 [n, 3, 2], colors uint8 [n, 3, 3].")
+            "xy"_a.noconvert(), "colors"_a.noconvert(), "fill"_a,
+            "Draws n triangles: xy int32 [n, 3, 2], colors uint8 [n, 3, 3].")
         .def_prop_ro(
             "primitive_ids",
             [](image_drawable& im) {
-                return ids_view(im.primitive_ids(), {std::size_t(im.height()), std::size_t(im.width())},
-                                nb::handle());
+                return ids_view(im.primitive_ids(), {std::size_t(im.height()), std::size_t(im.width())}, nb::handle());
             },
             nb::rv_policy::reference_internal, "The primitive id of each pixel, int32 [H, W], -1 where empty.")
         .def_prop_ro("next_primitive_id", &image_drawable::next_primitive_id);

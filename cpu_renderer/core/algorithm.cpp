@@ -9,9 +9,13 @@ namespace {
 __extension__ typedef __int128 wide;  // 2 * step * d_minor reaches 2^65 for segments spanning the whole int range
 
 // Ceiling of n / d for d > 0 and any sign of n.
-wide ceil_div(wide n, wide d) { return n >= 0 ? (n + d - 1) / d : -((-n) / d); }
+wide ceil_div(wide n, wide d) {
+    return n >= 0 ? (n + d - 1) / d : -((-n) / d);
+}
 
-bool before(const p2d& a, const p2d& b) { return a.x < b.x || (a.x == b.x && a.y < b.y); }
+bool before(const p2d& a, const p2d& b) {
+    return a.x < b.x || (a.x == b.x && a.y < b.y);
+}
 }  // namespace
 
 bresenham_segment::bresenham_segment(const p2d& u0, const p2d& u1)
@@ -132,8 +136,7 @@ void scanline_buffer(const std::vector<pixel_interp>& vec, const int& line_numbe
     }
 }
 
-std::vector<scanline_column> triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first,
-                                               int x_last) {
+std::vector<scanline_column> triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first, int x_last) {
     std::vector<scanline_column> buffer(x_last >= x_first ? static_cast<std::size_t>(x_last - x_first + 1) : 0);
     const p2d vertices[3] = {u0, u1, u2};
     for (int edge = 0; edge < 3; ++edge) {

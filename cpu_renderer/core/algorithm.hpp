@@ -80,8 +80,7 @@ void scanline_buffer(const std::vector<pixel_interp>& vec, const int& line_numbe
 // The scanline buffer of the triangle u0 u1 u2 (edges 0: u0-u1, 1: u1-u2, 2: u2-u0) for columns
 // x_first..x_last only, computed per column from the closed form of each edge: equal to three bresenham calls
 // plus scanline_buffer, but its cost grows with the visible columns, not with the triangle's size.
-std::vector<scanline_column> triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first,
-                                               int x_last);
+std::vector<scanline_column> triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first, int x_last);
 
 }  // namespace algorithm
 }  // namespace cpu_renderer

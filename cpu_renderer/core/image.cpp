@@ -28,8 +28,8 @@ void image::fill(const color& c) {
 namespace {
 std::string describe_pixel(const p2d& u, int w, int h) {
     return "pixel (" + std::to_string(u.x) + ", " + std::to_string(u.y) + ") is outside the " + std::to_string(w) +
-           "x" + std::to_string(h) + " image (x in 0.." + std::to_string(w - 1) + ", y in 0.." +
-           std::to_string(h - 1) + ")";
+           "x" + std::to_string(h) + " image (x in 0.." + std::to_string(w - 1) + ", y in 0.." + std::to_string(h - 1) +
+           ")";
 }
 }  // namespace
 
@@ -102,8 +102,8 @@ public:
         const std::string t = token();
         if (t.empty()) fail(std::string("unexpected end of file, expected ") + what);
         if (t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
-            fail(std::string("expected ") + what + " (an integer in " + std::to_string(lo) + ".." +
-                 std::to_string(hi) + "), got '" + t.substr(0, 20) + "'");
+            fail(std::string("expected ") + what + " (an integer in " + std::to_string(lo) + ".." + std::to_string(hi) +
+                 "), got '" + t.substr(0, 20) + "'");
         const long v = std::stol(t);
         if (v < lo || v > hi)
             fail(std::string(what) + " " + t + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));

@@ -8,7 +8,9 @@ namespace cpu_renderer {
 image_drawable::image_drawable(int width, int height)
     : image(width, height), primitive_id_(static_cast<std::size_t>(width) * height, -1) {}
 
-void image_drawable::line(const p2d& u0, const p2d& u1, const color& c) { line(u0, u1, c, c); }
+void image_drawable::line(const p2d& u0, const p2d& u1, const color& c) {
+    line(u0, u1, c, c);
+}
 
 void image_drawable::line(const p2d& u0, const p2d& u1, const color& c0, const color& c1) {
     const std::int32_t id = next_id_++;
@@ -21,7 +23,9 @@ void image_drawable::triangle(const p2d& u0, const p2d& u1, const p2d& u2, const
 }
 
 namespace {
-double det(double ax, double ay, double bx, double by) { return ax * by - ay * bx; }
+double det(double ax, double ay, double bx, double by) {
+    return ax * by - ay * bx;
+}
 }  // namespace
 
 void image_drawable::triangle(const p2d& u0, const p2d& u1, const p2d& u2, const color& c0, const color& c1,
@@ -82,8 +86,7 @@ void image_drawable::lines(const std::int32_t* xy, const std::uint8_t* rgb, std:
         line({xy[0], xy[1]}, {xy[2], xy[3]}, {rgb[0], rgb[1], rgb[2]}, {rgb[3], rgb[4], rgb[5]});
 }
 
-void image_drawable::triangles(const std::int32_t* xy, const std::uint8_t* rgb, std::size_t n,
-                               triangle_fill fill) {
+void image_drawable::triangles(const std::int32_t* xy, const std::uint8_t* rgb, std::size_t n, triangle_fill fill) {
     for (std::size_t i = 0; i < n; ++i, xy += 6, rgb += 9)
         triangle({xy[0], xy[1]}, {xy[2], xy[3]}, {xy[4], xy[5]}, {rgb[0], rgb[1], rgb[2]}, {rgb[3], rgb[4], rgb[5]},
                  {rgb[6], rgb[7], rgb[8]}, fill);

@@ -19,7 +19,9 @@ struct p2d {
     constexpr bool operator!=(const p2d& o) const { return !(*this == o); }
 };
 
-constexpr p2d operator*(int s, const p2d& u) { return {s * u.x, s * u.y}; }
+constexpr p2d operator*(int s, const p2d& u) {
+    return {s * u.x, s * u.y};
+}
 
 // v3: three doubles with the vector operations the lab's shading and projection need (2.2.2).
 struct v3 {
@@ -40,9 +42,7 @@ struct v3 {
     v3& operator*=(double s) { return *this = *this * s; }
 
     constexpr double dot(const v3& o) const { return x * o.x + y * o.y + z * o.z; }
-    constexpr v3 cross(const v3& o) const {
-        return {y * o.z - z * o.y, z * o.x - x * o.z, x * o.y - y * o.x};
-    }
+    constexpr v3 cross(const v3& o) const { return {y * o.z - z * o.y, z * o.x - x * o.z, x * o.y - y * o.x}; }
     double norm() const { return std::sqrt(dot(*this)); }
     // The zero vector has no direction: it stays zero rather than becoming NaN.
     v3 normalized() const {
@@ -51,6 +51,8 @@ struct v3 {
     }
 };
 
-constexpr v3 operator*(double s, const v3& v) { return v * s; }
+constexpr v3 operator*(double s, const v3& v) {
+    return v * s;
+}
 
 }  // namespace cpu_renderer
