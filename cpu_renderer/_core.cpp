@@ -177,6 +177,7 @@ NB_MODULE(_core, m) {
 
     nb::class_<image>(m, "Image", "An RGB image, row 0 at the top (lab 2.2.5).")
         .def(nb::init<int, int>(), "width"_a, "height"_a)
+        .def(nb::init<int>(), "side"_a, "A square image, as the lab's image pic(500).")
         .def_prop_ro("width", &image::width)
         .def_prop_ro("height", &image::height)
         .def(
@@ -200,6 +201,7 @@ NB_MODULE(_core, m) {
     nb::class_<image_drawable, image>(m, "ImageDrawable",
                                       "An image the lab's lines and triangles are drawn into (lab 2.2.6).")
         .def(nb::init<int, int>(), "width"_a, "height"_a)
+        .def(nb::init<int>(), "side"_a, "A square image, as the lab's image_drawable im(50).")
         .def(
             "line",
             [](image_drawable& im, const point& u0, const point& u1, const rgb& c) {

@@ -136,7 +136,12 @@ class TriangleFill(enum.Enum):
 class Image:
     """An RGB image, row 0 at the top (lab 2.2.5)."""
 
+    @overload
     def __init__(self, width: int, height: int) -> None: ...
+
+    @overload
+    def __init__(self, side: int) -> None:
+        """A square image, as the lab's image pic(500)."""
 
     @property
     def width(self) -> int: ...
@@ -164,7 +169,12 @@ class Image:
 class ImageDrawable(Image):
     """An image the lab's lines and triangles are drawn into (lab 2.2.6)."""
 
+    @overload
     def __init__(self, width: int, height: int) -> None: ...
+
+    @overload
+    def __init__(self, side: int) -> None:
+        """A square image, as the lab's image_drawable im(50)."""
 
     @overload
     def line(self, u0: Sequence[int], u1: Sequence[int], color: Sequence[int]) -> None:

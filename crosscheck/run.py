@@ -129,7 +129,7 @@ def process_scene(path: Path) -> dict[str, Any]:
         comparison = compare(candidate, reference, name, scene, tolerance, primitives)
         outcome = comparison.metrics()
         outcome["timings"] = reference.timings
-        outcome["gl"] = renderer.info.as_dict() if hasattr(renderer, "info") else _worker_gl_info(name)
+        outcome["gl"] = renderer.info.as_dict()
         outcome["images"] = {
             "reference": write(name, reference.color),
             "diff": write(f"{name}-diff", heat_map(comparison.diff)),
@@ -139,12 +139,6 @@ def process_scene(path: Path) -> dict[str, Any]:
         result["references"][name] = outcome
     result["passed"] = all(o.get("passed", False) for o in result["references"].values())
     return result
-
-
-def _worker_gl_info(name: str) -> dict[str, Any]:
-    # pyrender shares the process's GL implementation; describe it through the moderngl context.
-    assert _worker is not None
-    return dict(_worker.reference("moderngl").info.as_dict())
 
 
 def run(options: RunOptions, on_result: Callable[[dict[str, Any]], None] | None = None) -> list[dict[str, Any]]:

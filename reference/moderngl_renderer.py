@@ -50,6 +50,8 @@ class ModernGLRenderer:
         self.ctx = create_context(platform)
         self.info: GLInfo = gl_info(self.ctx, platform)
         self._programs: dict[str, moderngl.Program] = {}
+        for qualifier in ("flat", "noperspective"):  # compiled now, so that timings measure drawing only
+            self._program(qualifier)
 
     def _program(self, qualifier: str) -> moderngl.Program:
         if qualifier not in self._programs:

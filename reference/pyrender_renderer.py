@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from cpu_renderer.frame import Frame
-from reference.context import APT_PACKAGES, GLUnavailableError
+from reference.context import APT_PACKAGES, GLInfo, GLUnavailableError, cpu_name, mesa_variables
 from scenes.model import Scene
 
 
@@ -75,6 +75,20 @@ class PyrenderRenderer:
                 ) from error
         self._renderer.viewport_width, self._renderer.viewport_height = size
         return self._renderer
+
+    @property
+    def info(self) -> GLInfo:
+        """The implementation behind pyrender's own context (queried through PyOpenGL while it is current)."""
+        from OpenGL.GL import GL_RENDERER, GL_VENDOR, GL_VERSION, glGetString
+
+        renderer = self._offscreen((1, 1))
+        renderer._platform.make_current()
+
+        def text(name: int) -> str:
+            value = glGetString(name)
+            return value.decode() if isinstance(value, bytes) else str(value)
+
+        return GLInfo(self.platform, text(GL_VENDOR), text(GL_RENDERER), text(GL_VERSION), mesa_variables(), cpu_name())
 
     def render(self, scene: Scene) -> Frame:
         ok, why = self.supports(scene)

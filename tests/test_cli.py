@@ -42,6 +42,8 @@ def test_cli_run_writes_report_results_and_junit(tmp_path: Path) -> None:
     assert line["references"]["moderngl"]["differing_pixels"] == 1
     assert line["references"]["moderngl"]["classes"]["endpoint"] == 1
     assert line["references"]["moderngl"]["gl"]["renderer"]
+    assert line["references"]["pyrender"]["gl"]["renderer"] == line["references"]["moderngl"]["gl"]["renderer"]
+    assert line["references"]["pyrender"]["gl"]["platform"] == PLATFORM
     assert line["tolerance"]["model"] == "edge"
     for image in line["references"]["moderngl"]["images"].values():
         assert (out / image).is_file()

@@ -22,6 +22,12 @@ def test_image_fill_and_pixels_view_without_copy() -> None:
     assert image.primitive_ids.dtype == np.int32 and np.all(image.primitive_ids == -1)
 
 
+def test_image_square_constructor_as_in_the_lab() -> None:
+    image = cr.ImageDrawable(50)
+    assert (image.width, image.height) == (50, 50)
+    assert cr.Image(3).pixels.shape == (3, 3, 3)
+
+
 def test_image_view_outlives_the_python_name() -> None:
     view = cr.ImageDrawable(4, 4).pixels  # the array keeps its owner alive
     view[...] = 5
