@@ -17,7 +17,7 @@ report: setup
 	$(PY) -m crosscheck run --jobs $(JOBS) --platform $(PLATFORM) --junit reports/out/junit.xml
 
 test: setup
-	$(MAKE) --no-print-directory test-egl test-osmesa
+	$(MAKE) --no-print-directory lint test-egl test-osmesa
 
 # The whole suite on EGL, then everything that draws with OpenGL again on OSMesa.
 test-egl:
@@ -32,7 +32,7 @@ bench: setup
 stubs: build
 	$(PY) -m nanobind.stubgen -q -m cpu_renderer._core -o cpu_renderer/_core.pyi
 
-lint:
+lint:  # ruff, mypy strict, clang-format: part of `make test`
 	$(PY) -m ruff check . && $(PY) -m ruff format --check . && $(PY) -m mypy
 	clang-format --dry-run --Werror cpu_renderer/_core.cpp cpu_renderer/core/*.cpp cpu_renderer/core/*.hpp
 
