@@ -28,7 +28,11 @@ add_library(cpu_renderer_core STATIC
   cpu_renderer/core/algorithm.cpp
   cpu_renderer/core/color.cpp
   cpu_renderer/core/image.cpp
-  cpu_renderer/core/image_drawable.cpp)
+  cpu_renderer/core/image_drawable.cpp
+  cpu_renderer/core/mesh.cpp
+  cpu_renderer/core/projection.cpp
+  cpu_renderer/core/render_engine.cpp
+  cpu_renderer/core/shading.cpp)
 target_include_directories(cpu_renderer_core PUBLIC cpu_renderer)
 target_compile_options(cpu_renderer_core PRIVATE -Wall -Wextra -Wpedantic)
 if(CPU_RENDERER_WERROR)

@@ -12,6 +12,9 @@
 
 #include <algorithm>
 #include <array>
+#include <cmath>
+#include <initializer_list>
+#include <stdexcept>
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -22,6 +25,10 @@
 #include "core/image.hpp"
 #include "core/image_drawable.hpp"
 #include "core/math.hpp"
+#include "core/mesh.hpp"
+#include "core/projection.hpp"
+#include "core/render_engine.hpp"
+#include "core/shading.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -52,6 +59,42 @@ using line_rgb = nb::ndarray<const std::uint8_t, nb::shape<-1, 2, 3>, nb::c_cont
 using triangle_xy = nb::ndarray<const std::int32_t, nb::shape<-1, 3, 2>, nb::c_contig, nb::device::cpu>;
 using triangle_rgb = nb::ndarray<const std::uint8_t, nb::shape<-1, 3, 3>, nb::c_contig, nb::device::cpu>;
 
+using depth_view = nb::ndarray<nb::numpy, float, nb::shape<-1, -1>, nb::c_contig>;
+using positions_in = nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
+using colors_in = nb::ndarray<const std::uint8_t, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
+using faces_in = nb::ndarray<const std::int32_t, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
+using segments_in = nb::ndarray<const double, nb::shape<-1, 2, 3>, nb::c_contig, nb::device::cpu>;
+using segment_colors_in = nb::ndarray<const std::uint8_t, nb::shape<-1, 2, 3>, nb::c_contig, nb::device::cpu>;
+
+v3 to_v3(const std::array<double, 3>& p) {
+    return {p[0], p[1], p[2]};
+}
+std::array<double, 3> from_v3(const v3& p) {
+    return {p.x, p.y, p.z};
+}
+
+// A numpy array that owns a copy of `values` (shape given), freed with the array.
+template <typename T>
+nb::ndarray<nb::numpy, T> owned_array(std::vector<T> values, std::initializer_list<std::size_t> shape) {
+    auto* heap = new std::vector<T>(std::move(values));
+    nb::capsule owner(heap, [](void* p) noexcept { delete static_cast<std::vector<T>*>(p); });
+    return nb::ndarray<nb::numpy, T>(heap->data(), shape.size(), shape.begin(), owner);
+}
+
+std::vector<double> flatten_v3(const std::vector<v3>& points) {
+    std::vector<double> out;
+    out.reserve(points.size() * 3);
+    for (const v3& p : points) out.insert(out.end(), {p.x, p.y, p.z});
+    return out;
+}
+
+std::vector<std::uint8_t> flatten_colors(const std::vector<color>& colors) {
+    std::vector<std::uint8_t> out;
+    out.reserve(colors.size() * 3);
+    for (const color& c : colors) out.insert(out.end(), {c.r, c.g, c.b});
+    return out;
+}
+
 void check_batch(std::size_t geometry, std::size_t colors, const char* what) {
     if (geometry != colors)
         throw std::invalid_argument(std::string(what) + ": " + std::to_string(geometry) + " primitives but " +
@@ -61,7 +104,7 @@ void check_batch(std::size_t geometry, std::size_t colors, const char* what) {
 }  // namespace
 
 NB_MODULE(_core, m) {
-    m.doc() = "C++ core of the CPU renderer: the lab's classes and 2D stages.";
+    m.doc() = "C++ core of the CPU renderer: the lab's classes, its 2D stages and its projective pipeline.";
 
     nb::register_exception_translator([](const std::exception_ptr& p, void*) {
         try {
@@ -260,4 +303,247 @@ NB_MODULE(_core, m) {
             },
             nb::rv_policy::reference_internal, "The primitive id of each pixel, int32 [H, W], -1 where empty.")
         .def_prop_ro("next_primitive_id", &image_drawable::next_primitive_id);
+
+    nb::class_<image_drawable_zbuffer, image_drawable>(
+        m, "ImageDrawableZBuffer", "An image_drawable with the lab's z-buffer (lab 2.2.7, question 6).")
+        .def(nb::init<int, int>(), "width"_a, "height"_a)
+        .def(nb::init<int>(), "side"_a)
+        .def(
+            "line",
+            [](image_drawable_zbuffer& im, const point& u0, const point& u1, const rgb& c0, const rgb& c1, double z0,
+               double z1) {
+                const color a = to_color(c0), b = to_color(c1);
+                nb::gil_scoped_release release;
+                im.line(to_p2d(u0), to_p2d(u1), a, b, z0, z1);
+            },
+            "u0"_a, "u1"_a, "c0"_a, "c1"_a, "z0"_a, "z1"_a,
+            "A Bresenham segment through the z-buffer, colour and depth interpolated by alpha.")
+        .def(
+            "triangle",
+            [](image_drawable_zbuffer& im, const point& u0, const point& u1, const point& u2, const rgb& c0,
+               const rgb& c1, const rgb& c2, double z0, double z1, double z2, triangle_fill fill) {
+                const color a = to_color(c0), b = to_color(c1), c = to_color(c2);
+                nb::gil_scoped_release release;
+                im.triangle(to_p2d(u0), to_p2d(u1), to_p2d(u2), a, b, c, z0, z1, z2, fill);
+            },
+            "u0"_a, "u1"_a, "u2"_a, "c0"_a, "c1"_a, "c2"_a, "z0"_a, "z1"_a, "z2"_a,
+            "fill"_a = triangle_fill::barycentric,
+            "A triangle through the z-buffer: a fragment is kept when 0 < z < zbuffer(u).")
+        .def_prop_ro(
+            "depth",
+            [](image_drawable_zbuffer& im) {
+                return depth_view(im.depth(), {std::size_t(im.height()), std::size_t(im.width())}, nb::handle());
+            },
+            nb::rv_policy::reference_internal,
+            "The z-buffer as a float32 [H, W] view: the view z of the nearest fragment, +inf where none.");
+
+    nb::class_<shading_parameters>(m, "ShadingParameters",
+                                   "The lab's shading_parameters(ambient, diffuse, specular, specular_exponent):\n"
+                                   "ka, kd scale the material colour; ks scales the light colour in 0..1, so it is\n"
+                                   "in colour units (0..255); ns is the specular exponent.")
+        .def(
+            "__init__",
+            [](shading_parameters* self, double ka, double kd, double ks, double ns) {
+                for (double v : {ka, kd, ks, ns})
+                    if (!std::isfinite(v) || v < 0.0)
+                        throw std::invalid_argument("shading parameters must be finite and >= 0, got " +
+                                                    std::to_string(v));
+                new (self) shading_parameters{ka, kd, ks, ns};
+            },
+            "ambient"_a, "diffuse"_a, "specular"_a, "specular_exponent"_a)
+        .def_ro("ambient", &shading_parameters::ambient)
+        .def_ro("diffuse", &shading_parameters::diffuse)
+        .def_ro("specular", &shading_parameters::specular)
+        .def_ro("specular_exponent", &shading_parameters::specular_exponent);
+
+    nb::class_<light_parameters>(m, "LightParameters",
+                                 "A point light in the camera's frame (the lab's: x right, y down, z forward).")
+        .def(
+            "__init__",
+            [](light_parameters* self, const std::array<double, 3>& position, const rgb& c) {
+                new (self) light_parameters{to_v3(position), to_color(c)};
+            },
+            "position"_a, "color"_a = rgb{255, 255, 255})
+        .def_prop_ro("position", [](const light_parameters& l) { return from_v3(l.light_position); })
+        .def_prop_ro("color", [](const light_parameters& l) { return to_tuple(l.light_color); });
+
+    m.def(
+        "shading",
+        [](const std::array<double, 3>& p, const std::array<double, 3>& n, const std::array<double, 3>& to_camera,
+           const rgb& c, const shading_parameters& sha, const light_parameters& light) {
+            const shaded_color s = shading(to_v3(p), to_v3(n), to_v3(to_camera), to_color(c), sha, light);
+            return std::make_tuple(s.r, s.g, s.b);
+        },
+        "position"_a, "normal"_a, "to_camera"_a, "color"_a, "shading"_a, "light"_a,
+        "The lab's Gouraud colour of one vertex (question 8), channels in 0..255, not rounded.");
+
+    nb::enum_<projection_kind>(m, "Projection")
+        .value("PERSPECTIVE", projection_kind::perspective, "u = (x/z, y/z), scaled by the field of view")
+        .value("ORTHOGRAPHIC", projection_kind::orthographic, "u = (x, y), scaled by the visible height");
+
+    nb::class_<camera>(m, "Camera",
+                       "A camera in the lab's frame. The default is the lab's: at the origin, x right, y down,\n"
+                       "looking along +z.")
+        .def(
+            "__init__",
+            [](camera* self, projection_kind projection, double fov_y, double height, double near, double far) {
+                camera c;
+                c.projection = projection;
+                c.fov_y_degrees = fov_y;
+                c.ortho_height = height;
+                c.near = near;
+                c.far = far;
+                c.validate();
+                new (self) camera(c);
+            },
+            "projection"_a = projection_kind::perspective, "fov_y"_a = 60.0, "height"_a = 2.0, "near"_a = 0.1,
+            "far"_a = 100.0)
+        .def_static(
+            "look_at",
+            [](const std::array<double, 3>& eye, const std::array<double, 3>& target, const std::array<double, 3>& up,
+               projection_kind projection, double fov_y, double height, double near, double far) {
+                camera c = camera::look_at(to_v3(eye), to_v3(target), to_v3(up));
+                c.projection = projection;
+                c.fov_y_degrees = fov_y;
+                c.ortho_height = height;
+                c.near = near;
+                c.far = far;
+                c.validate();
+                return c;
+            },
+            "eye"_a, "target"_a, "up"_a, "projection"_a = projection_kind::perspective, "fov_y"_a = 60.0,
+            "height"_a = 2.0, "near"_a = 0.1, "far"_a = 100.0, "A camera at eye looking at target, up up in the image.")
+        .def_prop_ro("eye", [](const camera& c) { return from_v3(c.eye); })
+        .def_prop_ro("right", [](const camera& c) { return from_v3(c.right); })
+        .def_prop_ro("down", [](const camera& c) { return from_v3(c.down); })
+        .def_prop_ro("forward", [](const camera& c) { return from_v3(c.forward); })
+        .def_ro("projection", &camera::projection)
+        .def_ro("fov_y", &camera::fov_y_degrees)
+        .def_ro("height", &camera::ortho_height)
+        .def_ro("near", &camera::near)
+        .def_ro("far", &camera::far)
+        .def("focal_pixels", &camera::focal_pixels, "image_height"_a)
+        .def(
+            "to_view", [](const camera& c, const std::array<double, 3>& p) { return from_v3(c.to_view(to_v3(p))); },
+            "world"_a, "A world point in the camera's frame.")
+        .def(
+            "project",
+            [](const camera& c, const std::array<double, 3>& view, int width, int height) {
+                if (c.projection == projection_kind::perspective && !(view[2] > 0.0))
+                    throw std::invalid_argument("project: a perspective projection needs z > 0");
+                return from_v3(c.project(to_v3(view), width, height));
+            },
+            "view"_a, "width"_a, "height"_a, "Window coordinates (x, y) and the view z of a point in the camera's frame.");
+
+    nb::class_<render_options>(m, "RenderOptions")
+        .def(
+            "__init__",
+            [](render_options* self, triangle_fill fill, bool cull) { new (self) render_options{fill, cull}; },
+            "fill"_a = triangle_fill::barycentric, "cull_back_faces"_a = false)
+        .def_ro("fill", &render_options::fill)
+        .def_ro("cull_back_faces", &render_options::cull_back_faces);
+
+    nb::class_<mesh>(m, "Mesh", "A triangulated surface read from ASCII OFF (lab 5.4).")
+        .def(nb::init<>())
+        .def("load_off", &mesh::load_off, "path"_a, nb::call_guard<nb::gil_scoped_release>(),
+             "Reads ASCII OFF; errors name the file and line.")
+        .def_static("parse_off", &mesh::parse_off, "text"_a, "source_name"_a = "<string>",
+                    nb::call_guard<nb::gil_scoped_release>())
+        .def("compute_normal", &mesh::compute_normal, "Area-weighted vertex normals.")
+        .def(
+            "fill_color", [](mesh& me, const rgb& c) { me.fill_color(to_color(c)); }, "color"_a)
+        .def("auto_scale", &mesh::auto_scale, "size"_a,
+             "Centres the bounding box on the origin; its largest side becomes `size`.")
+        .def_prop_ro("vertices",
+                     [](const mesh& me) { return owned_array(flatten_v3(me.vertices), {me.vertices.size(), 3}); },
+                     nb::rv_policy::move)
+        .def_prop_ro("normals",
+                     [](const mesh& me) { return owned_array(flatten_v3(me.normals), {me.normals.size(), 3}); },
+                     nb::rv_policy::move)
+        .def_prop_ro("colors",
+                     [](const mesh& me) { return owned_array(flatten_colors(me.colors), {me.colors.size(), 3}); },
+                     nb::rv_policy::move)
+        .def_prop_ro("face_colors",
+                     [](const mesh& me) {
+                         return owned_array(flatten_colors(me.face_colors), {me.face_colors.size(), 3});
+                     },
+                     nb::rv_policy::move)
+        .def_prop_ro("faces",
+                     [](const mesh& me) {
+                         std::vector<std::int32_t> out;
+                         for (const auto& f : me.faces) out.insert(out.end(), f.begin(), f.end());
+                         return owned_array(std::move(out), {me.faces.size(), 3});
+                     },
+                     nb::rv_policy::move)
+        .def_prop_ro("face_source", [](const mesh& me) {
+            return owned_array(std::vector<std::int32_t>(me.face_source), {me.face_source.size()});
+            },
+            nb::rv_policy::move);
+
+    nb::class_<render_engine>(m, "RenderEngine",
+                              "The lab's projective pipeline: shading and projection per vertex, clipping, the\n"
+                              "z-buffered scanline fill (lab 2.2.8).")
+        .def(nb::init<const camera&, const render_options&>(), "camera"_a, "options"_a = render_options{})
+        .def_static(
+            "project", [](const std::array<double, 3>& x) { return from_v3(render_engine::project(to_v3(x))); }, "x"_a,
+            "The lab's question 7: (x/z, y/z, z) for z > 0.")
+        .def(
+            "render_triangles",
+            [](render_engine& engine, image_drawable_zbuffer& im, const positions_in& positions,
+               const colors_in& colors, const faces_in& faces, std::optional<positions_in> normals,
+               std::optional<colors_in> face_colors, std::optional<shading_parameters> sha,
+               std::optional<light_parameters> light) {
+                if (colors.shape(0) != positions.shape(0))
+                    throw std::invalid_argument("colors: expected one colour per vertex (" +
+                                                std::to_string(positions.shape(0)) + "), got " +
+                                                std::to_string(colors.shape(0)));
+                if (normals && normals->shape(0) != positions.shape(0))
+                    throw std::invalid_argument("normals: expected one normal per vertex (" +
+                                                std::to_string(positions.shape(0)) + "), got " +
+                                                std::to_string(normals->shape(0)));
+                if (face_colors && face_colors->shape(0) != faces.shape(0))
+                    throw std::invalid_argument("face_colors: expected one colour per face (" +
+                                                std::to_string(faces.shape(0)) + "), got " +
+                                                std::to_string(face_colors->shape(0)));
+                if (sha && !normals) throw std::invalid_argument("shading needs normals");
+                triangle_arrays arrays;
+                arrays.positions = positions.data();
+                arrays.normals = normals ? normals->data() : nullptr;
+                arrays.colors = colors.data();
+                arrays.vertex_count = positions.shape(0);
+                arrays.faces = faces.data();
+                arrays.face_count = faces.shape(0);
+                arrays.face_colors = face_colors ? face_colors->data() : nullptr;
+                const light_parameters l = light.value_or(light_parameters{});
+                const shading_parameters* s = sha ? &*sha : nullptr;
+                nb::gil_scoped_release release;
+                engine.render_triangles(im, arrays, s, l);
+            },
+            "image"_a, "positions"_a.noconvert(), "colors"_a.noconvert(), "faces"_a.noconvert(),
+            "normals"_a.noconvert() = nb::none(), "face_colors"_a.noconvert() = nb::none(), "shading"_a = nb::none(),
+            "light"_a = nb::none(),
+            "Draws indexed triangles: positions float64 [V, 3] (world), colors uint8 [V, 3], faces int32 [F, 3];\n"
+            "lit when `shading` is given (then `normals` float64 [V, 3] is required).")
+        .def(
+            "render_lines",
+            [](render_engine& engine, image_drawable_zbuffer& im, const segments_in& positions,
+               const segment_colors_in& colors) {
+                check_batch(positions.shape(0), colors.shape(0), "lines");
+                nb::gil_scoped_release release;
+                engine.render_lines(im, positions.data(), colors.data(), positions.shape(0));
+            },
+            "image"_a, "positions"_a.noconvert(), "colors"_a.noconvert(),
+            "Draws segments: positions float64 [n, 2, 3] (world), colors uint8 [n, 2, 3].")
+        .def("render_mesh", &render_engine::render_mesh, "mesh"_a, "shading"_a, "light"_a, "image"_a,
+             nb::call_guard<nb::gil_scoped_release>(), "The lab's render_mesh (question 9).")
+        .def_prop_ro(
+            "outlines",
+            [](const render_engine& engine) {
+                const std::vector<double>& o = engine.outlines();
+                const std::size_t per = 2 * render_engine::max_outline;
+                return owned_array(std::vector<double>(o), {o.size() / per, render_engine::max_outline, 2});
+            },
+            nb::rv_policy::move,
+            "Per primitive drawn, the outline of its clipped part in integer pixel coordinates: float64\n"
+            "[P, 9, 2], padded with its first point; NaN where nothing was drawn.");
 }

@@ -1,9 +1,11 @@
 // image_drawable: an image the lab's 2D primitives are drawn into (lab 2.2.6, parts I and II), with the
-// primitive-id buffer the cross-check needs to classify differences.
+// primitive-id buffer the cross-check needs to classify differences; image_drawable_zbuffer adds the lab's
+// depth buffer (lab 2.2.7, question 6).
 #pragma once
 
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "algorithm.hpp"
@@ -16,6 +18,15 @@ enum class triangle_fill {
     flat,         // one colour (the first vertex's in batch calls)
     barycentric,  // direct barycentric coordinates from determinant ratios at each pixel
     incremental,  // two successive linear interpolations: along the edges, then along the column
+};
+
+// What a vertex carries into the fragment stage: its colour (channels in 0..255, not yet rounded) and its
+// depth (the lab's view z; ignored without a z-buffer).
+struct fragment_attributes {
+    double r = 0.0, g = 0.0, b = 0.0;
+    double z = 0.0;
+
+    static fragment_attributes from(const color& c, double z = 0.0) { return {double(c.r), double(c.g), double(c.b), z}; }
 };
 
 class image_drawable : public image {
@@ -39,21 +50,62 @@ public:
     // xy holds n triangles as (x0, y0, x1, y1, x2, y2), rgb n colour triples.
     void triangles(const std::int32_t* xy, const std::uint8_t* rgb, std::size_t n, triangle_fill fill);
 
+    // The rasterizers behind every call, for a primitive with attributes and a given id (a clipped 3D
+    // triangle draws several pieces under its one id). The depth test applies when the image has a z-buffer.
+    void raster_line(const p2d& u0, const p2d& u1, const fragment_attributes& a0, const fragment_attributes& a1,
+                     std::int32_t id);
+    void raster_triangle(const p2d u[3], const fragment_attributes a[3], triangle_fill fill, std::int32_t id);
+
     // Each primitive drawn takes the next id (0, 1, 2, ...): the buffer holds the id of the primitive that
     // last wrote each pixel, -1 where none did.
     std::int32_t* primitive_ids() { return primitive_id_.data(); }
     const std::int32_t* primitive_ids() const { return primitive_id_.data(); }
     std::int32_t next_primitive_id() const { return next_id_; }
+    std::int32_t take_primitive_id() { return next_id_++; }
+
+    bool has_depth() const { return !depth_.empty(); }
+
+protected:
+    // The lab's z-buffer (5.1): +inf everywhere to start with.
+    void enable_depth() { depth_.assign(static_cast<std::size_t>(width()) * height(), inf); }
+    std::vector<float> depth_;
 
 private:
+    static constexpr float inf = std::numeric_limits<float>::infinity();
     pixel_window window() const { return {0, 0, width() - 1, height() - 1}; }
-    void write(int x, int y, const color& c, std::int32_t id) {
+    // Writes the fragment when it passes the lab's depth test 0 < z < zbuffer(u) (or always, without a
+    // z-buffer). The depth is stored as float, as in the lab; equal depths keep the first fragment, like GL_LESS.
+    void write(int x, int y, const color& c, std::int32_t id, double z) {
+        const std::size_t i = static_cast<std::size_t>(y) * width() + x;
+        if (!depth_.empty()) {
+            const float zf = static_cast<float>(z);
+            if (!(z > 0.0 && zf < depth_[i])) return;
+            depth_[i] = zf;
+        }
         put(x, y, c);
-        primitive_id_[static_cast<std::size_t>(y) * width() + x] = id;
+        primitive_id_[i] = id;
     }
 
     std::vector<std::int32_t> primitive_id_;
     std::int32_t next_id_ = 0;
+};
+
+// Lab 2.2.7: lines and triangles drawn through the z-buffer, so that what is nearer wins whatever the order.
+class image_drawable_zbuffer : public image_drawable {
+public:
+    image_drawable_zbuffer(int width, int height) : image_drawable(width, height) { enable_depth(); }
+    explicit image_drawable_zbuffer(int side) : image_drawable_zbuffer(side, side) {}
+
+    using image_drawable::line;
+    using image_drawable::triangle;
+    // Question 6: depth interpolated like colour, a fragment kept when 0 < z < zbuffer(u).
+    void line(const p2d& u0, const p2d& u1, const color& c0, const color& c1, double z0, double z1);
+    void triangle(const p2d& u0, const p2d& u1, const p2d& u2, const color& c0, const color& c1, const color& c2,
+                  double z0, double z1, double z2, triangle_fill fill = triangle_fill::barycentric);
+
+    // The depth buffer, row 0 at the top: the lab's view z of the nearest fragment, +inf where none.
+    float* depth() { return depth_.data(); }
+    const float* depth() const { return depth_.data(); }
 };
 
 }  // namespace cpu_renderer

@@ -1,0 +1,79 @@
+#include "projection.hpp"
+
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace cpu_renderer {
+
+namespace {
+constexpr double pi = 3.14159265358979323846;
+
+bool finite(const v3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+}  // namespace
+
+camera camera::look_at(const v3& eye, const v3& target, const v3& up) {
+    if (!finite(eye) || !finite(target) || !finite(up))
+        throw std::invalid_argument("look_at: eye, target and up must be finite");
+    const v3 forward = (target - eye).normalized();
+    if (forward.norm() == 0.0) throw std::invalid_argument("look_at: eye and target are the same point");
+    const v3 right = forward.cross(up).normalized();
+    if (right.norm() < 1e-12) throw std::invalid_argument("look_at: up is parallel to the view direction");
+    camera c;
+    c.eye = eye;
+    c.forward = forward;
+    c.right = right;
+    c.down = forward.cross(right);  // right x down = forward: the lab's right-handed frame
+    return c;
+}
+
+void camera::validate() const {
+    if (!(near > 0.0) || !std::isfinite(near))
+        throw std::invalid_argument("camera.near must be positive and finite, got " + std::to_string(near));
+    if (!(far > near) || !std::isfinite(far))
+        throw std::invalid_argument("camera.far must be finite and greater than near, got " + std::to_string(far));
+    if (projection == projection_kind::perspective && !(fov_y_degrees > 0.0 && fov_y_degrees < 180.0))
+        throw std::invalid_argument("camera.fov_y must be in (0, 180) degrees, got " + std::to_string(fov_y_degrees));
+    if (projection == projection_kind::orthographic && !(ortho_height > 0.0 && std::isfinite(ortho_height)))
+        throw std::invalid_argument("camera.height must be positive, got " + std::to_string(ortho_height));
+}
+
+double camera::focal_pixels(int height) const {
+    if (projection == projection_kind::orthographic) return height / ortho_height;
+    return 0.5 * height / std::tan(0.5 * fov_y_degrees * pi / 180.0);
+}
+
+v3 camera::project(const v3& view, int width, int height) const {
+    const double f = focal_pixels(height);
+    if (projection == projection_kind::orthographic)
+        return {0.5 * width + f * view.x, 0.5 * height + f * view.y, view.z};
+    return {0.5 * width + f * view.x / view.z, 0.5 * height + f * view.y / view.z, view.z};
+}
+
+v3 camera::to_camera(const v3& view) const {
+    if (projection == projection_kind::orthographic) return {0.0, 0.0, -1.0};
+    return (-view).normalized();
+}
+
+std::vector<clip_plane> view_volume(const camera& cam, int width, int height, double guard) {
+    const double f = cam.focal_pixels(height);
+    const double half_w = 0.5 * width + guard, half_h = 0.5 * height + guard;
+    std::vector<clip_plane> planes = {{0, 0, 1, -cam.near}, {0, 0, -1, cam.far}};
+    if (cam.projection == projection_kind::perspective) {
+        // W/2 + f x/z >= -guard  <=>  f x + (W/2 + guard) z >= 0 for z > 0, and likewise for the other sides.
+        planes.push_back({f, 0, half_w, 0});
+        planes.push_back({-f, 0, half_w, 0});
+        planes.push_back({0, f, half_h, 0});
+        planes.push_back({0, -f, half_h, 0});
+    } else {
+        planes.push_back({f, 0, 0, half_w});
+        planes.push_back({-f, 0, 0, half_w});
+        planes.push_back({0, f, 0, half_h});
+        planes.push_back({0, -f, 0, half_h});
+    }
+    return planes;
+}
+
+}  // namespace cpu_renderer

@@ -1,0 +1,209 @@
+#include "render_engine.hpp"
+
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace cpu_renderer {
+
+render_engine::render_engine(const camera& cam, const render_options& options) : camera_(cam), options_(options) {
+    camera_.validate();
+}
+
+v3 render_engine::project(const v3& x) {
+    if (!(x.z > 0.0)) throw std::invalid_argument("project: z must be positive, got " + std::to_string(x.z));
+    return {x.x / x.z, x.y / x.z, x.z};
+}
+
+// Sutherland-Hodgman against each plane of the view volume (GL spec 13.7): a new vertex on an edge takes
+// the attributes interpolated linearly in the camera's frame, where the edge is a straight 3D segment.
+void render_engine::clip(std::vector<clip_vertex>& polygon) const {
+    std::vector<clip_vertex> next;
+    for (const clip_plane& plane : planes_) {
+        if (polygon.empty()) return;
+        next.clear();
+        for (std::size_t i = 0; i < polygon.size(); ++i) {
+            const clip_vertex& a = polygon[i];
+            const clip_vertex& b = polygon[(i + 1) % polygon.size()];
+            const double da = plane.distance(a.view), db = plane.distance(b.view);
+            if (da >= 0.0) next.push_back(a);
+            if ((da >= 0.0) != (db >= 0.0)) {
+                const double t = da / (da - db);
+                fragment_attributes f{(1 - t) * a.attributes.r + t * b.attributes.r,
+                                      (1 - t) * a.attributes.g + t * b.attributes.g,
+                                      (1 - t) * a.attributes.b + t * b.attributes.b, 0.0};
+                const v3 p = a.view + (b.view - a.view) * t;
+                f.z = p.z;
+                next.push_back({p, f});
+            }
+        }
+        polygon.swap(next);
+    }
+}
+
+p2d render_engine::to_pixel(const v3& window) const {
+    // Inside the guard band, so the floor fits an int.
+    return {static_cast<int>(std::floor(window.x)), static_cast<int>(std::floor(window.y))};
+}
+
+void render_engine::add_outline(const std::vector<p2d>& points) {
+    const double nan = std::numeric_limits<double>::quiet_NaN();
+    for (std::size_t k = 0; k < max_outline; ++k) {
+        if (points.empty()) {
+            outlines_.push_back(nan);
+            outlines_.push_back(nan);
+        } else {
+            const p2d& p = points[k < points.size() ? k : 0];
+            outlines_.push_back(p.x);
+            outlines_.push_back(p.y);
+        }
+    }
+}
+
+namespace {
+v3 read_v3(const double* p) {
+    return {p[0], p[1], p[2]};
+}
+bool finite(const v3& v) {
+    return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
+}
+}  // namespace
+
+void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_arrays& arrays,
+                                     const shading_parameters* sha, const light_parameters& light) {
+    width_ = im.width();
+    height_ = im.height();
+    planes_ = view_volume(camera_, width_, height_);
+
+    // Vertex stage: each vertex moved into the camera's frame and shaded once.
+    std::vector<clip_vertex> vertices(arrays.vertex_count);
+    for (std::size_t i = 0; i < arrays.vertex_count; ++i) {
+        const v3 world = read_v3(arrays.positions + 3 * i);
+        if (!finite(world)) throw std::invalid_argument("vertex " + std::to_string(i) + ": coordinates must be finite");
+        const v3 view = camera_.to_view(world);
+        const std::uint8_t* c = arrays.colors + 3 * i;
+        fragment_attributes a{double(c[0]), double(c[1]), double(c[2]), view.z};
+        if (sha != nullptr && arrays.normals != nullptr) {
+            const v3 n = camera_.direction_to_view(read_v3(arrays.normals + 3 * i)).normalized();
+            const shaded_color s = shading(view, n, camera_.to_camera(view), {c[0], c[1], c[2]}, *sha, light);
+            a = {s.r, s.g, s.b, view.z};
+        }
+        vertices[i] = {view, a};
+    }
+
+    std::vector<clip_vertex> polygon;
+    std::vector<p2d> pixels;
+    for (std::size_t f = 0; f < arrays.face_count; ++f) {
+        const std::int32_t id = im.take_primitive_id();
+        const std::int32_t* face = arrays.faces + 3 * f;
+        polygon.clear();
+        for (int k = 0; k < 3; ++k) {
+            if (face[k] < 0 || static_cast<std::size_t>(face[k]) >= arrays.vertex_count)
+                throw std::invalid_argument("face " + std::to_string(f) + ": vertex index " + std::to_string(face[k]) +
+                                            " out of range 0.." + std::to_string(arrays.vertex_count - 1));
+            polygon.push_back(vertices[static_cast<std::size_t>(face[k])]);
+        }
+        if (arrays.face_colors != nullptr) {
+            // The face's colour is the material of its three corners, shaded at each corner when lit.
+            const std::uint8_t* c = arrays.face_colors + 3 * f;
+            for (int k = 0; k < 3; ++k) {
+                clip_vertex& v = polygon[static_cast<std::size_t>(k)];
+                v.attributes = {double(c[0]), double(c[1]), double(c[2]), v.view.z};
+                if (sha != nullptr && arrays.normals != nullptr) {
+                    const std::size_t i = static_cast<std::size_t>(face[k]);
+                    const v3 n = camera_.direction_to_view(read_v3(arrays.normals + 3 * i)).normalized();
+                    const shaded_color s =
+                        shading(v.view, n, camera_.to_camera(v.view), {c[0], c[1], c[2]}, *sha, light);
+                    v.attributes = {s.r, s.g, s.b, v.view.z};
+                }
+            }
+        }
+        if (options_.cull_back_faces) {
+            // Front faces wind counter-clockwise seen from the camera: their normal points towards it.
+            const v3 n = (polygon[1].view - polygon[0].view).cross(polygon[2].view - polygon[0].view);
+            const double facing = camera_.projection == projection_kind::orthographic ? -n.z : -n.dot(polygon[0].view);
+            if (!(facing > 0.0)) {
+                add_outline({});
+                continue;
+            }
+        }
+        clip(polygon);
+        pixels.clear();
+        for (const clip_vertex& v : polygon) pixels.push_back(to_pixel(camera_.project(v.view, width_, height_)));
+        add_outline(pixels);
+        // The clipped polygon is convex: a fan from its first vertex, every piece under the face's id.
+        for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
+            const p2d u[3] = {pixels[0], pixels[k], pixels[k + 1]};
+            const fragment_attributes a[3] = {polygon[0].attributes, polygon[k].attributes, polygon[k + 1].attributes};
+            im.raster_triangle(u, a, options_.fill, id);
+        }
+    }
+}
+
+void render_engine::render_lines(image_drawable_zbuffer& im, const double* positions, const std::uint8_t* colors,
+                                 std::size_t n) {
+    width_ = im.width();
+    height_ = im.height();
+    planes_ = view_volume(camera_, width_, height_);
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::int32_t id = im.take_primitive_id();
+        clip_vertex ends[2];
+        for (int k = 0; k < 2; ++k) {
+            const v3 world = read_v3(positions + 6 * i + 3 * k);
+            if (!finite(world))
+                throw std::invalid_argument("line " + std::to_string(i) + ": coordinates must be finite");
+            const v3 view = camera_.to_view(world);
+            const std::uint8_t* c = colors + 6 * i + 3 * k;
+            ends[k] = {view, {double(c[0]), double(c[1]), double(c[2]), view.z}};
+        }
+        // Clip the segment by the parametric interval inside every plane.
+        double t0 = 0.0, t1 = 1.0;
+        for (const clip_plane& plane : planes_) {
+            const double d0 = plane.distance(ends[0].view), d1 = plane.distance(ends[1].view);
+            if (d0 < 0.0 && d1 < 0.0) t0 = 1.0, t1 = 0.0;
+            else if (d0 < 0.0) t0 = std::max(t0, d0 / (d0 - d1));
+            else if (d1 < 0.0) t1 = std::min(t1, d0 / (d0 - d1));
+        }
+        if (t0 > t1) {
+            add_outline({});
+            continue;
+        }
+        const auto at = [&](double t) {
+            const v3 p = ends[0].view + (ends[1].view - ends[0].view) * t;
+            const fragment_attributes& a = ends[0].attributes;
+            const fragment_attributes& b = ends[1].attributes;
+            return clip_vertex{p, {(1 - t) * a.r + t * b.r, (1 - t) * a.g + t * b.g, (1 - t) * a.b + t * b.b, p.z}};
+        };
+        const clip_vertex a = at(t0), b = at(t1);
+        const p2d u0 = to_pixel(camera_.project(a.view, width_, height_));
+        const p2d u1 = to_pixel(camera_.project(b.view, width_, height_));
+        add_outline({u0, u1});
+        im.raster_line(u0, u1, a.attributes, b.attributes, id);
+    }
+}
+
+void render_engine::render_mesh(const mesh& m, const shading_parameters& sha, const light_parameters& light,
+                                image_drawable_zbuffer* im) {
+    if (im == nullptr) throw std::invalid_argument("render_mesh: no image to draw into");
+    if (m.normals.size() != m.vertices.size())
+        throw std::invalid_argument("render_mesh: the mesh has no normals; call compute_normal first");
+    std::vector<double> positions, normals;
+    std::vector<std::uint8_t> colors;
+    for (std::size_t i = 0; i < m.vertices.size(); ++i) {
+        positions.insert(positions.end(), {m.vertices[i].x, m.vertices[i].y, m.vertices[i].z});
+        normals.insert(normals.end(), {m.normals[i].x, m.normals[i].y, m.normals[i].z});
+        const color& c = i < m.colors.size() ? m.colors[i] : color{255, 255, 255};
+        colors.insert(colors.end(), {c.r, c.g, c.b});
+    }
+    triangle_arrays arrays;
+    arrays.positions = positions.data();
+    arrays.normals = normals.data();
+    arrays.colors = colors.data();
+    arrays.vertex_count = m.vertices.size();
+    arrays.faces = m.faces.empty() ? nullptr : m.faces.front().data();
+    arrays.face_count = m.faces.size();
+    render_triangles(*im, arrays, &sha, light);
+}
+
+}  // namespace cpu_renderer

@@ -1,0 +1,78 @@
+// render_engine: the lab's projective pipeline for 3D triangles, lines and meshes (lab 2.2.8, part III):
+// per vertex, shading (Gouraud) and projection; per triangle, clipping against the view volume and the
+// scanline fill through the z-buffer.
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <vector>
+
+#include "image_drawable.hpp"
+#include "mesh.hpp"
+#include "projection.hpp"
+#include "shading.hpp"
+
+namespace cpu_renderer {
+
+struct render_options {
+    triangle_fill fill = triangle_fill::barycentric;
+    bool cull_back_faces = false;  // off by default, as in the lab; front faces wind counter-clockwise
+};
+
+// Indexed triangles in world coordinates: positions and normals [vertex_count][3], colours
+// [vertex_count][3]; faces [face_count][3]. `normals` may be null when unlit; `face_colors`
+// [face_count][3], when given, replaces the vertex colours of each face.
+struct triangle_arrays {
+    const double* positions = nullptr;
+    const double* normals = nullptr;
+    const std::uint8_t* colors = nullptr;
+    std::size_t vertex_count = 0;
+    const std::int32_t* faces = nullptr;
+    std::size_t face_count = 0;
+    const std::uint8_t* face_colors = nullptr;
+};
+
+class render_engine {
+public:
+    // The most vertices a triangle has after clipping by the six planes of the view volume.
+    static constexpr std::size_t max_outline = 9;
+
+    render_engine(const camera& cam, const render_options& options);
+
+    // Question 7: the lab's perspective projection u = (x/z, y/z), z kept (for z > 0).
+    static v3 project(const v3& x);
+
+    // Draws each face under the next primitive id of the image. Unlit when `sha` is null (vertex colours
+    // as given); otherwise each vertex is shaded once (question 8). Throws std::invalid_argument naming the
+    // face for an index out of range and the vertex for a non-finite coordinate.
+    void render_triangles(image_drawable_zbuffer& im, const triangle_arrays& arrays, const shading_parameters* sha,
+                          const light_parameters& light);
+    // Segments in world coordinates: positions [n][2][3], colours [n][2][3]; clipped, then Bresenham.
+    void render_lines(image_drawable_zbuffer& im, const double* positions, const std::uint8_t* colors, std::size_t n);
+    // Question 9: the lab's render_mesh, through render_triangles.
+    void render_mesh(const mesh& m, const shading_parameters& sha, const light_parameters& light,
+                     image_drawable_zbuffer* im);
+
+    // For each primitive drawn so far, in id order, the outline of its visible (clipped) part in the lab's
+    // integer pixel coordinates: max_outline (x, y) points, the polygon padded by repeating its first point;
+    // all NaN when nothing of it was drawn (culled, or outside the view volume).
+    const std::vector<double>& outlines() const { return outlines_; }
+
+private:
+    struct clip_vertex {
+        v3 view;  // in the camera's frame
+        fragment_attributes attributes;
+    };
+    void clip(std::vector<clip_vertex>& polygon) const;
+    void add_outline(const std::vector<p2d>& points);
+    p2d to_pixel(const v3& window) const;
+
+    camera camera_;
+    render_options options_;
+    std::vector<clip_plane> planes_;
+    int width_ = 0, height_ = 0;
+    std::vector<double> outlines_;
+};
+
+}  // namespace cpu_renderer

@@ -1,0 +1,22 @@
+#include "shading.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace cpu_renderer {
+
+shaded_color shading(const v3& p, const v3& n, const v3& to_camera, const color& c, const shading_parameters& sha,
+                     const light_parameters& light) {
+    const v3 u_light = (light.light_position - p).normalized();
+    const v3 s = n * (2.0 * n.dot(u_light)) - u_light;  // uL mirrored about the normal
+    const double diffuse = std::max(0.0, n.dot(u_light));
+    const double specular = std::pow(std::max(0.0, s.dot(to_camera)), sha.specular_exponent);
+    const auto channel = [&](double material, double light_channel) {
+        const double value = sha.ambient * material + sha.diffuse * diffuse * material +
+                             sha.specular * specular * (light_channel / 255.0);
+        return std::isnan(value) ? 0.0 : std::clamp(value, 0.0, 255.0);
+    };
+    return {channel(c.r, light.light_color.r), channel(c.g, light.light_color.g), channel(c.b, light.light_color.b)};
+}
+
+}  // namespace cpu_renderer

@@ -1,0 +1,38 @@
+// Gouraud shading per vertex (lab 5.3, question 8).
+#pragma once
+
+#include "color.hpp"
+#include "math.hpp"
+
+namespace cpu_renderer {
+
+// The lab's four numbers, shading_parameters(ambient, diffuse, specular, specular_exponent):
+// ka and kd scale the material colour c; ks scales the light colour cL taken in 0..1, so it is in colour
+// units (the lab's main uses ks = 300: a highlight that saturates); ns is the specular exponent.
+struct shading_parameters {
+    double ambient = 0.2;
+    double diffuse = 0.8;
+    double specular = 0.0;
+    double specular_exponent = 1.0;
+};
+
+// The light: a point at `light_position` in the camera's frame (the lab's frame: the camera at the origin
+// looking along +z, x right, y down), of colour `light_color`.
+struct light_parameters {
+    v3 light_position{0.0, 0.0, 0.0};
+    color light_color{255, 255, 255};
+};
+
+// Channel values in 0..255, not yet rounded: the colour varyings of the fragment stage.
+struct shaded_color {
+    double r = 0.0, g = 0.0, b = 0.0;
+};
+
+// I = ka c + kd max(0, <n, uL>) c + ks max(0, <s, t>)^ns cL, each channel clamped to 0..255, where p and n
+// are the vertex position and unit normal in the camera's frame, uL the unit vector from p to the light, s
+// uL mirrored about n and t the unit vector from p to the camera (`to_camera`). A zero normal gives ambient
+// only; pow(0, 0) is 1.
+shaded_color shading(const v3& p, const v3& n, const v3& to_camera, const color& c, const shading_parameters& sha,
+                     const light_parameters& light);
+
+}  // namespace cpu_renderer
