@@ -6,9 +6,21 @@ import time
 
 import numpy as np
 
-from cpu_renderer._core import ImageDrawable, TriangleFill
+import numpy.typing as npt
+
+from cpu_renderer._core import (
+    Camera,
+    ImageDrawable,
+    ImageDrawableZBuffer,
+    LightParameters,
+    Projection,
+    RenderEngine,
+    RenderOptions,
+    ShadingParameters,
+    TriangleFill,
+)
 from cpu_renderer.frame import Frame
-from scenes.model import Scene
+from scenes.model import CameraSpec, Scene
 
 _FILLS = {"barycentric": TriangleFill.BARYCENTRIC, "incremental": TriangleFill.INCREMENTAL}
 
@@ -16,10 +28,11 @@ _FILLS = {"barycentric": TriangleFill.BARYCENTRIC, "incremental": TriangleFill.I
 def render_scene(scene: Scene) -> Frame:
     """Draw `scene` as the lab does: triangles first (ids 0..T-1), then lines (ids T..T+L-1).
 
-    A 2D scene gets no depth buffer: the frame's depth is None.
+    A 2D scene gets no depth buffer: the frame's depth is None. A 3D scene goes through the lab's projective
+    pipeline (render_scene_3d).
     """
-    if scene.needs_depth:
-        raise NotImplementedError(f"{scene.id}: the CPU renderer does not draw stage {scene.stage!r} yet")
+    if scene.is_3d:
+        return render_scene_3d(scene)[0]
     started = time.perf_counter()
     image = ImageDrawable(scene.width, scene.height)
     image.fill(scene.background)
@@ -36,6 +49,52 @@ def render_scene(scene: Scene) -> Frame:
         primitive_id=image.primitive_ids,
         timings={"render": elapsed},
     )
+
+
+def make_camera(spec: CameraSpec) -> Camera:
+    """The C++ camera of a scene's camera section."""
+    projection = Projection.PERSPECTIVE if spec.projection == "perspective" else Projection.ORTHOGRAPHIC
+    options = {"projection": projection, "fov_y": spec.fov_y, "height": spec.height, "near": spec.near, "far": spec.far}
+    if spec.type == "lab":
+        return Camera(**options)
+    return Camera.look_at(spec.eye, spec.target, spec.up, **options)
+
+
+def render_scene_3d(scene: Scene) -> tuple[Frame, npt.NDArray[np.float64]]:
+    """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer.
+
+    Returns the frame and the outline of every primitive's clipped part in pixel coordinates [P, 9, 2].
+    """
+    from scenes.geometry import scene_geometry
+
+    started = time.perf_counter()
+    geometry = scene_geometry(scene)
+    resolved = time.perf_counter()
+    image = ImageDrawableZBuffer(scene.width, scene.height)
+    image.fill(scene.background)
+    engine = RenderEngine(make_camera(scene.camera), RenderOptions(_FILLS[scene.interpolation], scene.cull_back_faces))
+    lighting = scene.lighting
+    if lighting is None:
+        engine.render_triangles(image, geometry.positions, geometry.colors, geometry.faces)
+    else:
+        engine.render_triangles(
+            image,
+            geometry.positions,
+            geometry.colors,
+            geometry.faces,
+            normals=geometry.normals,
+            shading=ShadingParameters(lighting.ambient, lighting.diffuse, lighting.specular, lighting.exponent),
+            light=LightParameters(lighting.light_position, lighting.light_color),
+        )
+    engine.render_lines(image, geometry.line_positions, geometry.line_colors)
+    finished = time.perf_counter()
+    frame = Frame(
+        color=image.pixels,
+        depth=image.depth,
+        primitive_id=image.primitive_ids,
+        timings={"render": finished - resolved, "scene_geometry": resolved - started},
+    )
+    return frame, engine.outlines
 
 
 def frame_copy(frame: Frame) -> Frame:

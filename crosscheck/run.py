@@ -15,8 +15,8 @@ from cpu_renderer.io import save_image
 from cpu_renderer.render import render_scene
 from reference.context import GLUnavailableError
 from reports.compare import Primitives, compare
-from reports.images import class_mask, heat_map, ssim_image
-from reports.tolerance import tolerance_for
+from reports.images import class_mask, depth_error_image, heat_map, ssim_image
+from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, tolerance_for
 from scenes.loader import load_scene
 from scenes.model import Scene
 
@@ -126,7 +126,7 @@ def process_scene(path: Path) -> dict[str, Any]:
                 result["references"][name] = {"skipped": why, "passed": True}
                 continue
         reference = renderer.render(scene)
-        comparison = compare(candidate, reference, name, scene, tolerance, primitives)
+        comparison = compare(candidate, reference, name, scene, tolerance, primitives, DEPTH_RELATIVE_TOLERANCE)
         outcome = comparison.metrics()
         outcome["timings"] = reference.timings
         outcome["gl"] = renderer.info.as_dict()
@@ -136,6 +136,9 @@ def process_scene(path: Path) -> dict[str, Any]:
             "ssim": write(f"{name}-ssim", ssim_image(comparison.ssim_map, reference.color.shape[:2])),
             "classes": write(f"{name}-classes", class_mask(comparison.class_map, candidate.color)),
         }
+        if comparison.depth is not None:
+            shape = reference.color.shape[:2]
+            outcome["images"]["depth"] = write(f"{name}-depth", depth_error_image(comparison.depth.error_map, shape))
         result["references"][name] = outcome
     result["passed"] = all(o.get("passed", False) for o in result["references"].values())
     return result

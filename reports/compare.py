@@ -27,12 +27,20 @@ _UNKNOWN = -2  # drawn, by a primitive the renderer did not report
 class Primitives:
     """The screen-space geometry of a scene's primitives, indexed by primitive id, for classification."""
 
-    starts: npt.NDArray[np.float64]  # [P, 3, 2]: the start of each boundary segment (a line repeats its one)
-    ends: npt.NDArray[np.float64]  # [P, 3, 2]
+    starts: npt.NDArray[np.float64]  # [P, K, 2]: the start of each boundary segment (a line repeats its one)
+    ends: npt.NDArray[np.float64]  # [P, K, 2]
     is_line: npt.NDArray[np.bool_]  # [P]
 
     @staticmethod
     def from_scene(scene: Scene) -> Primitives:
+        if scene.is_3d:
+            from cpu_renderer.render import render_scene_3d
+
+            # The CPU renderer's own projection and clipping give each primitive's outline in pixels.
+            frame, outlines = render_scene_3d(scene)
+            from scenes.geometry import scene_geometry
+
+            return Primitives.from_outlines(outlines, scene_geometry(scene).triangle_count)
         tri_xy, _ = scene.triangle_arrays()
         line_xy, _ = scene.line_arrays()
         tri = tri_xy.astype(np.float64)
@@ -40,6 +48,15 @@ class Primitives:
         ends = [np.roll(tri, -1, axis=1), np.repeat(line_xy[:, 1:].astype(np.float64), 3, axis=1)]
         is_line = np.concatenate([np.zeros(len(tri), bool), np.ones(len(line_xy), bool)])
         return Primitives(np.concatenate(starts), np.concatenate(ends), is_line)
+
+    @staticmethod
+    def from_outlines(outlines: npt.NDArray[np.float64], triangle_count: int) -> Primitives:
+        """Closed outlines [P, K, 2] (NaN where nothing was drawn, kept far away); the first triangle_count are
+        triangles, the rest segments (whose outline is the segment there and back)."""
+        starts = np.where(np.isfinite(outlines), outlines, 1e12)
+        ends = np.roll(starts, -1, axis=1)
+        is_line = np.arange(len(outlines)) >= triangle_count
+        return Primitives(starts, ends, is_line)
 
     def __len__(self) -> int:
         return len(self.is_line)
@@ -82,6 +99,52 @@ class Primitives:
 
 
 @dataclass
+class DepthComparison:
+    """The two depth buffers (the lab's view z) where both sides drew the same primitive."""
+
+    compared: int  # pixels where both drew the same primitive
+    max_error: float  # view-space units
+    max_relative: float  # |dz| / z
+    tolerance: float  # the relative error allowed
+    error_map: npt.NDArray[np.float32] = field(repr=False)  # relative error, NaN where not compared
+
+    @property
+    def passed(self) -> bool:
+        return self.max_relative <= self.tolerance
+
+    def metrics(self) -> dict[str, Any]:
+        return {
+            "compared_pixels": self.compared,
+            "max_error": self.max_error,
+            "max_relative_error": self.max_relative,
+            "relative_tolerance": self.tolerance,
+            "passed": self.passed,
+        }
+
+
+def compare_depth(candidate: Frame, reference: Frame, tolerance: float) -> DepthComparison | None:
+    if candidate.depth is None or reference.depth is None:
+        return None
+    a_ids, b_ids = candidate.primitive_id, reference.primitive_id
+    both = np.isfinite(candidate.depth) & np.isfinite(reference.depth)
+    if a_ids is not None and b_ids is not None:
+        both &= (a_ids == b_ids) & (a_ids >= 0)
+    a = candidate.depth.astype(np.float64)
+    b = reference.depth.astype(np.float64)
+    error = np.full(a.shape, np.nan)
+    error[both] = np.abs(a[both] - b[both])
+    relative = np.where(both, error / np.maximum(np.abs(b), 1e-30), np.nan)
+    count = int(both.sum())
+    return DepthComparison(
+        compared=count,
+        max_error=float(np.nanmax(error)) if count else 0.0,
+        max_relative=float(np.nanmax(relative)) if count else 0.0,
+        tolerance=tolerance,
+        error_map=relative.astype(np.float32),
+    )
+
+
+@dataclass
 class Comparison:
     """The comparison of a candidate frame (the CPU renderer) against one reference."""
 
@@ -99,9 +162,11 @@ class Comparison:
     diff: npt.NDArray[np.uint8] = field(repr=False)  # per-channel absolute difference [H, W, 3]
     class_map: npt.NDArray[np.int8] = field(repr=False)  # CLASS_INDEX per pixel, -1 where equal
     ssim_map: npt.NDArray[np.float64] | None = field(repr=False, default=None)
+    depth: DepthComparison | None = None
 
     def metrics(self) -> dict[str, Any]:
         return {
+            "depth": None if self.depth is None else self.depth.metrics(),
             "reference": self.reference,
             "differing_pixels": self.differing,
             "differing_share": self.share,
@@ -154,8 +219,9 @@ def classify(
     ys, xs = np.nonzero(differs)
     if len(ys) == 0:
         return class_map
-    a = _primitive_ids(candidate, background)[ys, xs].astype(np.int64)
-    b = _primitive_ids(reference, background)[ys, xs].astype(np.int64)
+    id_maps = (_primitive_ids(candidate, background), _primitive_ids(reference, background))
+    a = id_maps[0][ys, xs].astype(np.int64)
+    b = id_maps[1][ys, xs].astype(np.int64)
     # An unreported primitive matches whatever the other side drew there.
     a = np.where((a == _UNKNOWN) & (b >= 0), b, a)
     b = np.where((b == _UNKNOWN) & (a >= 0), a, b)
@@ -168,7 +234,10 @@ def classify(
             out[known] = primitives.edge_distance(points[known], ids[known]) <= EDGE_DISTANCE
         unknown = mask & (ids < 0)
         if unknown.any():
-            out[unknown] = primitives.nearest_edge_distance(points[unknown]) <= EDGE_DISTANCE
+            if len(primitives) <= 256:
+                out[unknown] = primitives.nearest_edge_distance(points[unknown]) <= EDGE_DISTANCE
+            else:  # a large mesh: the primitives either side drew around the pixel are the candidates
+                out[unknown] = _near_neighbour_edge(primitives, points[unknown], ys[unknown], xs[unknown], id_maps)
         return out
 
     classes = np.full(len(ys), CLASS_INDEX["coverage"], dtype=np.int8)
@@ -177,7 +246,7 @@ def classify(
     rest = ~same
     edge = rest & (near_edge(a, rest) | near_edge(b, rest))
     classes[edge] = CLASS_INDEX["edge"]
-    both_drawn = rest & (a != -1) & (b != -1)
+    both_drawn = rest & ~edge & (a != -1) & (b != -1)
     if has_depth:
         classes[both_drawn] = CLASS_INDEX["depth_order"]
     one_sided = rest & ((a == -1) != (b == -1))
@@ -186,6 +255,26 @@ def classify(
     classes[endpoint] = CLASS_INDEX["endpoint"]
     class_map[ys, xs] = classes
     return class_map
+
+
+def _near_neighbour_edge(
+    primitives: Primitives,
+    points: npt.NDArray[np.float64],
+    ys: npt.NDArray[np.intp],
+    xs: npt.NDArray[np.intp],
+    id_maps: tuple[npt.NDArray[np.int32], npt.NDArray[np.int32]],
+) -> npt.NDArray[np.bool_]:
+    """Whether each point lies within EDGE_DISTANCE of the edge of a primitive drawn in its 5x5 neighbourhood."""
+    near = np.zeros(len(points), bool)
+    for ids in id_maps:
+        padded = np.pad(ids, 2, constant_values=-1)
+        for dy in range(5):
+            for dx in range(5):
+                neighbour = padded[ys + dy, xs + dx].astype(np.int64)
+                ok = (neighbour >= 0) & ~near
+                if ok.any():
+                    near[ok] = primitives.edge_distance(points[ok], neighbour[ok]) <= EDGE_DISTANCE
+    return near
 
 
 def _deviation_ok(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int) -> npt.NDArray[np.bool_]:
@@ -241,6 +330,7 @@ def compare(
     scene: Scene,
     tolerance: Tolerance,
     primitives: Primitives | None = None,
+    depth_tolerance: float = 0.0,
 ) -> Comparison:
     if candidate.color.shape != reference.color.shape:
         raise ValueError(
@@ -256,6 +346,12 @@ def compare(
     mse = float((diff.astype(np.float64) ** 2).mean())
     ssim_value, ssim_map = ssim(a, b)
     passed, reason = judge(tolerance, error, class_map, a, b)
+    depth = compare_depth(candidate, reference, depth_tolerance) if scene.needs_depth else None
+    if depth is not None and not depth.passed:
+        passed = False
+        reason += f"; depth off by up to {depth.max_relative:.2e} relative (allowed {depth.tolerance:.0e})"
+    elif depth is not None:
+        reason += f"; depth within {depth.tolerance:.0e} relative on {depth.compared} pixels"
     return Comparison(
         reference=reference_name,
         differing=int(differs.sum()),
@@ -271,4 +367,5 @@ def compare(
         diff=diff.astype(np.uint8),
         class_map=class_map,
         ssim_map=ssim_map,
+        depth=depth,
     )

@@ -45,3 +45,22 @@ def class_mask(class_map: npt.NDArray[np.int8], context: npt.NDArray[np.uint8]) 
     for index, name in enumerate(CLASSES):
         out[class_map == index] = CLASS_COLORS[name]
     return out
+
+
+def depth_error_image(relative: npt.NDArray[np.float32] | None, shape: tuple[int, int]) -> npt.NDArray[np.uint8]:
+    """The relative depth difference where both sides drew the same primitive, on the same logarithmic ramp
+    from 1e-7 (dark red) to 1e-1 (white); black where equal, dark blue where not compared."""
+    out = np.zeros((*shape, 3), dtype=np.uint8)
+    if relative is None:
+        return out
+    compared = np.isfinite(relative)
+    out[~compared] = (20, 24, 48)
+    value = np.where(compared, relative, 0.0).astype(np.float64)
+    t = np.where(value > 0, 1 + (np.log10(np.maximum(value, 1e-7)) + 7) / 6 * (len(_RAMP) - 2), 0.0)
+    t = np.clip(t, 0, len(_RAMP) - 1)
+    low = np.floor(t).astype(int)
+    high = np.minimum(low + 1, len(_RAMP) - 1)
+    frac = (t - low)[..., None]
+    ramp = (_RAMP[low] * (1 - frac) + _RAMP[high] * frac).round().astype(np.uint8)
+    out[compared] = ramp[compared]
+    return out

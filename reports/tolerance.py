@@ -17,7 +17,20 @@ STAGE_DEFAULTS: dict[str, Tolerance] = {
     # Direct barycentric weights are GL's noperspective weights at the same pixel centre; we evaluate in double,
     # GL in float32, so a value within float rounding of a .5 boundary may round either way: 1 LSB.
     "interpolation": Tolerance("edge", 1, "barycentric in double vs GL's float32 varyings: 1 LSB of rounding"),
+    # The 3D stages snap projected vertices to the lab's integer pixels on both sides and interpolate colour in
+    # screen space, so they inherit the 2D rules: Bresenham edges against GL's pixel-centre rule (edge pixels
+    # excused), and 1 LSB where GL's float32 varyings and our double round a .5 boundary differently. The
+    # vertex colour itself is computed in float32 by GLSL and in double here (another part in 10^7).
+    "zbuffer": Tolerance("edge", 1, "Bresenham edges vs GL's pixel-centre rule; float32 vs double rounding"),
+    "projection": Tolerance("edge", 1, "as zbuffer; GL's float32 transform may floor a vertex differently"),
+    "shading": Tolerance("edge", 1, "Gouraud colours in GLSL float32 vs C++ double: 1 LSB of rounding"),
+    "mesh": Tolerance("edge", 1, "as shading; many small triangles make most differences edge pixels"),
 }
+
+# Depth: both sides interpolate the lab's view z in screen space between the same snapped vertices; GL does
+# it in float32 (a varying, about 6e-8 relative per operation over a handful of operations) and we in double
+# stored as float32 (3e-8). 1e-5 relative leaves room for the float32 transform of the vertex itself.
+DEPTH_RELATIVE_TOLERANCE = 1e-5
 
 
 def tolerance_for(scene: Scene) -> Tolerance:

@@ -10,21 +10,34 @@ from typing import Any
 import tomllib
 
 from scenes.model import (
+    CAMERA_TYPES,
     INTERPOLATIONS,
+    PROCEDURAL_MESHES,
+    PROJECTIONS,
     RGB,
     STAGES,
+    STAGES_2D,
     TOLERANCE_MODELS,
+    CameraSpec,
+    Lighting,
     Line2D,
+    Line3D,
+    MeshInstance,
     Point2D,
     Scene,
     Tolerance,
     Triangle2D,
+    Triangle3D,
+    Vec3,
 )
 
 LIBRARY = Path(__file__).resolve().parent
 MAX_SIDE = 16384
 # Pixel coordinates of 2D primitives: far outside any image is allowed (clipping), but not past what int32 holds.
 MAX_COORDINATE = 2**31 - 1
+# World coordinates of 3D primitives: finite, and small enough that squaring them stays finite in float32 on the GL
+# side (float32 overflows near 3.4e38).
+MAX_WORLD = 1e18
 
 
 class SceneError(ValueError):
@@ -110,6 +123,41 @@ def _point(fields: _Fields, key: str, value: Any) -> Point2D:
     return (x, y)
 
 
+def _real(fields: _Fields, key: str, value: Any, lo: float, hi: float) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        fields.fail(key, f"expected a number in {lo:g}..{hi:g}, got {_kind(value)} {value!r}")
+    if not math.isfinite(value) or not lo <= value <= hi:
+        fields.fail(key, f"expected a finite number in {lo:g}..{hi:g}, got {value}")
+    return float(value)
+
+
+def _vec3(fields: _Fields, key: str, value: Any, what: str = "a point [x, y, z]") -> Vec3:
+    if not isinstance(value, list) or len(value) != 3:
+        got = f"{len(value)} values" if isinstance(value, list) else _kind(value)
+        fields.fail(key, f"expected {what}, got {got}")
+    x, y, z = (_real(fields, f"{key}[{i}]", v, -MAX_WORLD, MAX_WORLD) for i, v in enumerate(value))
+    return (x, y, z)
+
+
+def _vec3_list(fields: _Fields, name: str, count: int, what: str) -> tuple[Vec3, ...]:
+    value = fields.get(name, required=True)
+    if not isinstance(value, list) or len(value) != count:
+        got = f"{len(value)}" if isinstance(value, list) else _kind(value)
+        fields.fail(fields.key(name), f"expected {count} {what}, got {got}")
+    return tuple(_vec3(fields, f"{fields.key(name)}[{i}]", p) for i, p in enumerate(value))
+
+
+def _number(fields: _Fields, name: str, default: float, lo: float, hi: float) -> float:
+    return _real(fields, fields.key(name), fields.get(name, default), lo, hi)
+
+
+def _boolean(fields: _Fields, name: str, default: bool) -> bool:
+    value = fields.get(name, default)
+    if not isinstance(value, bool):
+        fields.fail(fields.key(name), f"expected true or false, got {_kind(value)} {value!r}")
+    return bool(value)
+
+
 def _colors(fields: _Fields, count: int) -> tuple[tuple[RGB, ...], bool]:
     """`color = [r, g, b]` (one for all vertices, flat) or `colors = [[r, g, b], ...]` (one per vertex)."""
     has_one, has_many = "color" in fields.table, "colors" in fields.table
@@ -136,13 +184,20 @@ def _array_of_tables(fields: _Fields, name: str) -> Iterator[_Fields]:
 def parse_scene(data: dict[str, Any], source: str, path: Path | None = None) -> Scene:
     """Validate a parsed TOML document; `source` names it in errors."""
     top = _Fields(source, "", data)
-    top.check_keys(("scene", "lines", "triangles", "tolerance"))
     if "scene" not in data:
         top.fail("scene", "missing required table [scene]")
     head = _Fields(source, "scene", data["scene"])
-    head.check_keys(("name", "stage", "description", "size", "background", "interpolation"))
-    name = head.string("name", required=True)
     stage = head.string("stage", required=True, choices=STAGES)
+    is_3d = stage not in STAGES_2D
+    if is_3d:
+        top.check_keys(("scene", "camera", "light", "shading", "lines", "triangles", "meshes", "tolerance"))
+        head.check_keys(
+            ("name", "stage", "description", "size", "background", "interpolation", "cull_back_faces")
+        )
+    else:
+        top.check_keys(("scene", "lines", "triangles", "tolerance"))
+        head.check_keys(("name", "stage", "description", "size", "background", "interpolation"))
+    name = head.string("name", required=True)
     width, height = _int_list(
         head,
         "scene.size",
@@ -154,6 +209,9 @@ def parse_scene(data: dict[str, Any], source: str, path: Path | None = None) -> 
     )
     background = _color(head, "scene.background", head.get("background", [255, 255, 255]))
     interpolation = head.string("interpolation", "barycentric", choices=INTERPOLATIONS)
+    tolerance = _tolerance(source, data)
+    if is_3d:
+        return _parse_3d(top, head, path, name, stage, (width, height), background, interpolation, tolerance)
 
     lines = []
     for f in _array_of_tables(top, "lines"):
@@ -176,17 +234,6 @@ def parse_scene(data: dict[str, Any], source: str, path: Path | None = None) -> 
     if not lines and not triangles:
         top.fail("scene", "the scene draws nothing: add [[lines]] or [[triangles]]")
 
-    tolerance = None
-    if "tolerance" in data:
-        t = _Fields(source, "tolerance", data["tolerance"])
-        t.check_keys(("model", "lsb", "reason"))
-        model = t.string("model", required=True, choices=TOLERANCE_MODELS)
-        lsb = t.integer("lsb", 0, 0, 255)
-        reason = t.string("reason", required=True)
-        if not reason.strip():
-            t.fail("tolerance.reason", "an overridden tolerance needs a reason")
-        tolerance = Tolerance(model, lsb, reason)
-
     return Scene(
         name=name,
         stage=stage,
@@ -196,6 +243,177 @@ def parse_scene(data: dict[str, Any], source: str, path: Path | None = None) -> 
         interpolation=interpolation,
         lines=tuple(lines),
         triangles=tuple(triangles),
+        tolerance=tolerance,
+        path=path,
+    )
+
+
+def _tolerance(source: str, data: dict[str, Any]) -> Tolerance | None:
+    if "tolerance" not in data:
+        return None
+    t = _Fields(source, "tolerance", data["tolerance"])
+    t.check_keys(("model", "lsb", "reason"))
+    model = t.string("model", required=True, choices=TOLERANCE_MODELS)
+    lsb = t.integer("lsb", 0, 0, 255)
+    reason = t.string("reason", required=True)
+    if not reason.strip():
+        t.fail("tolerance.reason", "an overridden tolerance needs a reason")
+    return Tolerance(model, lsb, reason)
+
+
+def _camera(top: _Fields) -> CameraSpec:
+    if "camera" not in top.table:
+        return CameraSpec()
+    f = _Fields(top.source, "camera", top.table["camera"])
+    kind = f.string("type", "lab", choices=CAMERA_TYPES)
+    common = ("type", "projection", "fov_y", "height", "near", "far")
+    f.check_keys(common + (("eye", "target", "up") if kind == "look_at" else ()))
+    near = _number(f, "near", 0.1, 1e-9, 1e12)
+    far = _number(f, "far", 100.0, 1e-9, 1e15)
+    if far <= near:
+        f.fail("camera.far", f"expected far > near ({near:g}), got {far:g}")
+    spec = CameraSpec(
+        type=kind,
+        projection=f.string("projection", "perspective", choices=PROJECTIONS),
+        fov_y=_number(f, "fov_y", 60.0, 1e-3, 179.0),
+        height=_number(f, "height", 2.0, 1e-9, 1e12),
+        near=near,
+        far=far,
+    )
+    if kind == "look_at":
+        eye = _vec3(f, "camera.eye", f.get("eye", required=True))
+        target = _vec3(f, "camera.target", f.get("target", required=True))
+        up = _vec3(f, "camera.up", f.get("up", [0.0, 1.0, 0.0]), "a direction [x, y, z]")
+        forward = [t - e for t, e in zip(target, eye, strict=True)]
+        if not any(forward):
+            f.fail("camera.target", "the target is the eye: the camera looks nowhere")
+        cross = (
+            forward[1] * up[2] - forward[2] * up[1],
+            forward[2] * up[0] - forward[0] * up[2],
+            forward[0] * up[1] - forward[1] * up[0],
+        )
+        if math.hypot(*cross) <= 1e-12 * math.hypot(*forward) * max(math.hypot(*up), 1e-300):
+            f.fail("camera.up", "up is parallel to the view direction (or zero)")
+        spec = CameraSpec(**{**spec.__dict__, "eye": eye, "target": target, "up": up})
+    return spec
+
+
+def _lighting(top: _Fields) -> Lighting | None:
+    has_shading, has_light = "shading" in top.table, "light" in top.table
+    if not has_shading and not has_light:
+        return None
+    if has_shading != has_light:
+        top.fail("shading" if has_light else "light", "[shading] and [light] go together: give both or neither")
+    sha = _Fields(top.source, "shading", top.table["shading"])
+    sha.check_keys(("ambient", "diffuse", "specular", "exponent"))
+    light = _Fields(top.source, "light", top.table["light"])
+    light.check_keys(("position", "color"))
+    return Lighting(
+        ambient=_number(sha, "ambient", 0.2, 0.0, 1e6),
+        diffuse=_number(sha, "diffuse", 0.8, 0.0, 1e6),
+        specular=_number(sha, "specular", 0.0, 0.0, 1e6),
+        exponent=_number(sha, "exponent", 1.0, 0.0, 1e7),
+        light_position=_vec3(light, "light.position", light.get("position", required=True)),
+        light_color=_color(light, "light.color", light.get("color", [255, 255, 255])),
+    )
+
+
+def _mesh(f: _Fields, scene_path: Path | None) -> MeshInstance:
+    f.check_keys(
+        ("file", "cgal", "procedural", "segments", "radii", "color", "patches", "auto_scale", "rotate", "translate")
+    )
+    sources = [k for k in ("file", "cgal", "procedural") if k in f.table]
+    if len(sources) != 1:
+        f.fail(f.where, "expected exactly one of 'file' (an OFF path), 'cgal' (a CGAL mesh name) or 'procedural'")
+    path: Path | None = None
+    procedural: str | None = None
+    if sources[0] == "file":
+        given = f.string("file")
+        base = scene_path.parent if scene_path is not None else Path.cwd()
+        path = (base / given).resolve()
+        if not path.is_file():
+            f.fail(f.key("file"), f"no such mesh file: {path}")
+        source = f"file:{given}"
+    elif sources[0] == "cgal":
+        from scenes.meshes import cgal_mesh_path
+
+        name = f.string("cgal")
+        try:
+            path = cgal_mesh_path(name)
+        except (LookupError, OSError) as error:
+            f.fail(f.key("cgal"), str(error))
+        source = f"cgal:{name}"
+    else:
+        procedural = f.string("procedural", choices=PROCEDURAL_MESHES)
+        source = f"procedural:{procedural}"
+    seg = _int_list(f, f.key("segments"), f.get("segments", [16, 12]), 2, 3, 1024, "[u, v] segment counts in 3..1024")
+    radii = f.get("radii", [1.0, 0.35])
+    if not isinstance(radii, list) or len(radii) != 2:
+        f.fail(f.key("radii"), "expected [major, minor] torus radii")
+    major, minor = (_real(f, f"{f.key('radii')}[{i}]", r, 1e-9, 1e9) for i, r in enumerate(radii))
+    scale = f.get("auto_scale")
+    return MeshInstance(
+        source=source,
+        path=path,
+        procedural=procedural,
+        segments=(seg[0], seg[1]),
+        radii=(major, minor),
+        color=_color(f, f.key("color"), f.get("color", [255, 0, 0])),
+        patches=_boolean(f, "patches", False),
+        auto_scale=None if scale is None else _real(f, f.key("auto_scale"), scale, 1e-9, 1e9),
+        rotate=_vec3(f, f.key("rotate"), f.get("rotate", [0, 0, 0]), "angles [x, y, z] in degrees"),
+        translate=_vec3(f, f.key("translate"), f.get("translate", [0, 0, 0]), "an offset [x, y, z]"),
+    )
+
+
+def _parse_3d(
+    top: _Fields,
+    head: _Fields,
+    path: Path | None,
+    name: str,
+    stage: str,
+    size: tuple[int, int],
+    background: RGB,
+    interpolation: str,
+    tolerance: Tolerance | None,
+) -> Scene:
+    lines = []
+    for f in _array_of_tables(top, "lines"):
+        f.check_keys(("from", "to", "color", "colors"))
+        start = _vec3(f, f.key("from"), f.get("from", required=True))
+        end = _vec3(f, f.key("to"), f.get("to", required=True))
+        colors, _ = _colors(f, 2)
+        lines.append(Line3D(start, end, (colors[0], colors[1])))
+    triangles = []
+    for f in _array_of_tables(top, "triangles"):
+        f.check_keys(("vertices", "color", "colors", "normals"))
+        v = _vec3_list(f, "vertices", 3, "vertices [x, y, z]")
+        normals = _vec3_list(f, "normals", 3, "normals [x, y, z]") if "normals" in f.table else None
+        colors, flat = _colors(f, 3)
+        triangles.append(
+            Triangle3D(
+                (v[0], v[1], v[2]),
+                (colors[0], colors[1], colors[2]),
+                flat,
+                None if normals is None else (normals[0], normals[1], normals[2]),
+            )
+        )
+    meshes = [_mesh(f, path) for f in _array_of_tables(top, "meshes")]
+    if not lines and not triangles and not meshes:
+        top.fail("scene", "the scene draws nothing: add [[triangles]], [[meshes]] or [[lines]]")
+    return Scene(
+        name=name,
+        stage=stage,
+        size=size,
+        background=background,
+        description=head.string("description"),
+        interpolation=interpolation,
+        lines_3d=tuple(lines),
+        triangles_3d=tuple(triangles),
+        meshes=tuple(meshes),
+        camera=_camera(top),
+        lighting=_lighting(top),
+        cull_back_faces=_boolean(head, "cull_back_faces", False),
         tolerance=tolerance,
         path=path,
     )

@@ -24,8 +24,14 @@ STAGES = (
 TOLERANCE_MODELS = ("exact", "lsb", "edge", "deviation")
 INTERPOLATIONS = ("barycentric", "incremental")
 
+STAGES_2D = ("lines", "triangles", "interpolation")
+PROJECTIONS = ("perspective", "orthographic")
+CAMERA_TYPES = ("lab", "look_at")
+PROCEDURAL_MESHES = ("sphere", "torus", "cube")
+
 RGB = tuple[int, int, int]
 Point2D = tuple[int, int]
+Vec3 = tuple[float, float, float]
 
 
 @dataclass(frozen=True)
@@ -44,6 +50,70 @@ class Triangle2D:
     vertices: tuple[Point2D, Point2D, Point2D]
     colors: tuple[RGB, RGB, RGB]
     flat: bool
+
+
+@dataclass(frozen=True)
+class Line3D:
+    """A segment between two world points; colour (and the lab's view z) interpolated along it."""
+
+    start: Vec3
+    end: Vec3
+    colors: tuple[RGB, RGB]
+
+
+@dataclass(frozen=True)
+class Triangle3D:
+    """A world-space triangle; `normals` per vertex, or None for the face normal (when lit)."""
+
+    vertices: tuple[Vec3, Vec3, Vec3]
+    colors: tuple[RGB, RGB, RGB]
+    flat: bool
+    normals: tuple[Vec3, Vec3, Vec3] | None = None
+
+
+@dataclass(frozen=True)
+class MeshInstance:
+    """A mesh placed in the scene: an OFF file, a CGAL mesh by name, or a procedural one, then transformed:
+    auto-scaled (the lab's auto_scale: centred, largest side `auto_scale`), rotated (degrees about x, then y,
+    then z) and translated."""
+
+    source: str  # what the scene file said: "file:...", "cgal:NAME" or "procedural:NAME"
+    path: Path | None = None  # the resolved OFF file, when there is one
+    procedural: str | None = None
+    segments: tuple[int, int] = (16, 12)
+    radii: tuple[float, float] = (1.0, 0.35)  # torus: major, minor
+    color: RGB = (255, 0, 0)
+    patches: bool = False  # colour each face (of a procedural mesh: each quad) to show the triangulation
+    auto_scale: float | None = None
+    rotate: Vec3 = (0.0, 0.0, 0.0)
+    translate: Vec3 = (0.0, 0.0, 0.0)
+
+
+@dataclass(frozen=True)
+class CameraSpec:
+    """The lab's camera (origin, x right, y down, looking along +z) or a look-at camera."""
+
+    type: str = "lab"
+    projection: str = "perspective"
+    fov_y: float = 60.0
+    height: float = 2.0  # orthographic: the visible height in world units
+    near: float = 0.1
+    far: float = 100.0
+    eye: Vec3 = (0.0, 0.0, 0.0)
+    target: Vec3 = (0.0, 0.0, 1.0)
+    up: Vec3 = (0.0, -1.0, 0.0)
+
+
+@dataclass(frozen=True)
+class Lighting:
+    """The lab's shading_parameters and light_parameters; the light is in the camera's frame."""
+
+    ambient: float
+    diffuse: float
+    specular: float
+    exponent: float
+    light_position: Vec3
+    light_color: RGB = (255, 255, 255)
 
 
 @dataclass(frozen=True)
@@ -71,6 +141,12 @@ class Scene:
     interpolation: str = "barycentric"
     lines: tuple[Line2D, ...] = ()
     triangles: tuple[Triangle2D, ...] = ()
+    lines_3d: tuple[Line3D, ...] = ()
+    triangles_3d: tuple[Triangle3D, ...] = ()
+    meshes: tuple[MeshInstance, ...] = ()
+    camera: CameraSpec = CameraSpec()
+    lighting: Lighting | None = None  # None: unlit, vertex colours as given
+    cull_back_faces: bool = False
     tolerance: Tolerance | None = None
     path: Path | None = field(default=None, compare=False)
 
@@ -92,11 +168,16 @@ class Scene:
     @property
     def needs_depth(self) -> bool:
         """2D stages have no depth buffer on either side."""
-        return self.stage not in ("lines", "triangles", "interpolation")
+        return self.stage not in STAGES_2D
+
+    @property
+    def is_3d(self) -> bool:
+        return self.stage not in STAGES_2D
 
     @property
     def primitive_count(self) -> int:
-        return len(self.triangles) + len(self.lines)
+        """Primitives named in the file (a mesh counts once; its faces are counted when resolved)."""
+        return len(self.triangles) + len(self.lines) + len(self.triangles_3d) + len(self.lines_3d) + len(self.meshes)
 
     def triangle_arrays(self) -> tuple[npt.NDArray[np.int32], npt.NDArray[np.uint8]]:
         """Vertices int32 [T, 3, 2] and colours uint8 [T, 3, 3]."""
@@ -116,6 +197,8 @@ class Scene:
 
     def resolved(self) -> dict[str, Any]:
         """The scene with every default filled in, as handed to external candidates as JSON."""
+        if self.is_3d:
+            return self._resolved_3d()
         return {
             "scene": {
                 "name": self.name,
@@ -139,4 +222,71 @@ class Scene:
                 for ln in self.lines
             ],
             "primitive_order": "triangles first, then lines; ids count from 0 in that order",
+        }
+
+    def _resolved_3d(self) -> dict[str, Any]:
+        camera = self.camera
+        lighting = self.lighting
+        return {
+            "scene": {
+                "name": self.name,
+                "stage": self.stage,
+                "description": self.description,
+                "size": list(self.size),
+                "background": list(self.background),
+                "interpolation": self.interpolation,
+                "cull_back_faces": self.cull_back_faces,
+                "source": str(self.path.resolve()) if self.path else None,
+            },
+            "camera": {
+                "type": camera.type,
+                "projection": camera.projection,
+                "fov_y": camera.fov_y,
+                "height": camera.height,
+                "near": camera.near,
+                "far": camera.far,
+                "eye": list(camera.eye),
+                "target": list(camera.target),
+                "up": list(camera.up),
+                "frame": "x right, y down, z forward (the lab's); pixel = floor(window coordinates)",
+            },
+            "shading": None
+            if lighting is None
+            else {
+                "ambient": lighting.ambient,
+                "diffuse": lighting.diffuse,
+                "specular": lighting.specular,
+                "exponent": lighting.exponent,
+            },
+            "light": None
+            if lighting is None
+            else {"position": list(lighting.light_position), "color": list(lighting.light_color)},
+            "triangles": [
+                {
+                    "vertices": [list(v) for v in t.vertices],
+                    "colors": [list(c) for c in t.colors],
+                    "normals": None if t.normals is None else [list(n) for n in t.normals],
+                }
+                for t in self.triangles_3d
+            ],
+            "meshes": [
+                {
+                    "source": m.source,
+                    "path": str(m.path.resolve()) if m.path else None,
+                    "procedural": m.procedural,
+                    "segments": list(m.segments),
+                    "radii": list(m.radii),
+                    "color": list(m.color),
+                    "patches": m.patches,
+                    "auto_scale": m.auto_scale,
+                    "rotate": list(m.rotate),
+                    "translate": list(m.translate),
+                }
+                for m in self.meshes
+            ],
+            "lines": [
+                {"from": list(ln.start), "to": list(ln.end), "colors": [list(c) for c in ln.colors]}
+                for ln in self.lines_3d
+            ],
+            "primitive_order": "triangles, then each mesh's faces, then lines; ids count from 0 in that order",
         }

@@ -10,12 +10,12 @@ APT_PACKAGES=(
   chromium                                           # the report is tested in a real browser
 )
 
+SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
 missing=()
 for pkg in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
 done
 if [ ${#missing[@]} -gt 0 ]; then
-  SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
   $SUDO apt-get update -q
   DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q --no-install-recommends "${missing[@]}"
 fi
@@ -29,4 +29,6 @@ $PIP install -q -r requirements-dev.txt
 $PIP install -q --no-build-isolation --no-deps -e .
 # pyrender pins PyOpenGL 3.1.0, whose OSMesa platform is broken; 3.1.10 works with both EGL and OSMesa.
 $PIP install -q "PyOpenGL==3.1.10"
+# CGAL's meshes for the mesh stage, into the ignored .cache/ (apt-get download needs the package lists).
+bash scripts/fetch_cgal_meshes.sh || { $SUDO apt-get update -q && bash scripts/fetch_cgal_meshes.sh; }
 echo "set-up done: $(.venv/bin/python -c 'import cpu_renderer; print(cpu_renderer.__file__)')"

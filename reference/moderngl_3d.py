@@ -1,0 +1,227 @@
+"""The 3D stages in GLSL: the lab's Gouraud colour per vertex, its +z camera as a GL projection matrix, its
+integer vertices and its screen-space depth, so that GL computes the same model as the CPU renderer.
+
+What GL does here as the lab does, on purpose:
+- vertices: the lab rasterizes integer pixels, floor(window coordinates); the vertex shader snaps each
+  projected vertex to that pixel's centre (after GL's transform, in float32);
+- colours: `noperspective` varyings, the lab's interpolation in screen space;
+- depth: the lab's view z interpolated in screen space (`noperspective`), written as gl_FragDepth scaled to
+  [0, 1] by near and far, and tested with GL_LESS; the view z itself is read back from a float32 attachment.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+
+import moderngl
+import numpy as np
+import numpy.typing as npt
+
+from cpu_renderer.frame import Frame
+from scenes.geometry import scene_geometry
+from scenes.model import CameraSpec, Scene
+
+VERTEX_3D = """
+#version 330 core
+uniform mat3 view_rotation;  // rows: the camera's right, down and forward (the lab's frame)
+uniform vec3 eye;
+uniform mat4 projection;     // GL's eye space is the lab's frame with y and z reversed
+uniform vec2 viewport;
+uniform bool orthographic;
+uniform bool lit;
+uniform vec4 shading;        // ka, kd, ks, ns
+uniform vec3 light_position; // in the lab's frame
+uniform vec3 light_color;    // 0..255
+in vec3 in_position;
+in vec3 in_normal;
+in vec3 in_color;            // 0..255
+noperspective out vec3 v_color;
+noperspective out float v_view_z;
+
+vec3 safe_normalize(vec3 v) {
+    float n = length(v);
+    return n > 0.0 ? v / n : vec3(0.0);
+}
+
+// The lab's shading (question 8): ambient, diffuse with <n, uL> clamped, specular <s, t>^ns clamped.
+vec3 gouraud(vec3 p, vec3 n, vec3 c) {
+    vec3 u_light = safe_normalize(light_position - p);
+    vec3 s = 2.0 * dot(n, u_light) * n - u_light;
+    vec3 t = orthographic ? vec3(0.0, 0.0, -1.0) : safe_normalize(-p);
+    float diffuse = max(0.0, dot(n, u_light));
+    float cosine = max(0.0, dot(s, t));
+    float specular = cosine > 0.0 ? pow(cosine, shading.w) : (shading.w == 0.0 ? 1.0 : 0.0);
+    return clamp(shading.x * c + shading.y * diffuse * c + shading.z * specular * light_color / 255.0, 0.0, 255.0);
+}
+
+void main() {
+    vec3 p = view_rotation * (in_position - eye);
+    vec3 color = in_color;
+    if (lit) color = gouraud(p, safe_normalize(view_rotation * in_normal), in_color);
+    vec4 clip = projection * vec4(p.x, -p.y, -p.z, 1.0);
+    if (clip.w > 0.0) {
+        // Snap to the centre of the lab's pixel floor(w), w the window position with row 0 at the top.
+        vec2 window = (clip.xy / clip.w * 0.5 + 0.5) * viewport;
+        float row = floor(viewport.y - window.y) + 0.5;
+        window = vec2(floor(window.x) + 0.5, viewport.y - row);
+        clip.xy = (window / viewport * 2.0 - 1.0) * clip.w;
+    }
+    gl_Position = clip;
+    v_color = color / 255.0;
+    v_view_z = p.z;
+}
+"""
+
+FRAGMENT_3D = """
+#version 330 core
+uniform int primitive_offset;
+uniform vec2 depth_range;  // near, far
+noperspective in vec3 v_color;
+noperspective in float v_view_z;
+layout(location = 0) out vec4 f_color;
+layout(location = 1) out int f_primitive;
+layout(location = 2) out float f_view_z;
+void main() {
+    f_color = vec4(v_color, 1.0);
+    f_primitive = gl_PrimitiveID + primitive_offset + 1;
+    f_view_z = v_view_z;
+    gl_FragDepth = (v_view_z - depth_range.x) / (depth_range.y - depth_range.x);
+}
+"""
+
+
+def camera_basis(spec: CameraSpec) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """The eye and the rows right, down, forward of the lab-frame camera (as the C++ camera computes them)."""
+    if spec.type == "lab":
+        return np.zeros(3), np.eye(3)
+    eye, target, up = (np.array(v, np.float64) for v in (spec.eye, spec.target, spec.up))
+    forward = (target - eye) / np.linalg.norm(target - eye)
+    right = np.cross(forward, up)
+    right /= np.linalg.norm(right)
+    down = np.cross(forward, right)
+    return eye, np.stack([right, down, forward])
+
+
+def projection_matrix(spec: CameraSpec, width: int, height: int) -> npt.NDArray[np.float64]:
+    """GL's projection (row-major) of the lab's camera: x_ndc = f x / (z W/2) ... with GL's eye (x, -y, -z)."""
+    near, far = spec.near, spec.far
+    aspect = width / height
+    if spec.projection == "perspective":
+        f = 1.0 / math.tan(math.radians(spec.fov_y) / 2)
+        return np.array(
+            [
+                [f / aspect, 0, 0, 0],
+                [0, f, 0, 0],
+                [0, 0, (far + near) / (near - far), 2 * far * near / (near - far)],
+                [0, 0, -1, 0],
+            ]
+        )
+    half = spec.height / 2
+    return np.array(
+        [
+            [1 / (half * aspect), 0, 0, 0],
+            [0, 1 / half, 0, 0],
+            [0, 0, -2 / (far - near), -(far + near) / (far - near)],
+            [0, 0, 0, 1],
+        ]
+    )
+
+
+def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) -> Frame:
+    width, height = scene.size
+    geometry = scene_geometry(scene)
+    started = time.perf_counter()
+    color_rb = ctx.renderbuffer((width, height), components=4)
+    primitive_rb = ctx.renderbuffer((width, height), components=1, dtype="i4")
+    depth_rb = ctx.renderbuffer((width, height), components=1, dtype="f4")
+    depth_buffer = ctx.depth_renderbuffer((width, height))
+    fbo = ctx.framebuffer(color_attachments=[color_rb, primitive_rb, depth_rb], depth_attachment=depth_buffer)
+    resources: list[moderngl.Buffer | moderngl.VertexArray] = []
+    try:
+        for attachment, value in ((color_rb, tuple(c / 255.0 for c in scene.background)), (primitive_rb, (0.0,) * 3)):
+            single = ctx.framebuffer(color_attachments=[attachment])
+            single.clear(*value, 1.0)
+            single.release()
+        depth_only = ctx.framebuffer(depth_attachment=depth_buffer)
+        depth_only.clear(depth=1.0)
+        depth_only.release()
+        fbo.use()
+        ctx.viewport = (0, 0, width, height)
+        ctx.disable(moderngl.BLEND)
+        ctx.enable(moderngl.DEPTH_TEST)
+        ctx.depth_func = "<"
+        if scene.cull_back_faces:
+            ctx.enable(moderngl.CULL_FACE)
+            ctx.front_face = "ccw"
+            ctx.cull_face = "back"
+        else:
+            ctx.disable(moderngl.CULL_FACE)
+        eye, rows = camera_basis(scene.camera)
+        set_uniforms(program, scene, eye, rows)
+
+        def draw(positions: npt.NDArray[np.float64], normals: npt.NDArray[np.float64], colors: npt.NDArray[np.uint8],
+                 indices: npt.NDArray[np.int32] | None, mode: int, offset: int, lit: bool) -> None:
+            if len(positions) == 0:
+                return
+            data = np.hstack([positions, normals, colors.astype(np.float64)]).astype(np.float32)
+            vbo = ctx.buffer(data.tobytes())
+            resources.append(vbo)
+            ibo = None
+            if indices is not None:
+                ibo = ctx.buffer(indices.astype(np.int32).tobytes())
+                resources.append(ibo)
+            vao = ctx.vertex_array(
+                program, [(vbo, "3f 3f 3f", "in_position", "in_normal", "in_color")], index_buffer=ibo,
+                index_element_size=4,
+            )
+            resources.append(vao)
+            program["primitive_offset"].value = offset  # type: ignore[union-attr]
+            program["lit"].value = lit  # type: ignore[union-attr]
+            vao.render(mode)
+
+        draw(geometry.positions, geometry.normals, geometry.colors, geometry.faces, moderngl.TRIANGLES, 0,
+             scene.lighting is not None)
+        lines = geometry.line_positions.reshape(-1, 3)
+        draw(lines, np.zeros_like(lines), geometry.line_colors.reshape(-1, 3), None, moderngl.LINES,
+             geometry.triangle_count, False)
+        ctx.finish()
+        draw_time = time.perf_counter() - started
+        color = np.frombuffer(fbo.read(components=4, attachment=0, dtype="f1", alignment=1), np.uint8)
+        primitive = np.frombuffer(fbo.read(components=1, attachment=1, dtype="i4", alignment=1), np.int32)
+        view_z = np.frombuffer(fbo.read(components=1, attachment=2, dtype="f4", alignment=1), np.float32)
+    finally:
+        for resource in resources:
+            resource.release()
+        for thing in (fbo, color_rb, primitive_rb, depth_rb, depth_buffer):
+            thing.release()
+        ctx.disable(moderngl.DEPTH_TEST | moderngl.CULL_FACE)
+    ids = primitive.reshape(height, width)[::-1] - 1
+    depth = np.where(ids >= 0, view_z.reshape(height, width)[::-1], np.inf)
+    return Frame(
+        color=np.ascontiguousarray(color.reshape(height, width, 4)[::-1, :, :3]),
+        depth=np.ascontiguousarray(depth, dtype=np.float32),
+        primitive_id=np.ascontiguousarray(ids, dtype=np.int32),
+        timings={"render": draw_time},
+    )
+
+
+def set_uniforms(program: moderngl.Program, scene: Scene, eye: npt.NDArray[np.float64],
+                 rows: npt.NDArray[np.float64]) -> None:
+    values: dict[str, object] = {
+        # GLSL matrices are column-major: the transpose of rows, flattened, gives mat3(rows) applied as rows.
+        "view_rotation": tuple(rows.T.reshape(-1)),
+        "eye": tuple(eye),
+        "projection": tuple(projection_matrix(scene.camera, scene.width, scene.height).T.reshape(-1)),
+        "viewport": (float(scene.width), float(scene.height)),
+        "orthographic": scene.camera.projection == "orthographic",
+        "depth_range": (scene.camera.near, scene.camera.far),
+    }
+    lighting = scene.lighting
+    if lighting is not None:
+        values["shading"] = (lighting.ambient, lighting.diffuse, lighting.specular, lighting.exponent)
+        values["light_position"] = lighting.light_position
+        values["light_color"] = tuple(float(c) for c in lighting.light_color)
+    for name, value in values.items():
+        if name in program:
+            program[name].value = value  # type: ignore[union-attr]

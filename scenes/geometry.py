@@ -1,0 +1,119 @@
+"""A 3D scene resolved into the arrays both renderers draw: the same world-space vertices on every side."""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from cpu_renderer._core import Mesh
+from scenes import meshes
+from scenes.model import MeshInstance, Scene, Vec3
+
+
+@dataclass(frozen=True)
+class SceneGeometry:
+    """Indexed triangles (scene triangles first, then each mesh's faces) and segments, in world coordinates."""
+
+    positions: npt.NDArray[np.float64]  # [V, 3]
+    normals: npt.NDArray[np.float64]  # [V, 3], unit (zero where undefined)
+    colors: npt.NDArray[np.uint8]  # [V, 3]
+    faces: npt.NDArray[np.int32]  # [F, 3]
+    line_positions: npt.NDArray[np.float64]  # [L, 2, 3]
+    line_colors: npt.NDArray[np.uint8]  # [L, 2, 3]
+
+    @property
+    def triangle_count(self) -> int:
+        return len(self.faces)
+
+    @property
+    def primitive_count(self) -> int:
+        return len(self.faces) + len(self.line_positions)
+
+
+def rotation(degrees: Vec3) -> npt.NDArray[np.float64]:
+    """Rotation about x, then y, then z (angles in degrees)."""
+    ax, ay, az = (math.radians(d) for d in degrees)
+    rx = np.array([[1, 0, 0], [0, math.cos(ax), -math.sin(ax)], [0, math.sin(ax), math.cos(ax)]])
+    ry = np.array([[math.cos(ay), 0, math.sin(ay)], [0, 1, 0], [-math.sin(ay), 0, math.cos(ay)]])
+    rz = np.array([[math.cos(az), -math.sin(az), 0], [math.sin(az), math.cos(az), 0], [0, 0, 1]])
+    return np.asarray(rz @ ry @ rx, dtype=np.float64)
+
+
+def _unit(v: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    n = np.linalg.norm(v, axis=-1, keepdims=True)
+    return np.asarray(np.where(n > 0, v / np.where(n > 0, n, 1), 0.0), dtype=np.float64)
+
+
+def _mesh_arrays(instance: MeshInstance) -> tuple[npt.NDArray[np.float64], ...] | tuple[npt.NDArray, ...]:
+    """Vertices, normals, colours and faces of one placed mesh (the lab's load_off, compute_normal,
+    fill_color and auto_scale, then the scene's rotation and translation)."""
+    patches: npt.NDArray[np.int32] | None = None
+    if instance.path is not None:
+        mesh = Mesh()
+        mesh.load_off(str(instance.path))
+        patches = np.arange(len(mesh.faces), dtype=np.int32)
+    else:
+        if instance.procedural == "sphere":
+            v, f, patches = meshes.sphere(instance.segments)
+        elif instance.procedural == "torus":
+            v, f, patches = meshes.torus(instance.segments, instance.radii)
+        else:
+            v, f, patches = meshes.cube()
+        mesh = Mesh.from_arrays(np.ascontiguousarray(v), np.ascontiguousarray(f))
+    if instance.auto_scale is not None:
+        mesh.auto_scale(instance.auto_scale)
+    mesh.compute_normal()
+    r = rotation(instance.rotate)
+    positions = mesh.vertices @ r.T + np.array(instance.translate)
+    normals = mesh.normals @ r.T
+    faces = mesh.faces
+    colors = np.tile(np.array(instance.color, np.uint8), (len(positions), 1))
+    if instance.patches:
+        # One colour per patch: every face gets its own three vertices (normals kept from the shared ones).
+        corners = faces.reshape(-1)
+        positions, normals = positions[corners], normals[corners]
+        colors = np.repeat(meshes.patch_colors(patches), 3, axis=0)
+        faces = np.arange(len(corners), dtype=np.int32).reshape(-1, 3)
+    return positions, normals, colors, faces
+
+
+@functools.lru_cache(maxsize=8)
+def scene_geometry(scene: Scene) -> SceneGeometry:
+    """Resolve a 3D scene once per process (renderers on both sides call this with the same scene)."""
+    positions: list[npt.NDArray[np.float64]] = []
+    normals: list[npt.NDArray[np.float64]] = []
+    colors: list[npt.NDArray[np.uint8]] = []
+    faces: list[npt.NDArray[np.int32]] = []
+    count = 0
+    if scene.triangles_3d:
+        v = np.array([t.vertices for t in scene.triangles_3d], np.float64)  # [T, 3, 3]
+        face_normal = _unit(np.cross(v[:, 1] - v[:, 0], v[:, 2] - v[:, 0]))
+        n = np.array(
+            [t.normals if t.normals is not None else (face_normal[i],) * 3 for i, t in enumerate(scene.triangles_3d)],
+            np.float64,
+        )
+        positions.append(v.reshape(-1, 3))
+        normals.append(_unit(n.reshape(-1, 3)))
+        colors.append(np.array([t.colors for t in scene.triangles_3d], np.uint8).reshape(-1, 3))
+        faces.append(np.arange(3 * len(v), dtype=np.int32).reshape(-1, 3))
+        count = 3 * len(v)
+    for instance in scene.meshes:
+        p, n, c, f = _mesh_arrays(instance)
+        positions.append(p)
+        normals.append(n)
+        colors.append(c)
+        faces.append(f + count)
+        count += len(p)
+    lines = scene.lines_3d
+    return SceneGeometry(
+        positions=np.ascontiguousarray(np.concatenate(positions) if positions else np.zeros((0, 3)), np.float64),
+        normals=np.ascontiguousarray(np.concatenate(normals) if normals else np.zeros((0, 3)), np.float64),
+        colors=np.ascontiguousarray(np.concatenate(colors) if colors else np.zeros((0, 3)), np.uint8),
+        faces=np.ascontiguousarray(np.concatenate(faces) if faces else np.zeros((0, 3)), np.int32),
+        line_positions=np.ascontiguousarray(np.array([(ln.start, ln.end) for ln in lines], np.float64).reshape(-1, 2, 3)),
+        line_colors=np.ascontiguousarray(np.array([ln.colors for ln in lines], np.uint8).reshape(-1, 2, 3)),
+    )
