@@ -88,6 +88,7 @@ def process_scene(path: Path) -> dict[str, Any]:
         return str(file.relative_to(options.out_dir))
 
     tolerance = tolerance_for(scene)
+    depth_tolerance = DEPTH_RELATIVE_TOLERANCE if tolerance.depth is None else tolerance.depth
     candidate_name = "cpu_renderer" if options.candidate is None else "candidate"
     result: dict[str, Any] = {
         "id": scene.id,
@@ -97,7 +98,12 @@ def process_scene(path: Path) -> dict[str, Any]:
         "path": str(path),
         "size": list(scene.size),
         "primitives": scene.primitive_count,
-        "tolerance": {"model": tolerance.model, "lsb": tolerance.lsb, "reason": tolerance.reason},
+        "tolerance": {
+            "model": tolerance.model,
+            "lsb": tolerance.lsb,
+            "reason": tolerance.reason,
+            "depth": depth_tolerance if scene.needs_depth else None,
+        },
         "candidate": {"name": candidate_name},
         "references": {},
         "images": {},
@@ -126,7 +132,7 @@ def process_scene(path: Path) -> dict[str, Any]:
                 result["references"][name] = {"skipped": why, "passed": True}
                 continue
         reference = renderer.render(scene)
-        comparison = compare(candidate, reference, name, scene, tolerance, primitives, DEPTH_RELATIVE_TOLERANCE)
+        comparison = compare(candidate, reference, name, scene, tolerance, primitives, depth_tolerance)
         outcome = comparison.metrics()
         outcome["timings"] = reference.timings
         outcome["gl"] = renderer.info.as_dict()

@@ -86,7 +86,9 @@ void main() {
     f_color = vec4(v_color, 1.0);
     f_primitive = gl_PrimitiveID + primitive_offset + 1;
     f_view_z = v_view_z;
-    gl_FragDepth = (v_view_z - depth_range.x) / (depth_range.y - depth_range.x);
+    // z / (z + far): increasing in z > 0 and never saturating, since the lab's screen-space view z may pass
+    // the far plane inside a clipped triangle (the lab tests only 0 < z < zbuffer).
+    gl_FragDepth = v_view_z / (v_view_z + depth_range.y);
 }
 """
 
@@ -104,15 +106,17 @@ def camera_basis(spec: CameraSpec) -> tuple[npt.NDArray[np.float64], npt.NDArray
 
 
 def projection_matrix(spec: CameraSpec, width: int, height: int) -> npt.NDArray[np.float64]:
-    """GL's projection (row-major) of the lab's camera: x_ndc = f x / (z W/2) ... with GL's eye (x, -y, -z)."""
+    """GL's projection (row-major) of the lab's camera, GL's eye being (x, -y, -z) in the lab's frame. The last
+    terms of the first two rows move the principal point half a pixel right and down, to the centre of pixel
+    (W/2, H/2) as the lab's mapping puts it."""
     near, far = spec.near, spec.far
     aspect = width / height
     if spec.projection == "perspective":
         f = 1.0 / math.tan(math.radians(spec.fov_y) / 2)
         return np.array(
             [
-                [f / aspect, 0, 0, 0],
-                [0, f, 0, 0],
+                [f / aspect, 0, -1 / width, 0],
+                [0, f, 1 / height, 0],
                 [0, 0, (far + near) / (near - far), 2 * far * near / (near - far)],
                 [0, 0, -1, 0],
             ]
@@ -120,8 +124,8 @@ def projection_matrix(spec: CameraSpec, width: int, height: int) -> npt.NDArray[
     half = spec.height / 2
     return np.array(
         [
-            [1 / (half * aspect), 0, 0, 0],
-            [0, 1 / half, 0, 0],
+            [1 / (half * aspect), 0, 0, 1 / width],
+            [0, 1 / half, 0, -1 / height],
             [0, 0, -2 / (far - near), -(far + near) / (far - near)],
             [0, 0, 0, 1],
         ]

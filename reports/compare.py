@@ -122,6 +122,20 @@ class DepthComparison:
         }
 
 
+def _depth_ties(
+    candidate: Frame, reference: Frame, class_map: npt.NDArray[np.int8], tolerance: float
+) -> npt.NDArray[np.bool_] | None:
+    """depth_order pixels where the two winning depths agree within the depth tolerance: a tie that the
+    depth buffers' precision (float32 here, 24-bit in GL) breaks either way, excused like an edge pixel."""
+    if candidate.depth is None or reference.depth is None:
+        return None
+    a, b = candidate.depth.astype(np.float64), reference.depth.astype(np.float64)
+    close = np.zeros(class_map.shape, bool)
+    finite = np.isfinite(a) & np.isfinite(b)
+    close[finite] = np.abs(a[finite] - b[finite]) <= tolerance * np.abs(b[finite])
+    return np.asarray((class_map == CLASS_INDEX["depth_order"]) & close)
+
+
 def compare_depth(candidate: Frame, reference: Frame, tolerance: float) -> DepthComparison | None:
     if candidate.depth is None or reference.depth is None:
         return None
@@ -295,6 +309,7 @@ def judge(
     class_map: npt.NDArray[np.int8],
     candidate: npt.NDArray[np.uint8],
     reference: npt.NDArray[np.uint8],
+    depth_ties: npt.NDArray[np.bool_] | None = None,
 ) -> tuple[bool, str]:
     """Apply a tolerance model; the reason names the model and what decided it."""
     over = error > tolerance.lsb
@@ -310,6 +325,8 @@ def judge(
         )
     if tolerance.model == "edge":
         excused = (class_map == CLASS_INDEX["edge"]) | (class_map == CLASS_INDEX["endpoint"])
+        if depth_ties is not None:
+            excused |= depth_ties
         bad = int((over & ~excused).sum())
         if bad:
             return False, f"{name}: {bad} pixels beyond ±{tolerance.lsb} away from edges and endpoints"
@@ -345,7 +362,8 @@ def compare(
     class_map = classify(candidate, reference, differs, primitives, scene.background, scene.needs_depth)
     mse = float((diff.astype(np.float64) ** 2).mean())
     ssim_value, ssim_map = ssim(a, b)
-    passed, reason = judge(tolerance, error, class_map, a, b)
+    ties = _depth_ties(candidate, reference, class_map, depth_tolerance) if scene.needs_depth else None
+    passed, reason = judge(tolerance, error, class_map, a, b, ties)
     depth = compare_depth(candidate, reference, depth_tolerance) if scene.needs_depth else None
     if depth is not None and not depth.passed:
         passed = False

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Iterator
 from pathlib import Path
@@ -252,13 +253,14 @@ def _tolerance(source: str, data: dict[str, Any]) -> Tolerance | None:
     if "tolerance" not in data:
         return None
     t = _Fields(source, "tolerance", data["tolerance"])
-    t.check_keys(("model", "lsb", "reason"))
+    t.check_keys(("model", "lsb", "depth", "reason"))
     model = t.string("model", required=True, choices=TOLERANCE_MODELS)
     lsb = t.integer("lsb", 0, 0, 255)
+    depth = None if "depth" not in t.table else _real(t, "tolerance.depth", t.table["depth"], 0.0, 1.0)
     reason = t.string("reason", required=True)
     if not reason.strip():
         t.fail("tolerance.reason", "an overridden tolerance needs a reason")
-    return Tolerance(model, lsb, reason)
+    return Tolerance(model, lsb, reason, depth)
 
 
 def _camera(top: _Fields) -> CameraSpec:
@@ -294,7 +296,7 @@ def _camera(top: _Fields) -> CameraSpec:
         )
         if math.hypot(*cross) <= 1e-12 * math.hypot(*forward) * max(math.hypot(*up), 1e-300):
             f.fail("camera.up", "up is parallel to the view direction (or zero)")
-        spec = CameraSpec(**{**spec.__dict__, "eye": eye, "target": target, "up": up})
+        spec = dataclasses.replace(spec, eye=eye, target=target, up=up)
     return spec
 
 

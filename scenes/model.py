@@ -123,6 +123,7 @@ class Tolerance:
     model: str
     lsb: int = 0
     reason: str = ""
+    depth: float | None = None  # relative depth error allowed; None: the default (reports.tolerance)
 
     def describe(self) -> str:
         text = self.model if self.lsb == 0 else f"{self.model} (±{self.lsb} LSB)"

@@ -47,9 +47,12 @@ double camera::focal_pixels(int height) const {
 
 v3 camera::project(const v3& view, int width, int height) const {
     const double f = focal_pixels(height);
-    if (projection == projection_kind::orthographic)
-        return {0.5 * width + f * view.x, 0.5 * height + f * view.y, view.z};
-    return {0.5 * width + f * view.x / view.z, 0.5 * height + f * view.y / view.z, view.z};
+    // The principal point is the centre of pixel (W/2, H/2), not a pixel corner: geometry symmetric about the
+    // view axis (x = 0) then lands on pixel centres rather than on the boundaries between pixels, where
+    // floor() in float32 (GL) and in double (here) could choose different pixels.
+    const double cx = 0.5 * width + 0.5, cy = 0.5 * height + 0.5;
+    if (projection == projection_kind::orthographic) return {cx + f * view.x, cy + f * view.y, view.z};
+    return {cx + f * view.x / view.z, cy + f * view.y / view.z, view.z};
 }
 
 v3 camera::to_camera(const v3& view) const {
@@ -59,7 +62,7 @@ v3 camera::to_camera(const v3& view) const {
 
 std::vector<clip_plane> view_volume(const camera& cam, int width, int height, double guard) {
     const double f = cam.focal_pixels(height);
-    const double half_w = 0.5 * width + guard, half_h = 0.5 * height + guard;
+    const double half_w = 0.5 * width + 0.5 + guard, half_h = 0.5 * height + 0.5 + guard;
     std::vector<clip_plane> planes = {{0, 0, 1, -cam.near}, {0, 0, -1, cam.far}};
     if (cam.projection == projection_kind::perspective) {
         // W/2 + f x/z >= -guard  <=>  f x + (W/2 + guard) z >= 0 for z > 0, and likewise for the other sides.

@@ -12,8 +12,9 @@ enum class projection_kind { perspective, orthographic };
 // A camera in the lab's frame: at `eye`, with `right`, `down` and `forward` an orthonormal right-handed basis
 // (the lab's camera: the origin, x right, y down, looking along +z). The image maps as follows, in window
 // coordinates where pixel (i, j) covers [i, i+1) x [j, j+1) and row 0 is at the top:
-//   perspective:  w = (W/2 + f x/z, H/2 + f y/z) with f = (H/2) / tan(fov_y/2)  (the lab's u = (x/z, y/z))
-//   orthographic: w = (W/2 + s x, H/2 + s y) with s = H / ortho_height        (the lab's u = (x, y))
+//   perspective:  w = (c_x + f x/z, c_y + f y/z) with f = (H/2) / tan(fov_y/2)  (the lab's u = (x/z, y/z))
+//   orthographic: w = (c_x + s x, c_y + s y) with s = H / ortho_height        (the lab's u = (x, y))
+// where (c_x, c_y) = (W/2 + 1/2, H/2 + 1/2) is the centre of pixel (W/2, H/2),
 // and the lab's integer pixel is floor(w), whose centre is the nearest pixel centre to w.
 struct camera {
     v3 eye{0.0, 0.0, 0.0};

@@ -16,9 +16,40 @@ v3 render_engine::project(const v3& x) {
     return {x.x / x.z, x.y / x.z, x.z};
 }
 
-// Sutherland-Hodgman against each plane of the view volume (GL spec 13.7): a new vertex on an edge takes
-// the attributes interpolated linearly in the camera's frame, where the edge is a straight 3D segment.
+// Sutherland-Hodgman against each plane of the view volume (GL spec 13.7). The lab interpolates colour and
+// depth linearly in screen space over the whole triangle, so a new vertex takes the values that
+// interpolation gives at its own projection: clipping changes which pixels are drawn, never their values
+// (GL's noperspective varyings behave so too). When a vertex lies behind the camera the triangle has no
+// screen-space image to interpolate over; the new vertex then takes the values interpolated in the
+// camera's frame, where the edge is a straight 3D segment.
 void render_engine::clip(std::vector<clip_vertex>& polygon) const {
+    const clip_vertex original[3] = {polygon[0], polygon[1], polygon[2]};
+    bool in_front = true;
+    for (const clip_vertex& v : original) in_front = in_front && v.view.z > 0.0;
+    in_front = in_front || camera_.projection == projection_kind::orthographic;
+    double sx[3] = {}, sy[3] = {}, area = 0.0;
+    if (in_front) {
+        for (int k = 0; k < 3; ++k) {
+            const p2d u = to_pixel(camera_.project(original[k].view, width_, height_));
+            sx[k] = u.x;
+            sy[k] = u.y;
+        }
+        area = (sx[1] - sx[0]) * (sy[2] - sy[0]) - (sx[2] - sx[0]) * (sy[1] - sy[0]);
+    }
+    const auto screen_attributes = [&](const v3& p, fragment_attributes* out) {
+        if (!in_front || area == 0.0) return false;
+        const v3 w = camera_.project(p, width_, height_);
+        const double x = w.x - 0.5, y = w.y - 0.5;  // the lab's pixel centres are integer coordinates
+        const double b1 = ((x - sx[0]) * (sy[2] - sy[0]) - (sx[2] - sx[0]) * (y - sy[0])) / area;
+        const double b2 = ((sx[1] - sx[0]) * (y - sy[0]) - (x - sx[0]) * (sy[1] - sy[0])) / area;
+        const double b0 = 1.0 - b1 - b2;
+        const fragment_attributes& a0 = original[0].attributes;
+        const fragment_attributes& a1 = original[1].attributes;
+        const fragment_attributes& a2 = original[2].attributes;
+        *out = {b0 * a0.r + b1 * a1.r + b2 * a2.r, b0 * a0.g + b1 * a1.g + b2 * a2.g,
+                b0 * a0.b + b1 * a1.b + b2 * a2.b, b0 * a0.z + b1 * a1.z + b2 * a2.z};
+        return true;
+    };
     std::vector<clip_vertex> next;
     for (const clip_plane& plane : planes_) {
         if (polygon.empty()) return;
@@ -30,11 +61,11 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
             if (da >= 0.0) next.push_back(a);
             if ((da >= 0.0) != (db >= 0.0)) {
                 const double t = da / (da - db);
+                const v3 p = a.view + (b.view - a.view) * t;
                 fragment_attributes f{(1 - t) * a.attributes.r + t * b.attributes.r,
                                       (1 - t) * a.attributes.g + t * b.attributes.g,
-                                      (1 - t) * a.attributes.b + t * b.attributes.b, 0.0};
-                const v3 p = a.view + (b.view - a.view) * t;
-                f.z = p.z;
+                                      (1 - t) * a.attributes.b + t * b.attributes.b, p.z};
+                screen_attributes(p, &f);
                 next.push_back({p, f});
             }
         }
@@ -169,11 +200,24 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
             add_outline({});
             continue;
         }
+        // As for triangles: a clipped end takes the values of the screen-space interpolation along the whole
+        // segment at its projection, when both ends are in front of the camera.
+        const bool in_front = camera_.projection == projection_kind::orthographic ||
+                              (ends[0].view.z > 0.0 && ends[1].view.z > 0.0);
         const auto at = [&](double t) {
             const v3 p = ends[0].view + (ends[1].view - ends[0].view) * t;
+            double s = t;
+            if (in_front && t > 0.0 && t < 1.0) {
+                const v3 w0 = camera_.project(ends[0].view, width_, height_);
+                const v3 w1 = camera_.project(ends[1].view, width_, height_);
+                const v3 w = camera_.project(p, width_, height_);
+                const double dx = w1.x - w0.x, dy = w1.y - w0.y, length2 = dx * dx + dy * dy;
+                if (length2 > 0.0) s = ((w.x - w0.x) * dx + (w.y - w0.y) * dy) / length2;
+            }
             const fragment_attributes& a = ends[0].attributes;
             const fragment_attributes& b = ends[1].attributes;
-            return clip_vertex{p, {(1 - t) * a.r + t * b.r, (1 - t) * a.g + t * b.g, (1 - t) * a.b + t * b.b, p.z}};
+            return clip_vertex{p, {(1 - s) * a.r + s * b.r, (1 - s) * a.g + s * b.g, (1 - s) * a.b + s * b.b,
+                                   (1 - s) * a.z + s * b.z}};
         };
         const clip_vertex a = at(t0), b = at(t1);
         const p2d u0 = to_pixel(camera_.project(a.view, width_, height_));
