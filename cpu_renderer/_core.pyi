@@ -1,4 +1,6 @@
-"""C++ core of the CPU renderer: the lab's classes and 2D stages."""
+"""
+C++ core of the CPU renderer: the lab's classes, its 2D stages and its projective pipeline.
+"""
 
 from collections.abc import Sequence
 import enum
@@ -206,3 +208,208 @@ class ImageDrawable(Image):
 
     @property
     def next_primitive_id(self) -> int: ...
+
+class ImageDrawableZBuffer(ImageDrawable):
+    """An image_drawable with the lab's z-buffer (lab 2.2.7, question 6)."""
+
+    @overload
+    def __init__(self, width: int, height: int) -> None: ...
+
+    @overload
+    def __init__(self, side: int) -> None: ...
+
+    def line(self, u0: Sequence[int], u1: Sequence[int], c0: Sequence[int], c1: Sequence[int], z0: float, z1: float) -> None:
+        """
+        A Bresenham segment through the z-buffer, colour and depth interpolated by alpha.
+        """
+
+    def triangle(self, u0: Sequence[int], u1: Sequence[int], u2: Sequence[int], c0: Sequence[int], c1: Sequence[int], c2: Sequence[int], z0: float, z1: float, z2: float, fill: TriangleFill = TriangleFill.BARYCENTRIC) -> None:
+        """
+        A triangle through the z-buffer: a fragment is kept when 0 < z < zbuffer(u).
+        """
+
+    @property
+    def depth(self) -> Annotated[NDArray[numpy.float32], dict(shape=(None, None), order='C')]:
+        """
+        The z-buffer as a float32 [H, W] view: the view z of the nearest fragment, +inf where none.
+        """
+
+class ShadingParameters:
+    """
+    The lab's shading_parameters(ambient, diffuse, specular, specular_exponent):
+    ka, kd scale the material colour; ks scales the light colour in 0..1, so it is
+    in colour units (0..255); ns is the specular exponent.
+    """
+
+    def __init__(self, ambient: float, diffuse: float, specular: float, specular_exponent: float) -> None: ...
+
+    @property
+    def ambient(self) -> float: ...
+
+    @property
+    def diffuse(self) -> float: ...
+
+    @property
+    def specular(self) -> float: ...
+
+    @property
+    def specular_exponent(self) -> float: ...
+
+class LightParameters:
+    """
+    A point light in the camera's frame (the lab's: x right, y down, z forward).
+    """
+
+    def __init__(self, position: Sequence[float], color: Sequence[int] = [255, 255, 255]) -> None: ...
+
+    @property
+    def position(self) -> list[float]: ...
+
+    @property
+    def color(self) -> tuple[int, int, int]: ...
+
+def shading(position: Sequence[float], normal: Sequence[float], to_camera: Sequence[float], color: Sequence[int], shading: ShadingParameters, light: LightParameters) -> tuple[float, float, float]:
+    """
+    The lab's Gouraud colour of one vertex (question 8), channels in 0..255, not rounded.
+    """
+
+class Projection(enum.Enum):
+    PERSPECTIVE = 0
+    """u = (x/z, y/z), scaled by the field of view"""
+
+    ORTHOGRAPHIC = 1
+    """u = (x, y), scaled by the visible height"""
+
+class Camera:
+    """
+    A camera in the lab's frame. The default is the lab's: at the origin, x right, y down,
+    looking along +z.
+    """
+
+    def __init__(self, projection: Projection = Projection.PERSPECTIVE, fov_y: float = 60.0, height: float = 2.0, near: float = 0.1, far: float = 100.0) -> None: ...
+
+    @staticmethod
+    def look_at(eye: Sequence[float], target: Sequence[float], up: Sequence[float], projection: Projection = Projection.PERSPECTIVE, fov_y: float = 60.0, height: float = 2.0, near: float = 0.1, far: float = 100.0) -> Camera:
+        """A camera at eye looking at target, up up in the image."""
+
+    @property
+    def eye(self) -> list[float]: ...
+
+    @property
+    def right(self) -> list[float]: ...
+
+    @property
+    def down(self) -> list[float]: ...
+
+    @property
+    def forward(self) -> list[float]: ...
+
+    @property
+    def projection(self) -> Projection: ...
+
+    @property
+    def fov_y(self) -> float: ...
+
+    @property
+    def height(self) -> float: ...
+
+    @property
+    def near(self) -> float: ...
+
+    @property
+    def far(self) -> float: ...
+
+    def focal_pixels(self, image_height: int) -> float: ...
+
+    def to_view(self, world: Sequence[float]) -> list[float]:
+        """A world point in the camera's frame."""
+
+    def project(self, view: Sequence[float], width: int, height: int) -> list[float]:
+        """
+        Window coordinates (x, y) and the view z of a point in the camera's frame.
+        """
+
+class RenderOptions:
+    def __init__(self, fill: TriangleFill = TriangleFill.BARYCENTRIC, cull_back_faces: bool = False) -> None: ...
+
+    @property
+    def fill(self) -> TriangleFill: ...
+
+    @property
+    def cull_back_faces(self) -> bool: ...
+
+class Mesh:
+    """A triangulated surface read from ASCII OFF (lab 5.4)."""
+
+    def __init__(self) -> None: ...
+
+    def load_off(self, path: str) -> None:
+        """Reads ASCII OFF; errors name the file and line."""
+
+    @staticmethod
+    def parse_off(text: str, source_name: str = '<string>') -> Mesh: ...
+
+    @staticmethod
+    def from_arrays(vertices: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)]) -> Mesh:
+        """A mesh from float64 [V, 3] vertices and int32 [F, 3] faces."""
+
+    def compute_normal(self) -> None:
+        """Area-weighted vertex normals."""
+
+    def fill_color(self, color: Sequence[int]) -> None: ...
+
+    def auto_scale(self, size: float) -> None:
+        """
+        Centres the bounding box on the origin; its largest side becomes `size`.
+        """
+
+    @property
+    def vertices(self) -> NDArray[numpy.float64]: ...
+
+    @property
+    def normals(self) -> NDArray[numpy.float64]: ...
+
+    @property
+    def colors(self) -> NDArray[numpy.uint8]: ...
+
+    @property
+    def face_colors(self) -> NDArray[numpy.uint8]: ...
+
+    @property
+    def faces(self) -> NDArray[numpy.int32]: ...
+
+    @property
+    def face_source(self) -> NDArray[numpy.int32]: ...
+
+class RenderEngine:
+    """
+    The lab's projective pipeline: shading and projection per vertex, clipping, the
+    z-buffered scanline fill (lab 2.2.8).
+    """
+
+    def __init__(self, camera: Camera, options: RenderOptions = ...) -> None: ...
+
+    @staticmethod
+    def project(x: Sequence[float]) -> list[float]:
+        """The lab's question 7: (x/z, y/z, z) for z > 0."""
+
+    def render_triangles(self, image: ImageDrawableZBuffer, positions: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], colors: Annotated[NDArray[numpy.uint8], dict(shape=(None, 3), order='C', device='cpu', writable=False)], faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], normals: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)] | None = None, face_colors: Annotated[NDArray[numpy.uint8], dict(shape=(None, 3), order='C', device='cpu', writable=False)] | None = None, shading: ShadingParameters | None = None, light: LightParameters | None = None) -> None:
+        """
+        Draws indexed triangles: positions float64 [V, 3] (world), colors uint8 [V, 3], faces int32 [F, 3];
+        lit when `shading` is given (then `normals` float64 [V, 3] is required).
+        """
+
+    def render_lines(self, image: ImageDrawableZBuffer, positions: Annotated[NDArray[numpy.float64], dict(shape=(None, 2, 3), order='C', device='cpu', writable=False)], colors: Annotated[NDArray[numpy.uint8], dict(shape=(None, 2, 3), order='C', device='cpu', writable=False)]) -> None:
+        """
+        Draws segments: positions float64 [n, 2, 3] (world), colors uint8 [n, 2, 3].
+        """
+
+    def render_mesh(self, mesh: Mesh, shading: ShadingParameters, light: LightParameters, image: ImageDrawableZBuffer) -> None:
+        """The lab's render_mesh (question 9)."""
+
+    @property
+    def outlines(self) -> NDArray[numpy.float64]:
+        """
+        Per primitive drawn, the outline of its clipped part in integer pixel coordinates: float64
+        [P, 9, 2], padded with its first point; NaN where nothing was drawn.
+        """

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import multiprocessing
 import os
 from collections.abc import Callable
@@ -14,7 +15,7 @@ from cpu_renderer.frame import Frame
 from cpu_renderer.io import save_image
 from cpu_renderer.render import render_scene
 from reference.context import GLUnavailableError
-from reports.compare import Primitives, compare
+from reports.compare import SILHOUETTE_TOLERANCE, Primitives, compare, silhouette
 from reports.images import class_mask, depth_error_image, heat_map, ssim_image
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, tolerance_for
 from scenes.loader import load_scene
@@ -132,9 +133,16 @@ def process_scene(path: Path) -> dict[str, Any]:
                 result["references"][name] = {"skipped": why, "passed": True}
                 continue
         reference = renderer.render(scene)
-        comparison = compare(candidate, reference, name, scene, tolerance, primitives, depth_tolerance)
+        geometry_only = bool(getattr(renderer, "geometry_only", lambda _: False)(scene))
+        if geometry_only:
+            comparison = compare(
+                silhouette(candidate), silhouette(reference), name, scene, SILHOUETTE_TOLERANCE, primitives, math.inf
+            )
+        else:
+            comparison = compare(candidate, reference, name, scene, tolerance, primitives)
         outcome = comparison.metrics()
         outcome["timings"] = reference.timings
+        outcome["geometry_only"] = geometry_only
         outcome["gl"] = renderer.info.as_dict()
         outcome["images"] = {
             "reference": write(name, reference.color),

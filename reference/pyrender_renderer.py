@@ -60,9 +60,13 @@ class PyrenderRenderer:
 
     @staticmethod
     def supports(scene: Scene) -> tuple[bool, str]:
-        if scene.needs_depth:
-            return False, f"pyrender's model does not coincide with stage {scene.stage!r} yet"
         return True, ""
+
+    @staticmethod
+    def geometry_only(scene: Scene) -> bool:
+        """3D stages: pyrender lights and interpolates by its own model, so only its silhouette and depth map
+        are compared; its colour image is shown for information."""
+        return scene.is_3d
 
     def _offscreen(self, size: tuple[int, int]) -> Any:
         if self._renderer is None:
@@ -91,9 +95,8 @@ class PyrenderRenderer:
         return GLInfo(self.platform, text(GL_VENDOR), text(GL_RENDERER), text(GL_VERSION), mesa_variables(), cpu_name())
 
     def render(self, scene: Scene) -> Frame:
-        ok, why = self.supports(scene)
-        if not ok:
-            raise NotImplementedError(f"{scene.id}: {why}")
+        if scene.is_3d:
+            return self._render_3d(scene)
         pr = self._pyrender
         width, height = scene.size
         started = time.perf_counter()
@@ -135,10 +138,84 @@ class PyrenderRenderer:
             timings={"render": draw_time},
         )
 
+    def _render_3d(self, scene: Scene) -> Frame:
+        """The scene's world-space geometry under pyrender's own camera: an IntrinsicsCamera with the lab's focal
+        length and principal point (perspective) or an OrthographicCamera, posed as the lab's camera."""
+        from reference.moderngl_3d import camera_basis
+        from scenes.geometry import scene_geometry
+
+        pr = self._pyrender
+        width, height = scene.size
+        geometry = scene_geometry(scene)
+        started = time.perf_counter()
+        world = pr.Scene(bg_color=[c / 255.0 for c in scene.background] + [1.0], ambient_light=[0.3, 0.3, 0.3])
+        material = pr.MetallicRoughnessMaterial(baseColorFactor=[1.0, 1.0, 1.0, 1.0], doubleSided=True)
+        seg_map: dict[Any, list[int]] = {}
+        explicit = len(scene.triangles_3d)
+
+        def add(faces: np.ndarray, code: int, mode: int, positions: np.ndarray, colors: np.ndarray) -> None:
+            if mode == pr.constants.GLTF.TRIANGLES:
+                # Both windings: pyrender's segmentation pass culls back faces whatever the material says.
+                faces = np.vstack([faces, faces[:, ::-1]])
+            rgba = np.hstack([colors / 255.0, np.ones((len(colors), 1))]).astype(np.float32)
+            primitive = pr.Primitive(
+                positions=positions.astype(np.float32), color_0=rgba, indices=faces.astype(np.int32), mode=mode,
+                material=material,
+            )
+            seg_map[world.add(pr.Mesh([primitive]))] = _encode(code)
+
+        faces = geometry.faces
+        for i in range(explicit):  # one node per scene triangle: its primitive id is known
+            add(faces[i : i + 1], i, pr.constants.GLTF.TRIANGLES, geometry.positions, geometry.colors)
+        if len(faces) > explicit:  # the meshes: one node, ids unknown inside it
+            add(faces[explicit:], _MESH_CODE, pr.constants.GLTF.TRIANGLES, geometry.positions, geometry.colors)
+        for i, (ends, colors) in enumerate(zip(geometry.line_positions, geometry.line_colors, strict=True)):
+            add(np.array([[0, 1]]), len(faces) + i, pr.constants.GLTF.LINES, ends, colors)
+        spec = scene.camera
+        if spec.projection == "perspective":
+            focal = 0.5 * height / np.tan(np.radians(spec.fov_y) / 2)
+            camera = pr.IntrinsicsCamera(focal, focal, width / 2 + 0.5, height / 2 + 0.5, spec.near, spec.far)
+        else:
+            camera = pr.OrthographicCamera(spec.height / 2 * width / height, spec.height / 2, spec.near, spec.far)
+        eye, rows = camera_basis(spec)
+        pose = np.eye(4)
+        pose[:3, 0], pose[:3, 1], pose[:3, 2], pose[:3, 3] = rows[0], -rows[1], -rows[2], eye
+        world.add(camera, pose=pose)
+        if scene.lighting is not None:
+            light_world = eye + rows.T @ np.array(scene.lighting.light_position)
+            light_pose = np.eye(4)
+            light_pose[:3, 3] = light_world
+            world.add(pr.PointLight(color=np.array(scene.lighting.light_color) / 255.0, intensity=20.0), pose=light_pose)
+        renderer = self._offscreen((width, height))
+        flags = pr.RenderFlags.NONE if scene.lighting is not None else pr.RenderFlags.FLAT
+        color, depth = renderer.render(world, flags=flags)
+        draw_time = time.perf_counter() - started
+        if spec.projection == "orthographic":
+            # pyrender linearises every depth buffer as if perspective: undo that, then map GL's window z
+            # (linear in view z for an orthographic camera) back to the view z.
+            n, f = spec.near, spec.far
+            drawn = depth > 0
+            ndc = np.zeros_like(depth, dtype=np.float64)
+            ndc[drawn] = (f + n - 2.0 * n * f / depth[drawn]) / (f - n)
+            depth = np.where(drawn, n + (ndc + 1.0) / 2.0 * (f - n), 0.0)
+        seg, _ = renderer.render(world, flags=pr.RenderFlags.SEG, seg_node_map=seg_map)
+        seg = seg.astype(np.int32)
+        ids = (seg[..., 0] | (seg[..., 1] << 8) | (seg[..., 2] << 16)) - 1
+        ids = np.where(ids == _MESH_CODE, -2, ids)  # drawn, by a mesh face pyrender does not name
+        return Frame(
+            color=np.ascontiguousarray(color[..., :3], dtype=np.uint8),
+            depth=np.where(depth > 0, depth, np.inf).astype(np.float32),
+            primitive_id=ids.astype(np.int32),
+            timings={"render": draw_time},
+        )
+
     def release(self) -> None:
         if self._renderer is not None:
             self._renderer.delete()
             self._renderer = None
+
+
+_MESH_CODE = 2**24 - 2  # the segmentation code of the mesh node (the largest that fits in RGB)
 
 
 def _signed_area(positions: np.ndarray) -> float:

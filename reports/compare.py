@@ -11,6 +11,7 @@ import numpy.typing as npt
 from skimage.metrics import structural_similarity
 
 from cpu_renderer.frame import Frame
+from reports.tolerance import DEPTH_RELATIVE_TOLERANCE
 from scenes.model import Scene, Tolerance
 
 # Classes of differing pixels, in the order the report lists them.
@@ -142,7 +143,9 @@ def compare_depth(candidate: Frame, reference: Frame, tolerance: float) -> Depth
     a_ids, b_ids = candidate.primitive_id, reference.primitive_id
     both = np.isfinite(candidate.depth) & np.isfinite(reference.depth)
     if a_ids is not None and b_ids is not None:
-        both &= (a_ids == b_ids) & (a_ids >= 0)
+        # A side that drew a primitive it does not name (-2: pyrender's mesh node) matches the other side.
+        same = (a_ids == b_ids) | ((a_ids == _UNKNOWN) & (b_ids >= 0)) | ((b_ids == _UNKNOWN) & (a_ids >= 0))
+        both &= same & ((a_ids >= 0) | (b_ids >= 0))
     a = candidate.depth.astype(np.float64)
     b = reference.depth.astype(np.float64)
     error = np.full(a.shape, np.nan)
@@ -197,6 +200,26 @@ class Comparison:
             "passed": self.passed,
             "verdict": self.verdict_reason,
         }
+
+
+# pyrender on the 3D stages: its lighting is its own and it interpolates depth perspective-correctly (the true
+# depth), where the lab interpolates view z in screen space; measured on the library, the two depths differ by
+# up to 0.3 relative on large tilted triangles and about 1e-2 on fine meshes. So only its silhouette is judged
+# (the `edge` model: coverage may differ only within a pixel of an edge); its depth difference is reported.
+SILHOUETTE_TOLERANCE = Tolerance(
+    "edge", 0, "pyrender's own lighting: its silhouette is judged; depth (true vs the lab's screen-space z) reported"
+)
+
+
+def silhouette(frame: Frame) -> Frame:
+    """White where the frame drew anything, black elsewhere; its depth and ids kept."""
+    drawn = np.isfinite(frame.depth) if frame.depth is not None else np.ones(frame.color.shape[:2], bool)
+    if frame.primitive_id is not None:
+        drawn = frame.primitive_id != -1
+    color = np.where(drawn[..., None], np.uint8(255), np.uint8(0)).astype(np.uint8)
+    return Frame(
+        color=np.repeat(color, 3, axis=2), depth=frame.depth, primitive_id=frame.primitive_id, timings=frame.timings
+    )
 
 
 def ssim(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> tuple[float | None, npt.NDArray[np.float64] | None]:
@@ -347,14 +370,18 @@ def compare(
     scene: Scene,
     tolerance: Tolerance,
     primitives: Primitives | None = None,
-    depth_tolerance: float = 0.0,
+    depth_tolerance: float | None = None,
 ) -> Comparison:
+    """Compare two frames under `tolerance`; depth (3D scenes) within `depth_tolerance` relative, by default
+    the tolerance's own or the stage-independent DEPTH_RELATIVE_TOLERANCE."""
     if candidate.color.shape != reference.color.shape:
         raise ValueError(
             f"{scene.id}: image shapes differ: candidate {candidate.color.shape}, "
             f"{reference_name} {reference.color.shape}"
         )
     primitives = primitives if primitives is not None else Primitives.from_scene(scene)
+    if depth_tolerance is None:
+        depth_tolerance = DEPTH_RELATIVE_TOLERANCE if tolerance.depth is None else tolerance.depth
     a, b = candidate.color, reference.color
     diff = np.abs(a.astype(np.int16) - b.astype(np.int16))
     error = diff.max(axis=2)

@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import math
 from typing import Any
 
 import numpy as np
 import pytest
 
 from cpu_renderer.render import render_scene
-from reports.compare import compare
+from reports.compare import SILHOUETTE_TOLERANCE, compare, silhouette
 from reports.tolerance import tolerance_for
 from scenes import Tolerance, library_paths, load_scene
 
@@ -16,6 +17,10 @@ SCENES = library_paths()
 IDS = [f"{p.parent.name}/{p.stem}" for p in SCENES]
 
 pytestmark = pytest.mark.gl
+# The median relative difference between pyrender's true depth and the lab's screen-space view z on the shading
+# and mesh scenes, whose triangles each span little depth: measured up to 2.6e-3. (Large tilted triangles differ
+# far more, by design: up to 5.7 on the median for the floor clipped at the far plane.)
+PYRENDER_MEDIAN_DEPTH_ERROR = 3e-3
 
 
 @pytest.mark.parametrize("path", SCENES, ids=IDS)
@@ -29,7 +34,16 @@ def test_crosscheck_against_moderngl(path: Any, moderngl_renderer: Any) -> None:
 @pytest.mark.parametrize("path", SCENES, ids=IDS)
 def test_crosscheck_against_pyrender(path: Any, pyrender_renderer: Any) -> None:
     scene = load_scene(path)
-    result = compare(render_scene(scene), pyrender_renderer.render(scene), "pyrender", scene, tolerance_for(scene))
+    cpu, reference = render_scene(scene), pyrender_renderer.render(scene)
+    if scene.is_3d:  # pyrender's own lighting: its silhouette is judged, its depth measured
+        result = compare(silhouette(cpu), silhouette(reference), "pyrender", scene, SILHOUETTE_TOLERANCE, None, math.inf)
+        # Depth in the same units: the true depth against the lab's screen-space view z agree to a few percent
+        # on the median pixel (the lab's error grows with a triangle's depth range; see SILHOUETTE_TOLERANCE).
+        assert result.depth is not None and result.depth.compared > 0.5 * (cpu.primitive_id >= 0).sum()
+        if scene.stage in ("shading", "mesh"):  # fine triangles: small depth range each
+            assert float(np.nanmedian(result.depth.error_map)) < PYRENDER_MEDIAN_DEPTH_ERROR
+    else:
+        result = compare(cpu, reference, "pyrender", scene, tolerance_for(scene))
     assert result.passed, result.verdict_reason
 
 
@@ -39,6 +53,8 @@ def test_crosscheck_references_agree_with_each_other(path: Any, moderngl_rendere
     # at line endpoints that sit exactly on pixel centres, where the diamond-exit test is a tie that the two
     # paths' float transforms (moderngl: ours; pyrender: its camera matrices) may break differently.
     scene = load_scene(path)
+    if scene.is_3d:
+        pytest.skip("3D stages: pyrender lights by its own model, so only its silhouette is compared (above)")
     a, b = moderngl_renderer.render(scene), pyrender_renderer.render(scene)
     result = compare(a, b, "pyrender", scene, Tolerance("edge", 1))
     assert result.passed, result.verdict_reason
