@@ -13,10 +13,10 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <initializer_list>
-#include <stdexcept>
 #include <cstdint>
+#include <initializer_list>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <tuple>
 
@@ -433,12 +433,15 @@ NB_MODULE(_core, m) {
                     throw std::invalid_argument("project: a perspective projection needs z > 0");
                 return from_v3(c.project(to_v3(view), width, height));
             },
-            "view"_a, "width"_a, "height"_a, "Window coordinates (x, y) and the view z of a point in the camera's frame.");
+            "view"_a, "width"_a, "height"_a,
+            "Window coordinates (x, y) and the view z of a point in the camera's frame.");
 
     nb::class_<render_options>(m, "RenderOptions")
         .def(
             "__init__",
-            [](render_options* self, triangle_fill fill, bool cull) { new (self) render_options{fill, cull}; },
+            [](render_options* self, triangle_fill fill, bool cull) {
+                new (self) render_options{fill, cull};
+            },
             "fill"_a = triangle_fill::barycentric, "cull_back_faces"_a = false)
         .def_ro("fill", &render_options::fill)
         .def_ro("cull_back_faces", &render_options::cull_back_faces);
@@ -473,35 +476,49 @@ NB_MODULE(_core, m) {
                 me.colors.assign(nv, color{255, 255, 255});
                 return me;
             },
-            "vertices"_a.noconvert(), "faces"_a.noconvert(), "A mesh from float64 [V, 3] vertices and int32 [F, 3] faces.")
+            "vertices"_a.noconvert(), "faces"_a.noconvert(),
+            "A mesh from float64 [V, 3] vertices and int32 [F, 3] faces.")
         .def("compute_normal", &mesh::compute_normal, "Area-weighted vertex normals.")
         .def(
             "fill_color", [](mesh& me, const rgb& c) { me.fill_color(to_color(c)); }, "color"_a)
         .def("auto_scale", &mesh::auto_scale, "size"_a,
              "Centres the bounding box on the origin; its largest side becomes `size`.")
-        .def_prop_ro("vertices",
-                     [](const mesh& me) { return owned_array(flatten_v3(me.vertices), {me.vertices.size(), 3}); },
-                     nb::rv_policy::move)
-        .def_prop_ro("normals",
-                     [](const mesh& me) { return owned_array(flatten_v3(me.normals), {me.normals.size(), 3}); },
-                     nb::rv_policy::move)
-        .def_prop_ro("colors",
-                     [](const mesh& me) { return owned_array(flatten_colors(me.colors), {me.colors.size(), 3}); },
-                     nb::rv_policy::move)
-        .def_prop_ro("face_colors",
-                     [](const mesh& me) {
-                         return owned_array(flatten_colors(me.face_colors), {me.face_colors.size(), 3});
-                     },
-                     nb::rv_policy::move)
-        .def_prop_ro("faces",
-                     [](const mesh& me) {
-                         std::vector<std::int32_t> out;
-                         for (const auto& f : me.faces) out.insert(out.end(), f.begin(), f.end());
-                         return owned_array(std::move(out), {me.faces.size(), 3});
-                     },
-                     nb::rv_policy::move)
-        .def_prop_ro("face_source", [](const mesh& me) {
-            return owned_array(std::vector<std::int32_t>(me.face_source), {me.face_source.size()});
+        .def_prop_ro(
+            "vertices",
+            [](const mesh& me) {
+                return owned_array(flatten_v3(me.vertices), {me.vertices.size(), 3});
+            },
+            nb::rv_policy::move)
+        .def_prop_ro(
+            "normals",
+            [](const mesh& me) {
+                return owned_array(flatten_v3(me.normals), {me.normals.size(), 3});
+            },
+            nb::rv_policy::move)
+        .def_prop_ro(
+            "colors",
+            [](const mesh& me) {
+                return owned_array(flatten_colors(me.colors), {me.colors.size(), 3});
+            },
+            nb::rv_policy::move)
+        .def_prop_ro(
+            "face_colors",
+            [](const mesh& me) {
+                return owned_array(flatten_colors(me.face_colors), {me.face_colors.size(), 3});
+            },
+            nb::rv_policy::move)
+        .def_prop_ro(
+            "faces",
+            [](const mesh& me) {
+                std::vector<std::int32_t> out;
+                for (const auto& f : me.faces) out.insert(out.end(), f.begin(), f.end());
+                return owned_array(std::move(out), {me.faces.size(), 3});
+            },
+            nb::rv_policy::move)
+        .def_prop_ro(
+            "face_source",
+            [](const mesh& me) {
+                return owned_array(std::vector<std::int32_t>(me.face_source), {me.face_source.size()});
             },
             nb::rv_policy::move);
 

@@ -5,7 +5,6 @@ from __future__ import annotations
 import time
 
 import numpy as np
-
 import numpy.typing as npt
 
 from cpu_renderer._core import (
@@ -54,10 +53,9 @@ def render_scene(scene: Scene) -> Frame:
 def make_camera(spec: CameraSpec) -> Camera:
     """The C++ camera of a scene's camera section."""
     projection = Projection.PERSPECTIVE if spec.projection == "perspective" else Projection.ORTHOGRAPHIC
-    options = {"projection": projection, "fov_y": spec.fov_y, "height": spec.height, "near": spec.near, "far": spec.far}
     if spec.type == "lab":
-        return Camera(**options)
-    return Camera.look_at(spec.eye, spec.target, spec.up, **options)
+        return Camera(projection, spec.fov_y, spec.height, spec.near, spec.far)
+    return Camera.look_at(spec.eye, spec.target, spec.up, projection, spec.fov_y, spec.height, spec.near, spec.far)
 
 
 def render_scene_3d(scene: Scene) -> tuple[Frame, npt.NDArray[np.float64]]:

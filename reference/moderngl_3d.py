@@ -143,9 +143,10 @@ def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) ->
     fbo = ctx.framebuffer(color_attachments=[color_rb, primitive_rb, depth_rb], depth_attachment=depth_buffer)
     resources: list[moderngl.Buffer | moderngl.VertexArray] = []
     try:
-        for attachment, value in ((color_rb, tuple(c / 255.0 for c in scene.background)), (primitive_rb, (0.0,) * 3)):
+        background = tuple(c / 255.0 for c in scene.background)
+        for attachment, (red, green, blue) in ((color_rb, background), (primitive_rb, (0.0, 0.0, 0.0))):
             single = ctx.framebuffer(color_attachments=[attachment])
-            single.clear(*value, 1.0)
+            single.clear(red, green, blue, 1.0)
             single.release()
         depth_only = ctx.framebuffer(depth_attachment=depth_buffer)
         depth_only.clear(depth=1.0)
@@ -164,8 +165,15 @@ def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) ->
         eye, rows = camera_basis(scene.camera)
         set_uniforms(program, scene, eye, rows)
 
-        def draw(positions: npt.NDArray[np.float64], normals: npt.NDArray[np.float64], colors: npt.NDArray[np.uint8],
-                 indices: npt.NDArray[np.int32] | None, mode: int, offset: int, lit: bool) -> None:
+        def draw(
+            positions: npt.NDArray[np.float64],
+            normals: npt.NDArray[np.float64],
+            colors: npt.NDArray[np.uint8],
+            indices: npt.NDArray[np.int32] | None,
+            mode: int,
+            offset: int,
+            lit: bool,
+        ) -> None:
             if len(positions) == 0:
                 return
             data = np.hstack([positions, normals, colors.astype(np.float64)]).astype(np.float32)
@@ -176,7 +184,9 @@ def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) ->
                 ibo = ctx.buffer(indices.astype(np.int32).tobytes())
                 resources.append(ibo)
             vao = ctx.vertex_array(
-                program, [(vbo, "3f 3f 3f", "in_position", "in_normal", "in_color")], index_buffer=ibo,
+                program,
+                [(vbo, "3f 3f 3f", "in_position", "in_normal", "in_color")],
+                index_buffer=ibo,
                 index_element_size=4,
             )
             resources.append(vao)
@@ -184,11 +194,25 @@ def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) ->
             program["lit"].value = lit  # type: ignore[union-attr]
             vao.render(mode)
 
-        draw(geometry.positions, geometry.normals, geometry.colors, geometry.faces, moderngl.TRIANGLES, 0,
-             scene.lighting is not None)
+        draw(
+            geometry.positions,
+            geometry.normals,
+            geometry.colors,
+            geometry.faces,
+            moderngl.TRIANGLES,
+            0,
+            scene.lighting is not None,
+        )
         lines = geometry.line_positions.reshape(-1, 3)
-        draw(lines, np.zeros_like(lines), geometry.line_colors.reshape(-1, 3), None, moderngl.LINES,
-             geometry.triangle_count, False)
+        draw(
+            lines,
+            np.zeros_like(lines),
+            geometry.line_colors.reshape(-1, 3),
+            None,
+            moderngl.LINES,
+            geometry.triangle_count,
+            False,
+        )
         ctx.finish()
         draw_time = time.perf_counter() - started
         color = np.frombuffer(fbo.read(components=4, attachment=0, dtype="f1", alignment=1), np.uint8)
@@ -210,8 +234,9 @@ def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) ->
     )
 
 
-def set_uniforms(program: moderngl.Program, scene: Scene, eye: npt.NDArray[np.float64],
-                 rows: npt.NDArray[np.float64]) -> None:
+def set_uniforms(
+    program: moderngl.Program, scene: Scene, eye: npt.NDArray[np.float64], rows: npt.NDArray[np.float64]
+) -> None:
     values: dict[str, object] = {
         # GLSL matrices are column-major: the transpose of rows, flattened, gives mat3(rows) applied as rows.
         "view_rotation": tuple(rows.T.reshape(-1)),

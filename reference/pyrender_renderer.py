@@ -159,7 +159,10 @@ class PyrenderRenderer:
                 faces = np.vstack([faces, faces[:, ::-1]])
             rgba = np.hstack([colors / 255.0, np.ones((len(colors), 1))]).astype(np.float32)
             primitive = pr.Primitive(
-                positions=positions.astype(np.float32), color_0=rgba, indices=faces.astype(np.int32), mode=mode,
+                positions=positions.astype(np.float32),
+                color_0=rgba,
+                indices=faces.astype(np.int32),
+                mode=mode,
                 material=material,
             )
             seg_map[world.add(pr.Mesh([primitive]))] = _encode(code)
@@ -185,7 +188,9 @@ class PyrenderRenderer:
             light_world = eye + rows.T @ np.array(scene.lighting.light_position)
             light_pose = np.eye(4)
             light_pose[:3, 3] = light_world
-            world.add(pr.PointLight(color=np.array(scene.lighting.light_color) / 255.0, intensity=20.0), pose=light_pose)
+            world.add(
+                pr.PointLight(color=np.array(scene.lighting.light_color) / 255.0, intensity=20.0), pose=light_pose
+            )
         renderer = self._offscreen((width, height))
         flags = pr.RenderFlags.NONE if scene.lighting is not None else pr.RenderFlags.FLAT
         color, depth = renderer.render(world, flags=flags)

@@ -38,7 +38,7 @@ class Primitives:
             from cpu_renderer.render import render_scene_3d
 
             # The CPU renderer's own projection and clipping give each primitive's outline in pixels.
-            frame, outlines = render_scene_3d(scene)
+            _, outlines = render_scene_3d(scene)
             from scenes.geometry import scene_geometry
 
             return Primitives.from_outlines(outlines, scene_geometry(scene).triangle_count)

@@ -48,7 +48,9 @@ def _unit(v: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     return np.asarray(np.where(n > 0, v / np.where(n > 0, n, 1), 0.0), dtype=np.float64)
 
 
-def _mesh_arrays(instance: MeshInstance) -> tuple[npt.NDArray[np.float64], ...] | tuple[npt.NDArray, ...]:
+def _mesh_arrays(
+    instance: MeshInstance,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.uint8], npt.NDArray[np.int32]]:
     """Vertices, normals, colours and faces of one placed mesh (the lab's load_off, compute_normal,
     fill_color and auto_scale, then the scene's rotation and translation)."""
     patches: npt.NDArray[np.int32] | None = None
@@ -68,10 +70,10 @@ def _mesh_arrays(instance: MeshInstance) -> tuple[npt.NDArray[np.float64], ...] 
         mesh.auto_scale(instance.auto_scale)
     mesh.compute_normal()
     r = rotation(instance.rotate)
-    positions = mesh.vertices @ r.T + np.array(instance.translate)
-    normals = mesh.normals @ r.T
-    faces = mesh.faces
-    colors = np.tile(np.array(instance.color, np.uint8), (len(positions), 1))
+    positions: npt.NDArray[np.float64] = np.asarray(mesh.vertices @ r.T + np.array(instance.translate), np.float64)
+    normals: npt.NDArray[np.float64] = np.asarray(mesh.normals @ r.T, np.float64)
+    faces: npt.NDArray[np.int32] = np.asarray(mesh.faces, np.int32)
+    colors: npt.NDArray[np.uint8] = np.tile(np.array(instance.color, np.uint8), (len(positions), 1))
     if instance.patches:
         # One colour per patch: every face gets its own three vertices (normals kept from the shared ones).
         corners = faces.reshape(-1)
@@ -114,6 +116,8 @@ def scene_geometry(scene: Scene) -> SceneGeometry:
         normals=np.ascontiguousarray(np.concatenate(normals) if normals else np.zeros((0, 3)), np.float64),
         colors=np.ascontiguousarray(np.concatenate(colors) if colors else np.zeros((0, 3)), np.uint8),
         faces=np.ascontiguousarray(np.concatenate(faces) if faces else np.zeros((0, 3)), np.int32),
-        line_positions=np.ascontiguousarray(np.array([(ln.start, ln.end) for ln in lines], np.float64).reshape(-1, 2, 3)),
+        line_positions=np.ascontiguousarray(
+            np.array([(ln.start, ln.end) for ln in lines], np.float64).reshape(-1, 2, 3)
+        ),
         line_colors=np.ascontiguousarray(np.array([ln.colors for ln in lines], np.uint8).reshape(-1, 2, 3)),
     )

@@ -192,9 +192,7 @@ def parse_scene(data: dict[str, Any], source: str, path: Path | None = None) -> 
     is_3d = stage not in STAGES_2D
     if is_3d:
         top.check_keys(("scene", "camera", "light", "shading", "lines", "triangles", "meshes", "tolerance"))
-        head.check_keys(
-            ("name", "stage", "description", "size", "background", "interpolation", "cull_back_faces")
-        )
+        head.check_keys(("name", "stage", "description", "size", "background", "interpolation", "cull_back_faces"))
     else:
         top.check_keys(("scene", "lines", "triangles", "tolerance"))
         head.check_keys(("name", "stage", "description", "size", "background", "interpolation"))

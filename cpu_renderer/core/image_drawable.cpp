@@ -90,10 +90,9 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
                 const double w0 = det(x - cx, y - cy, bx - cx, by - cy) / denominator;
                 const double w1 = det(x - cx, y - cy, cx - ax, cy - ay) / denominator;
                 const double w2 = det(x - bx, y - by, ax - bx, ay - by) / denominator;
-                const fragment_attributes f{w0 * a[0].r + w1 * a[1].r + w2 * a[2].r,
-                                            w0 * a[0].g + w1 * a[1].g + w2 * a[2].g,
-                                            w0 * a[0].b + w1 * a[1].b + w2 * a[2].b,
-                                            w0 * a[0].z + w1 * a[1].z + w2 * a[2].z};
+                const fragment_attributes f{
+                    w0 * a[0].r + w1 * a[1].r + w2 * a[2].r, w0 * a[0].g + w1 * a[1].g + w2 * a[2].g,
+                    w0 * a[0].b + w1 * a[1].b + w2 * a[2].b, w0 * a[0].z + w1 * a[1].z + w2 * a[2].z};
                 write(x, y, flat ? flat_color : rounded(f), id, f.z);
             }
             continue;

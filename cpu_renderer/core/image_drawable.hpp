@@ -26,7 +26,9 @@ struct fragment_attributes {
     double r = 0.0, g = 0.0, b = 0.0;
     double z = 0.0;
 
-    static fragment_attributes from(const color& c, double z = 0.0) { return {double(c.r), double(c.g), double(c.b), z}; }
+    static fragment_attributes from(const color& c, double z = 0.0) {
+        return {double(c.r), double(c.g), double(c.b), z};
+    }
 };
 
 class image_drawable : public image {

@@ -157,8 +157,8 @@ mesh mesh::parse_off(const std::string& contents, const std::string& name) {
                                         std::to_string(f) + " of " + std::to_string(face_count) + " faces");
         const long long corners = in.integer(0, "face vertex count");
         const std::size_t n = in.tokens().size();
-        if (corners < 3) in.fail("face " + std::to_string(f) + ": a face needs at least 3 vertices, got " +
-                                 std::to_string(corners));
+        if (corners < 3)
+            in.fail("face " + std::to_string(f) + ": a face needs at least 3 vertices, got " + std::to_string(corners));
         if (static_cast<long long>(n) - 1 < corners)
             in.fail("face " + std::to_string(f) + ": expected " + std::to_string(corners) + " vertex indices, got " +
                     std::to_string(n - 1));

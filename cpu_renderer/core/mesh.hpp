@@ -27,10 +27,10 @@ public:
     void auto_scale(double size);
 
     std::vector<v3> vertices;
-    std::vector<v3> normals;   // per vertex, empty until compute_normal (or given by NOFF)
+    std::vector<v3> normals;    // per vertex, empty until compute_normal (or given by NOFF)
     std::vector<color> colors;  // per vertex
     std::vector<std::array<std::int32_t, 3>> faces;
-    std::vector<color> face_colors;        // per triangle, when the OFF face lines give colours; else empty
+    std::vector<color> face_colors;         // per triangle, when the OFF face lines give colours; else empty
     std::vector<std::int32_t> face_source;  // per triangle: the index of the OFF polygon it was fanned from
 };
 

@@ -33,7 +33,9 @@ struct camera {
     // Throws std::invalid_argument naming the field unless 0 < near < far, 0 < fov < 180, ortho_height > 0.
     void validate() const;
 
-    v3 to_view(const v3& world) const { return {(world - eye).dot(right), (world - eye).dot(down), (world - eye).dot(forward)}; }
+    v3 to_view(const v3& world) const {
+        return {(world - eye).dot(right), (world - eye).dot(down), (world - eye).dot(forward)};
+    }
     v3 direction_to_view(const v3& d) const { return {d.dot(right), d.dot(down), d.dot(forward)}; }
     double focal_pixels(int height) const;
     // Window coordinates of a point in the camera's frame; z keeps the view depth for the z-buffer.

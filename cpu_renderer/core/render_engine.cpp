@@ -46,8 +46,8 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
         const fragment_attributes& a0 = original[0].attributes;
         const fragment_attributes& a1 = original[1].attributes;
         const fragment_attributes& a2 = original[2].attributes;
-        *out = {b0 * a0.r + b1 * a1.r + b2 * a2.r, b0 * a0.g + b1 * a1.g + b2 * a2.g,
-                b0 * a0.b + b1 * a1.b + b2 * a2.b, b0 * a0.z + b1 * a1.z + b2 * a2.z};
+        *out = {b0 * a0.r + b1 * a1.r + b2 * a2.r, b0 * a0.g + b1 * a1.g + b2 * a2.g, b0 * a0.b + b1 * a1.b + b2 * a2.b,
+                b0 * a0.z + b1 * a1.z + b2 * a2.z};
         return true;
     };
     std::vector<clip_vertex> next;
@@ -192,9 +192,12 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
         double t0 = 0.0, t1 = 1.0;
         for (const clip_plane& plane : planes_) {
             const double d0 = plane.distance(ends[0].view), d1 = plane.distance(ends[1].view);
-            if (d0 < 0.0 && d1 < 0.0) t0 = 1.0, t1 = 0.0;
-            else if (d0 < 0.0) t0 = std::max(t0, d0 / (d0 - d1));
-            else if (d1 < 0.0) t1 = std::min(t1, d0 / (d0 - d1));
+            if (d0 < 0.0 && d1 < 0.0)
+                t0 = 1.0, t1 = 0.0;
+            else if (d0 < 0.0)
+                t0 = std::max(t0, d0 / (d0 - d1));
+            else if (d1 < 0.0)
+                t1 = std::min(t1, d0 / (d0 - d1));
         }
         if (t0 > t1) {
             add_outline({});
@@ -202,8 +205,8 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
         }
         // As for triangles: a clipped end takes the values of the screen-space interpolation along the whole
         // segment at its projection, when both ends are in front of the camera.
-        const bool in_front = camera_.projection == projection_kind::orthographic ||
-                              (ends[0].view.z > 0.0 && ends[1].view.z > 0.0);
+        const bool in_front =
+            camera_.projection == projection_kind::orthographic || (ends[0].view.z > 0.0 && ends[1].view.z > 0.0);
         const auto at = [&](double t) {
             const v3 p = ends[0].view + (ends[1].view - ends[0].view) * t;
             double s = t;
@@ -216,8 +219,9 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
             }
             const fragment_attributes& a = ends[0].attributes;
             const fragment_attributes& b = ends[1].attributes;
-            return clip_vertex{p, {(1 - s) * a.r + s * b.r, (1 - s) * a.g + s * b.g, (1 - s) * a.b + s * b.b,
-                                   (1 - s) * a.z + s * b.z}};
+            return clip_vertex{
+                p,
+                {(1 - s) * a.r + s * b.r, (1 - s) * a.g + s * b.g, (1 - s) * a.b + s * b.b, (1 - s) * a.z + s * b.z}};
         };
         const clip_vertex a = at(t0), b = at(t1);
         const p2d u0 = to_pixel(camera_.project(a.view, width_, height_));

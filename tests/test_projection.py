@@ -1,0 +1,60 @@
+"""projection stage: the lab's camera and projection (question 7), look-at, and near-plane clipping."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from cpu_renderer import Camera, ImageDrawableZBuffer, Projection, RenderEngine
+
+
+def test_projection_lab_project_divides_by_z() -> None:
+    assert RenderEngine.project((2.0, -4.0, 2.0)) == [1.0, -2.0, 2.0]
+    with pytest.raises(ValueError, match="z must be positive"):
+        RenderEngine.project((1.0, 1.0, 0.0))
+
+
+def test_projection_known_points_perspective_and_orthographic() -> None:
+    camera = Camera(fov_y=90.0)  # f = H/2 / tan(45°) = H/2
+    # The principal point is the centre of pixel (W/2, H/2): window (50.5, 40.5) on 100 x 80.
+    assert camera.project((0.0, 0.0, 5.0), 100, 80) == pytest.approx((50.5, 40.5, 5.0))
+    assert camera.project((1.0, -0.5, 2.0), 100, 80) == pytest.approx((50.5 + 40 * 0.5, 40.5 - 40 * 0.25, 2.0))
+    ortho = Camera(projection=Projection.ORTHOGRAPHIC, height=4.0)
+    assert ortho.project((1.0, 1.0, 7.0), 100, 80) == pytest.approx((50.5 + 20.0, 40.5 + 20.0, 7.0))
+
+
+def test_projection_look_at_frame_is_the_labs() -> None:
+    camera = Camera.look_at((0.0, 0.0, 3.0), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0))
+    assert camera.forward == pytest.approx((0, 0, -1)) and camera.right == pytest.approx((1, 0, 0))
+    assert camera.down == pytest.approx((0, -1, 0))  # world up is image up
+    assert camera.to_view((1.0, 2.0, 0.0)) == pytest.approx((1.0, -2.0, 3.0))
+    with pytest.raises(ValueError, match="parallel"):
+        Camera.look_at((0.0, 0.0, 3.0), (0.0, 0.0, 0.0), (0.0, 0.0, 1.0))
+    with pytest.raises(ValueError, match="near"):
+        Camera(near=0.0)
+
+
+def test_projection_near_plane_clipping_never_divides_by_small_z() -> None:
+    # One vertex behind the camera: the visible part is a quadrilateral, filled under the one primitive id.
+    image = ImageDrawableZBuffer(64)
+    engine = RenderEngine(Camera(fov_y=90.0, near=0.5))
+    positions = np.array([[-1.0, 0.5, 2.0], [1.0, 0.5, 2.0], [0.0, -0.2, -3.0]])
+    colors = np.full((3, 3), 200, np.uint8)
+    engine.render_triangles(image, positions, colors, np.array([[0, 1, 2]], np.int32))
+    drawn = image.primitive_ids == 0
+    assert drawn.sum() > 0 and np.all(image.depth[drawn] >= 0.5 - 1e-6)
+    outline = engine.outlines[0]
+    assert np.isfinite(outline).all()
+    assert len({tuple(p) for p in outline.tolist()}) == 4  # the triangle clipped by one plane has 4 vertices
+    assert math.isfinite(float(image.depth[drawn].max()))
+
+
+def test_projection_far_and_behind_are_not_drawn() -> None:
+    image = ImageDrawableZBuffer(16)
+    engine = RenderEngine(Camera(near=1.0, far=10.0))
+    positions = np.array([[-1.0, -1.0, -2.0], [1.0, -1.0, -2.0], [0.0, 1.0, -2.0]])  # behind the camera
+    positions = np.vstack([positions, positions * [1, 1, -10]])  # beyond the far plane
+    engine.render_triangles(image, positions, np.zeros((6, 3), np.uint8), np.array([[0, 1, 2], [3, 4, 5]], np.int32))
+    assert (image.primitive_ids >= 0).sum() == 0 and np.isnan(engine.outlines).all()
