@@ -42,8 +42,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--candidate", help='an external renderer under test: "CMD {scene} {out}" ({scene_json} too)')
     run.add_argument("--candidate-timeout", type=float, default=60.0, help="seconds per scene (default 60)")
 
-    render = sub.add_parser("render", help="draw one scene into an image file")
-    render.add_argument("scene", type=Path)
+    render = sub.add_parser(
+        "render", help="draw one scene (or, as the lab's main does, one OFF mesh) into an image file"
+    )
+    render.add_argument("scene", type=Path, help="a scene .toml, or an .off mesh drawn as the lab's main draws it")
     render.add_argument("-o", "--output", type=Path, required=True, help="OUT.png or OUT.ppm")
     render.add_argument("--renderer", choices=("cpu", "moderngl", "pyrender"), default="cpu")
     render.add_argument("--platform", choices=PLATFORMS, default="egl")
@@ -144,7 +146,12 @@ def _print_summary(results: list[dict[str, Any]], references: tuple[str, ...], s
 def command_render(args: argparse.Namespace) -> int:
     from cpu_renderer.io import save_image
 
-    scene = load_scene(args.scene)
+    if args.scene.suffix.lower() == ".off":
+        from scenes.lab_main import lab_main_scene
+
+        scene = lab_main_scene(args.scene)
+    else:
+        scene = load_scene(args.scene)
     if args.output.suffix.lower() not in (".png", ".ppm"):
         raise UsageError(f"{args.output}: the output must end in .png or .ppm")
     if args.renderer == "cpu":

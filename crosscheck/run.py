@@ -15,7 +15,7 @@ from cpu_renderer.frame import Frame
 from cpu_renderer.io import save_image
 from cpu_renderer.render import render_scene
 from reference.context import GLUnavailableError
-from reports.compare import SILHOUETTE_TOLERANCE, Primitives, compare, silhouette
+from reports.compare import SILHOUETTE_TOLERANCE, Primitives, compare, silhouettes
 from reports.images import class_mask, depth_error_image, heat_map, ssim_image
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, tolerance_for
 from scenes.loader import load_scene
@@ -135,9 +135,8 @@ def process_scene(path: Path) -> dict[str, Any]:
         reference = renderer.render(scene)
         geometry_only = bool(getattr(renderer, "geometry_only", lambda _: False)(scene))
         if geometry_only:
-            comparison = compare(
-                silhouette(candidate), silhouette(reference), name, scene, SILHOUETTE_TOLERANCE, primitives, math.inf
-            )
+            shapes = silhouettes(candidate, reference)
+            comparison = compare(*shapes, name, scene, SILHOUETTE_TOLERANCE, primitives, math.inf)
         else:
             comparison = compare(candidate, reference, name, scene, tolerance, primitives)
         outcome = comparison.metrics()

@@ -106,7 +106,8 @@ class DepthComparison:
     compared: int  # pixels where both drew the same primitive
     max_error: float  # view-space units
     max_relative: float  # |dz| / z
-    tolerance: float  # the relative error allowed
+    median_relative: float
+    tolerance: float  # the relative error allowed (inf: reported, not judged)
     error_map: npt.NDArray[np.float32] = field(repr=False)  # relative error, NaN where not compared
 
     @property
@@ -118,7 +119,8 @@ class DepthComparison:
             "compared_pixels": self.compared,
             "max_error": self.max_error,
             "max_relative_error": self.max_relative,
-            "relative_tolerance": self.tolerance,
+            "median_relative_error": self.median_relative,
+            "relative_tolerance": None if math.isinf(self.tolerance) else self.tolerance,  # None: not judged
             "passed": self.passed,
         }
 
@@ -156,6 +158,7 @@ def compare_depth(candidate: Frame, reference: Frame, tolerance: float) -> Depth
         compared=count,
         max_error=float(np.nanmax(error)) if count else 0.0,
         max_relative=float(np.nanmax(relative)) if count else 0.0,
+        median_relative=float(np.nanmedian(relative)) if count else 0.0,
         tolerance=tolerance,
         error_map=relative.astype(np.float32),
     )
@@ -204,21 +207,42 @@ class Comparison:
 
 # pyrender on the 3D stages: its lighting is its own and it interpolates depth perspective-correctly (the true
 # depth), where the lab interpolates view z in screen space; measured on the library, the two depths differ by
-# up to 0.3 relative on large tilted triangles and about 1e-2 on fine meshes. So only its silhouette is judged
-# (the `edge` model: coverage may differ only within a pixel of an edge); its depth difference is reported.
+# up to 0.3 relative on large tilted triangles and about 1e-2 on fine meshes. So its silhouette is judged
+# (coverage may differ only within a pixel of an edge), and where the two sides show different primitives
+# (depth_order: the lab's screen-space z against GL's window z decides differently, e.g. where surfaces
+# interpenetrate) the pixels are counted and shown but not judged; its depth difference is reported.
 SILHOUETTE_TOLERANCE = Tolerance(
-    "edge", 0, "pyrender's own lighting: its silhouette is judged; depth (true vs the lab's screen-space z) reported"
+    "silhouette",
+    0,
+    "pyrender lights by its own model: coverage judged (edge pixels excused); depth order and depth reported",
 )
 
 
-def silhouette(frame: Frame) -> Frame:
-    """White where the frame drew anything, black elsewhere; its depth and ids kept."""
-    drawn = np.isfinite(frame.depth) if frame.depth is not None else np.ones(frame.color.shape[:2], bool)
-    if frame.primitive_id is not None:
-        drawn = frame.primitive_id != -1
-    color = np.where(drawn[..., None], np.uint8(255), np.uint8(0)).astype(np.uint8)
-    return Frame(
-        color=np.repeat(color, 3, axis=2), depth=frame.depth, primitive_id=frame.primitive_id, timings=frame.timings
+def silhouettes(candidate: Frame, reference: Frame) -> tuple[Frame, Frame]:
+    """Both frames as coverage images: white where drawn, black where empty, and on the reference grey where
+    the two sides drew different known primitives (a visible-surface difference). Depth and ids are kept."""
+
+    def drawn(frame: Frame) -> npt.NDArray[np.bool_]:
+        if frame.primitive_id is not None:
+            return np.asarray(frame.primitive_id != -1)
+        if frame.depth is not None:
+            return np.asarray(np.isfinite(frame.depth))
+        return np.ones(frame.color.shape[:2], bool)
+
+    def image(mask: npt.NDArray[np.bool_], other: npt.NDArray[np.bool_] | None = None) -> npt.NDArray[np.uint8]:
+        out = np.where(mask[..., None], np.uint8(255), np.uint8(0)).repeat(3, axis=2).astype(np.uint8)
+        if other is not None:
+            out[other] = 160
+        return out
+
+    a, b = drawn(candidate), drawn(reference)
+    other = None
+    if candidate.primitive_id is not None and reference.primitive_id is not None:
+        ids_a, ids_b = candidate.primitive_id, reference.primitive_id
+        other = a & b & (ids_a >= 0) & (ids_b >= 0) & (ids_a != ids_b)
+    return (
+        Frame(image(a), candidate.depth, candidate.primitive_id, candidate.timings),
+        Frame(image(b, other), reference.depth, reference.primitive_id, reference.timings),
     )
 
 
@@ -354,6 +378,13 @@ def judge(
         if bad:
             return False, f"{name}: {bad} pixels beyond ±{tolerance.lsb} away from edges and endpoints"
         return True, f"{name}: {int((over & excused).sum())} edge/endpoint pixels excused, the rest within"
+    if tolerance.model == "silhouette":
+        excused = (class_map == CLASS_INDEX["edge"]) | (class_map == CLASS_INDEX["endpoint"])
+        order = int((class_map == CLASS_INDEX["depth_order"]).sum())
+        bad = int((over & ~excused & (class_map != CLASS_INDEX["depth_order"])).sum())
+        if bad:
+            return False, f"{name}: {bad} pixels of coverage differ away from edges"
+        return True, f"{name}: coverage equal but for {int((over & excused).sum())} edge pixels; {order} depth-order"
     if tolerance.model == "deviation":
         ok = _deviation_ok(candidate, reference, tolerance.lsb) & _deviation_ok(reference, candidate, tolerance.lsb)
         bad = int((over & ~ok).sum())
@@ -395,6 +426,11 @@ def compare(
     if depth is not None and not depth.passed:
         passed = False
         reason += f"; depth off by up to {depth.max_relative:.2e} relative (allowed {depth.tolerance:.0e})"
+    elif depth is not None and math.isinf(depth.tolerance):
+        reason += (
+            f"; depth reported, not judged: median {depth.median_relative:.1e}, max {depth.max_relative:.1e} "
+            f"relative on {depth.compared} pixels"
+        )
     elif depth is not None:
         reason += f"; depth within {depth.tolerance:.0e} relative on {depth.compared} pixels"
     return Comparison(

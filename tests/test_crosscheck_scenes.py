@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from cpu_renderer.render import render_scene
-from reports.compare import SILHOUETTE_TOLERANCE, compare, silhouette
+from reports.compare import SILHOUETTE_TOLERANCE, compare, silhouettes
 from reports.tolerance import tolerance_for
 from scenes import Tolerance, library_paths, load_scene
 
@@ -36,9 +36,7 @@ def test_crosscheck_against_pyrender(path: Any, pyrender_renderer: Any) -> None:
     scene = load_scene(path)
     cpu, reference = render_scene(scene), pyrender_renderer.render(scene)
     if scene.is_3d:  # pyrender's own lighting: its silhouette is judged, its depth measured
-        result = compare(
-            silhouette(cpu), silhouette(reference), "pyrender", scene, SILHOUETTE_TOLERANCE, None, math.inf
-        )
+        result = compare(*silhouettes(cpu, reference), "pyrender", scene, SILHOUETTE_TOLERANCE, None, math.inf)
         # Depth in the same units: the true depth against the lab's screen-space view z agree to a few percent
         # on the median pixel (the lab's error grows with a triangle's depth range; see SILHOUETTE_TOLERANCE).
         assert result.depth is not None and result.depth.compared > 0.5 * (cpu.primitive_id >= 0).sum()
