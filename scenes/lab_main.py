@@ -18,9 +18,7 @@ from pathlib import Path
 from scenes.model import CameraSpec, Lighting, MeshInstance, Scene
 
 LAB_MAIN_SIZE = 500
-LAB_MAIN_LIGHTING = Lighting(
-    ambient=0.2, diffuse=0.9, specular=300.0, exponent=50.0, light_position=(0.0, -2.0, -10.0)
-)
+LAB_MAIN_LIGHTING = Lighting(ambient=0.2, diffuse=0.9, specular=300.0, exponent=50.0, light_position=(0.0, -2.0, -10.0))
 LAB_MAIN_CAMERA = CameraSpec(fov_y=40.0, near=0.5, far=10.0)
 
 

@@ -138,3 +138,25 @@ def test_cli_render_one_scene(tmp_path: Path, renderer: str) -> None:
 def test_cli_scenes_lists_the_library(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["scenes", "--stage", "lines"]) == 0
     assert "lab_fig3_constant" in capsys.readouterr().out
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("renderer", ["cpu", "moderngl"])
+def test_cli_render_mesh_off_as_the_labs_main(tmp_path: Path, renderer: str) -> None:
+    from cpu_renderer.io import load_image
+
+    off = tmp_path / "tetra.off"
+    off.write_text("OFF\n4 4 0\n0 0 0\n1 0 0\n0 1 0\n0 0 1\n3 0 2 1\n3 0 1 3\n3 0 3 2\n3 1 2 3\n")
+    out = tmp_path / "my_pic.ppm"
+    assert main(["render", str(off), "-o", str(out), "--renderer", renderer, "--platform", PLATFORM]) == 0
+    pixels = load_image(out)
+    assert pixels.shape == (500, 500, 3) and (pixels[0, 0] == 255).all()  # 500 x 500 on white
+    drawn = ~(pixels == 255).all(axis=2)
+    assert 2_000 < drawn.sum() < 100_000
+    red = pixels[drawn]
+    assert (red[:, 0] >= red[:, 1]).all() and (red[:, 1] == red[:, 2]).all()  # red lit by a white light
+
+
+def test_cli_render_missing_mesh_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["render", str(tmp_path / "none.off"), "-o", str(tmp_path / "x.png")]) == 2
+    assert "no such mesh file" in capsys.readouterr().err

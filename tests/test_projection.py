@@ -58,3 +58,24 @@ def test_projection_far_and_behind_are_not_drawn() -> None:
     positions = np.vstack([positions, positions * [1, 1, -10]])  # beyond the far plane
     engine.render_triangles(image, positions, np.zeros((6, 3), np.uint8), np.array([[0, 1, 2], [3, 4, 5]], np.int32))
     assert (image.primitive_ids >= 0).sum() == 0 and np.isnan(engine.outlines).all()
+
+
+def test_projection_clipping_changes_which_pixels_are_drawn_never_their_values() -> None:
+    # A tilted triangle with per-vertex colours, drawn with a far plane that cuts it and with one that does not:
+    # wherever both draw, colour and depth are the same (the lab's screen-space interpolation over the whole
+    # triangle, as GL's noperspective varyings).
+    positions = np.array([[-1.0, 0.8, 2.0], [1.0, 0.8, 2.0], [0.0, 0.8, 30.0]])
+    colors = np.array([[255, 0, 0], [0, 255, 0], [0, 0, 255]], np.uint8)
+    frames = []
+    for far in (100.0, 8.0):
+        image = ImageDrawableZBuffer(80)
+        RenderEngine(Camera(fov_y=60.0, near=0.5, far=far)).render_triangles(
+            image, positions, colors, np.array([[0, 1, 2]], np.int32)
+        )
+        frames.append((image.pixels.copy(), image.depth.copy(), image.primitive_ids.copy()))
+    (full_rgb, full_z, full_id), (cut_rgb, cut_z, cut_id) = frames
+    both = (full_id == 0) & (cut_id == 0)
+    assert (cut_id == 0).sum() < (full_id == 0).sum() and both.sum() > 100
+    # Equal up to rounding: the values at each new vertex are computed at its integer pixel.
+    assert np.abs(full_rgb[both].astype(int) - cut_rgb[both]).max() <= 1
+    assert np.abs(full_z[both] - cut_z[both]).max() <= 1e-5 * full_z[both].max()

@@ -19,8 +19,9 @@ v3 render_engine::project(const v3& x) {
 // Sutherland-Hodgman against each plane of the view volume (GL spec 13.7). The lab interpolates colour and
 // depth linearly in screen space over the whole triangle, so a new vertex takes the values that
 // interpolation gives at its own projection: clipping changes which pixels are drawn, never their values
-// (GL's noperspective varyings behave so too). When a vertex lies behind the camera the triangle has no
-// screen-space image to interpolate over; the new vertex then takes the values interpolated in the
+// (GL's noperspective varyings behave so too). The values are taken at the integer pixel the new vertex is drawn
+// at, so the fan's pieces all interpolate the original triangle's one plane. When a vertex lies behind the camera the
+// triangle has no screen-space image to interpolate over; the new vertex then takes the values interpolated in the
 // camera's frame, where the edge is a straight 3D segment.
 void render_engine::clip(std::vector<clip_vertex>& polygon) const {
     const clip_vertex original[3] = {polygon[0], polygon[1], polygon[2]};
@@ -38,8 +39,10 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
     }
     const auto screen_attributes = [&](const v3& p, fragment_attributes* out) {
         if (!in_front || area == 0.0) return false;
-        const v3 w = camera_.project(p, width_, height_);
-        const double x = w.x - 0.5, y = w.y - 0.5;  // the lab's pixel centres are integer coordinates
+        // At the integer pixel the new vertex will be drawn at, so that every piece of the fan interpolates the
+        // one plane of the original triangle.
+        const p2d u = to_pixel(camera_.project(p, width_, height_));
+        const double x = u.x, y = u.y;
         const double b1 = ((x - sx[0]) * (sy[2] - sy[0]) - (sx[2] - sx[0]) * (y - sy[0])) / area;
         const double b2 = ((sx[1] - sx[0]) * (y - sy[0]) - (x - sx[0]) * (sy[1] - sy[0])) / area;
         const double b0 = 1.0 - b1 - b2;
