@@ -33,7 +33,7 @@ def _parser() -> argparse.ArgumentParser:
 
     run = sub.add_parser("run", help="cross-check scenes against OpenGL and write the report")
     run.add_argument("--stage", action="append", default=[], choices=STAGES, help="only this stage (repeatable)")
-    run.add_argument("--scene", action="append", default=[], type=Path, help="a scene file (repeatable)")
+    run.add_argument("--scene", action="extend", nargs="+", default=[], type=Path, help="scene files (repeatable)")
     run.add_argument("--reference", choices=("moderngl", "pyrender", "all"), default="all")
     run.add_argument("--platform", choices=PLATFORMS, default="egl", help="headless GL platform (default egl)")
     run.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT})")

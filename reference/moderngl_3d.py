@@ -23,21 +23,24 @@ from scenes.geometry import scene_geometry
 from scenes.model import CameraSpec, Scene
 
 VERTEX_3D = """
-#version 330 core
-uniform mat3 view_rotation;  // rows: the camera's right, down and forward (the lab's frame)
-uniform vec3 eye;
-uniform mat4 projection;     // GL's eye space is the lab's frame with y and z reversed
-uniform vec2 viewport;
+#version 410 core
+// Positions and the transform in double (GL 4.1: double uniforms and vertex inputs): the lab's integer pixel
+// is floor(window coordinates), and a vertex within float32 rounding of a pixel boundary (one in 10^5 or so)
+// would otherwise floor to another pixel than the C++ core's double arithmetic gives.
+uniform dmat3 view_rotation;  // rows: the camera's right, down and forward (the lab's frame)
+uniform dvec3 eye;
+uniform dmat4 projection;     // GL's eye space is the lab's frame with y and z reversed
+uniform dvec2 viewport;
 uniform bool orthographic;
 uniform bool lit;
 uniform vec4 shading;        // ka, kd, ks, ns
 uniform vec3 light_position; // in the lab's frame
 uniform vec3 light_color;    // 0..255
-in vec3 in_position;
+in dvec3 in_position;
 in vec3 in_normal;
 in vec3 in_color;            // 0..255
-noperspective out vec3 v_color;
-noperspective out float v_view_z;
+out vec3 vs_color;
+out float vs_view_z;
 
 vec3 safe_normalize(vec3 v) {
     float n = length(v);
@@ -56,39 +59,78 @@ vec3 gouraud(vec3 p, vec3 n, vec3 c) {
 }
 
 void main() {
-    vec3 p = view_rotation * (in_position - eye);
+    dvec3 p = view_rotation * (in_position - eye);
     vec3 color = in_color;
-    if (lit) color = gouraud(p, safe_normalize(view_rotation * in_normal), in_color);
-    vec4 clip = projection * vec4(p.x, -p.y, -p.z, 1.0);
+    if (lit) color = gouraud(vec3(p), safe_normalize(vec3(view_rotation * dvec3(in_normal))), in_color);
+    dvec4 clip = projection * dvec4(p.x, -p.y, -p.z, 1.0);
     if (clip.w > 0.0) {
         // Snap to the centre of the lab's pixel floor(w), w the window position with row 0 at the top.
-        vec2 window = (clip.xy / clip.w * 0.5 + 0.5) * viewport;
-        float row = floor(viewport.y - window.y) + 0.5;
-        window = vec2(floor(window.x) + 0.5, viewport.y - row);
+        dvec2 window = (clip.xy / clip.w * 0.5 + 0.5) * viewport;
+        double row = floor(viewport.y - window.y) + 0.5;
+        window = dvec2(floor(window.x) + 0.5, viewport.y - row);
         clip.xy = (window / viewport * 2.0 - 1.0) * clip.w;
     }
-    gl_Position = clip;
-    v_color = color / 255.0;
-    v_view_z = p.z;
+    gl_Position = vec4(clip);
+    vs_color = color / 255.0;
+    vs_view_z = float(p.z);
 }
 """
 
+# A primitive with a vertex behind the eye (w <= 0) has no window-space image, and GL leaves its noperspective
+# varyings undefined there (Mesa's clipper gives NaN or far-off values, which would fail the depth test). Such a
+# primitive takes its smooth (perspective-correct) varyings instead: the values the lab's clipping gives at its
+# new vertices on the near plane. The geometry shader sees the whole primitive, so it can tell.
+GEOMETRY_3D = """
+#version 410 core
+layout({kind}) in;
+layout({strip}, max_vertices = {count}) out;
+in vec3 vs_color[];
+in float vs_view_z[];
+noperspective out vec3 v_color;
+noperspective out float v_view_z;
+smooth out vec3 s_color;
+smooth out float s_view_z;
+flat out int behind_eye;
+void main() {{
+    bool behind = false;
+    for (int i = 0; i < {count}; ++i) behind = behind || gl_in[i].gl_Position.w <= 0.0;
+    for (int i = 0; i < {count}; ++i) {{
+        gl_Position = gl_in[i].gl_Position;
+        gl_PrimitiveID = gl_PrimitiveIDIn;
+        v_color = vs_color[i];
+        v_view_z = vs_view_z[i];
+        s_color = vs_color[i];
+        s_view_z = vs_view_z[i];
+        behind_eye = behind ? 1 : 0;
+        EmitVertex();
+    }}
+    EndPrimitive();
+}}
+"""
+GEOMETRY_TRIANGLES = GEOMETRY_3D.format(kind="triangles", strip="triangle_strip", count=3)
+GEOMETRY_LINES = GEOMETRY_3D.format(kind="lines", strip="line_strip", count=2)
+
 FRAGMENT_3D = """
-#version 330 core
+#version 410 core
 uniform int primitive_offset;
 uniform vec2 depth_range;  // near, far
 noperspective in vec3 v_color;
 noperspective in float v_view_z;
+smooth in vec3 s_color;
+smooth in float s_view_z;
+flat in int behind_eye;
 layout(location = 0) out vec4 f_color;
 layout(location = 1) out int f_primitive;
 layout(location = 2) out float f_view_z;
 void main() {
-    f_color = vec4(v_color, 1.0);
+    vec3 color = behind_eye != 0 ? s_color : v_color;
+    float view_z = behind_eye != 0 ? s_view_z : v_view_z;
+    f_color = vec4(color, 1.0);
     f_primitive = gl_PrimitiveID + primitive_offset + 1;
-    f_view_z = v_view_z;
+    f_view_z = view_z;
     // z / (z + far): increasing in z > 0 and never saturating, since the lab's screen-space view z may pass
     // the far plane inside a clipped triangle (the lab tests only 0 < z < zbuffer).
-    gl_FragDepth = v_view_z / (v_view_z + depth_range.y);
+    gl_FragDepth = view_z / (view_z + depth_range.y);
 }
 """
 
@@ -132,7 +174,15 @@ def projection_matrix(spec: CameraSpec, width: int, height: int) -> npt.NDArray[
     )
 
 
-def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) -> Frame:
+def compile_programs(ctx: moderngl.Context) -> tuple[moderngl.Program, moderngl.Program]:
+    """The programs for triangles and for lines (they differ only in the geometry shader's primitive)."""
+    return (
+        ctx.program(vertex_shader=VERTEX_3D, geometry_shader=GEOMETRY_TRIANGLES, fragment_shader=FRAGMENT_3D),
+        ctx.program(vertex_shader=VERTEX_3D, geometry_shader=GEOMETRY_LINES, fragment_shader=FRAGMENT_3D),
+    )
+
+
+def render_3d(ctx: moderngl.Context, programs: tuple[moderngl.Program, moderngl.Program], scene: Scene) -> Frame:
     width, height = scene.size
     geometry = scene_geometry(scene)
     started = time.perf_counter()
@@ -163,9 +213,11 @@ def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) ->
         else:
             ctx.disable(moderngl.CULL_FACE)
         eye, rows = camera_basis(scene.camera)
-        set_uniforms(program, scene, eye, rows)
+        for program in programs:
+            set_uniforms(program, scene, eye, rows)
 
         def draw(
+            program: moderngl.Program,
             positions: npt.NDArray[np.float64],
             normals: npt.NDArray[np.float64],
             colors: npt.NDArray[np.uint8],
@@ -176,7 +228,9 @@ def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) ->
         ) -> None:
             if len(positions) == 0:
                 return
-            data = np.hstack([positions, normals, colors.astype(np.float64)]).astype(np.float32)
+            record = np.dtype([("position", "<f8", 3), ("normal", "<f4", 3), ("color", "<f4", 3)])
+            data = np.empty(len(positions), record)
+            data["position"], data["normal"], data["color"] = positions, normals, colors
             vbo = ctx.buffer(data.tobytes())
             resources.append(vbo)
             ibo = None
@@ -185,7 +239,7 @@ def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) ->
                 resources.append(ibo)
             vao = ctx.vertex_array(
                 program,
-                [(vbo, "3f 3f 3f", "in_position", "in_normal", "in_color")],
+                [(vbo, "3f8 3f4 3f4", "in_position", "in_normal", "in_color")],
                 index_buffer=ibo,
                 index_element_size=4,
             )
@@ -195,6 +249,7 @@ def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) ->
             vao.render(mode)
 
         draw(
+            programs[0],
             geometry.positions,
             geometry.normals,
             geometry.colors,
@@ -205,6 +260,7 @@ def render_3d(ctx: moderngl.Context, program: moderngl.Program, scene: Scene) ->
         )
         lines = geometry.line_positions.reshape(-1, 3)
         draw(
+            programs[1],
             lines,
             np.zeros_like(lines),
             geometry.line_colors.reshape(-1, 3),

@@ -10,7 +10,7 @@ import numpy.typing as npt
 
 from cpu_renderer.frame import Frame
 from reference.context import GLInfo, create_context, gl_info
-from reference.moderngl_3d import FRAGMENT_3D, VERTEX_3D, render_3d
+from reference.moderngl_3d import compile_programs, render_3d
 from scenes.model import Scene
 
 # 2D stages: the lab's integer pixel (x, y), x right and y down, is the centre of pixel (x, y), i.e. window
@@ -53,7 +53,7 @@ class ModernGLRenderer:
         self._programs: dict[str, moderngl.Program] = {}
         for qualifier in ("flat", "noperspective"):  # compiled now, so that timings measure drawing only
             self._program(qualifier)
-        self._program_3d = self.ctx.program(vertex_shader=VERTEX_3D, fragment_shader=FRAGMENT_3D)
+        self._programs_3d = compile_programs(self.ctx)
 
     def _program(self, qualifier: str) -> moderngl.Program:
         if qualifier not in self._programs:
@@ -66,7 +66,7 @@ class ModernGLRenderer:
     def render(self, scene: Scene) -> Frame:
         with self.ctx:
             if scene.is_3d:
-                return render_3d(self.ctx, self._program_3d, scene)
+                return render_3d(self.ctx, self._programs_3d, scene)
             return self._render_2d(scene)
 
     def _render_2d(self, scene: Scene) -> Frame:
@@ -137,7 +137,8 @@ class ModernGLRenderer:
         for program in self._programs.values():
             program.release()
         self._programs.clear()
-        self._program_3d.release()
+        for program in self._programs_3d:
+            program.release()
         self.ctx.release()
 
 

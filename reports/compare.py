@@ -21,6 +21,9 @@ CLASS_INDEX = {name: i for i, name in enumerate(CLASSES)}
 # sides sample that primitive's boundary by different rules (Bresenham's half-pixel minor-axis rounding against
 # GL's pixel-centre test), which moves coverage by at most one pixel.
 EDGE_DISTANCE = 1.0
+# pyrender does not snap vertices to the lab's pixel centres (moderngl's shader does, as the CPU renderer): its
+# edges may lie up to half a pixel's diagonal further, so its silhouette's edge pixels reach that much further.
+SILHOUETTE_EDGE_DISTANCE = EDGE_DISTANCE + math.sqrt(0.5)
 _UNKNOWN = -2  # drawn, by a primitive the renderer did not report
 
 
@@ -274,8 +277,10 @@ def classify(
     primitives: Primitives,
     background: tuple[int, int, int],
     has_depth: bool,
+    edge_distance: float = EDGE_DISTANCE,
 ) -> npt.NDArray[np.int8]:
-    """A class for every differing pixel (see CLASSES); -1 elsewhere."""
+    """A class for every differing pixel (see CLASSES); -1 elsewhere. A pixel within `edge_distance` of a
+    primitive's edge is an edge pixel."""
     class_map = np.full(differs.shape, -1, dtype=np.int8)
     ys, xs = np.nonzero(differs)
     if len(ys) == 0:
@@ -292,13 +297,15 @@ def classify(
         out = np.zeros(len(ids), bool)
         known = mask & (ids >= 0)
         if known.any():
-            out[known] = primitives.edge_distance(points[known], ids[known]) <= EDGE_DISTANCE
+            out[known] = primitives.edge_distance(points[known], ids[known]) <= edge_distance
         unknown = mask & (ids < 0)
         if unknown.any():
             if len(primitives) <= 256:
-                out[unknown] = primitives.nearest_edge_distance(points[unknown]) <= EDGE_DISTANCE
+                out[unknown] = primitives.nearest_edge_distance(points[unknown]) <= edge_distance
             else:  # a large mesh: the primitives either side drew around the pixel are the candidates
-                out[unknown] = _near_neighbour_edge(primitives, points[unknown], ys[unknown], xs[unknown], id_maps)
+                out[unknown] = _near_neighbour_edge(
+                    primitives, points[unknown], ys[unknown], xs[unknown], id_maps, edge_distance
+                )
         return out
 
     classes = np.full(len(ys), CLASS_INDEX["coverage"], dtype=np.int8)
@@ -324,8 +331,9 @@ def _near_neighbour_edge(
     ys: npt.NDArray[np.intp],
     xs: npt.NDArray[np.intp],
     id_maps: tuple[npt.NDArray[np.int32], npt.NDArray[np.int32]],
+    edge_distance: float,
 ) -> npt.NDArray[np.bool_]:
-    """Whether each point lies within EDGE_DISTANCE of the edge of a primitive drawn in its 5x5 neighbourhood."""
+    """Whether each point lies within edge_distance of the edge of a primitive drawn in its 5x5 neighbourhood."""
     near = np.zeros(len(points), bool)
     for ids in id_maps:
         padded = np.pad(ids, 2, constant_values=-1)
@@ -334,7 +342,7 @@ def _near_neighbour_edge(
                 neighbour = padded[ys + dy, xs + dx].astype(np.int64)
                 ok = (neighbour >= 0) & ~near
                 if ok.any():
-                    near[ok] = primitives.edge_distance(points[ok], neighbour[ok]) <= EDGE_DISTANCE
+                    near[ok] = primitives.edge_distance(points[ok], neighbour[ok]) <= edge_distance
     return near
 
 
@@ -417,7 +425,8 @@ def compare(
     diff = np.abs(a.astype(np.int16) - b.astype(np.int16))
     error = diff.max(axis=2)
     differs = error > 0
-    class_map = classify(candidate, reference, differs, primitives, scene.background, scene.needs_depth)
+    edge_distance = SILHOUETTE_EDGE_DISTANCE if tolerance.model == "silhouette" else EDGE_DISTANCE
+    class_map = classify(candidate, reference, differs, primitives, scene.background, scene.needs_depth, edge_distance)
     mse = float((diff.astype(np.float64) ** 2).mean())
     ssim_value, ssim_map = ssim(a, b)
     ties = _depth_ties(candidate, reference, class_map, depth_tolerance) if scene.needs_depth else None

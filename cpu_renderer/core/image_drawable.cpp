@@ -35,7 +35,8 @@ double det(double ax, double ay, double bx, double by) {
 
 // (1 - t) a + t b for every attribute; colours are rounded only where the lab stores a color.
 fragment_attributes mix(const fragment_attributes& a, const fragment_attributes& b, double t) {
-    return {(1.0 - t) * a.r + t * b.r, (1.0 - t) * a.g + t * b.g, (1.0 - t) * a.b + t * b.b, (1.0 - t) * a.z + t * b.z};
+    return {(1.0 - t) * a.r + t * b.r, (1.0 - t) * a.g + t * b.g, (1.0 - t) * a.b + t * b.b, (1.0 - t) * a.z + t * b.z,
+            (1.0 - t) * a.w + t * b.w};
 }
 
 color rounded(const fragment_attributes& a) {
@@ -45,14 +46,15 @@ color rounded(const fragment_attributes& a) {
 // The lab's color holds integers: an interpolated colour is rounded where it is stored.
 fragment_attributes stored(const fragment_attributes& a) {
     const color c = rounded(a);
-    return {double(c.r), double(c.g), double(c.b), a.z};
+    return {double(c.r), double(c.g), double(c.b), a.z, a.w};
 }
 }  // namespace
 
 void image_drawable::raster_line(const p2d& u0, const p2d& u1, const fragment_attributes& a0,
-                                 const fragment_attributes& a1, std::int32_t id) {
+                                 const fragment_attributes& a1, std::int32_t id, bool perspective) {
     for (const pixel_interp& p : algorithm::bresenham(u0, u1, window())) {
-        const double t = std::isnan(p.alpha) ? 0.0 : std::fmin(1.0, std::fmax(0.0, p.alpha));
+        double t = std::isnan(p.alpha) ? 0.0 : std::fmin(1.0, std::fmax(0.0, p.alpha));
+        if (perspective) t = (t / a1.w) / ((1.0 - t) / a0.w + t / a1.w);
         const fragment_attributes f = mix(a0, a1, t);
         write(p.u.x, p.u.y, rounded(f), id, f.z);
     }
@@ -68,7 +70,12 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
     // Barycentric set-up (lab 4.2): A, B, C = u0, u1, u2; the denominator det(A - C, B - C).
     const double ax = u[0].x, ay = u[0].y, bx = u[1].x, by = u[1].y, cx = u[2].x, cy = u[2].y;
     const double denominator = det(ax - cx, ay - cy, bx - cx, by - cy);
-    if (fill == triangle_fill::barycentric && denominator == 0.0) fill = triangle_fill::incremental;
+    if ((fill == triangle_fill::barycentric || fill == triangle_fill::perspective) && denominator == 0.0)
+        fill = triangle_fill::incremental;
+    // Perspective-correct weights (GL spec 14.6.1): each screen weight divided by its vertex's w, renormalised.
+    const bool perspective = fill == triangle_fill::perspective;
+    const double inv_w[3] = {1.0 / a[0].w, 1.0 / a[1].w, 1.0 / a[2].w};
+    if (perspective) fill = triangle_fill::barycentric;
     // A flat triangle still needs its depth interpolated: barycentrically, or incrementally when degenerate.
     const bool flat = fill == triangle_fill::flat;
     if (flat) fill = denominator == 0.0 ? triangle_fill::incremental : triangle_fill::barycentric;
@@ -87,9 +94,18 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
         }
         if (fill == triangle_fill::barycentric) {
             for (int y = y_first; y <= y_last; ++y) {
-                const double w0 = det(x - cx, y - cy, bx - cx, by - cy) / denominator;
-                const double w1 = det(x - cx, y - cy, cx - ax, cy - ay) / denominator;
-                const double w2 = det(x - bx, y - by, ax - bx, ay - by) / denominator;
+                double w0 = det(x - cx, y - cy, bx - cx, by - cy) / denominator;
+                double w1 = det(x - cx, y - cy, cx - ax, cy - ay) / denominator;
+                double w2 = det(x - bx, y - by, ax - bx, ay - by) / denominator;
+                if (perspective) {
+                    w0 *= inv_w[0];
+                    w1 *= inv_w[1];
+                    w2 *= inv_w[2];
+                    const double sum = w0 + w1 + w2;
+                    w0 /= sum;
+                    w1 /= sum;
+                    w2 /= sum;
+                }
                 const fragment_attributes f{
                     w0 * a[0].r + w1 * a[1].r + w2 * a[2].r, w0 * a[0].g + w1 * a[1].g + w2 * a[2].g,
                     w0 * a[0].b + w1 * a[1].b + w2 * a[2].b, w0 * a[0].z + w1 * a[1].z + w2 * a[2].z};

@@ -18,16 +18,19 @@ enum class triangle_fill {
     flat,         // one colour (the first vertex's in batch calls)
     barycentric,  // direct barycentric coordinates from determinant ratios at each pixel
     incremental,  // two successive linear interpolations: along the edges, then along the column
+    perspective,  // barycentric weights corrected by each vertex's clip w: GL's smooth (perspective-correct)
 };
 
-// What a vertex carries into the fragment stage: its colour (channels in 0..255, not yet rounded) and its
-// depth (the lab's view z; ignored without a z-buffer).
+// What a vertex carries into the fragment stage: its colour (channels in 0..255, not yet rounded), its depth
+// (the lab's view z; ignored without a z-buffer) and its clip w (the view z in perspective, 1 otherwise), which
+// only perspective-correct interpolation uses.
 struct fragment_attributes {
     double r = 0.0, g = 0.0, b = 0.0;
     double z = 0.0;
+    double w = 1.0;
 
     static fragment_attributes from(const color& c, double z = 0.0) {
-        return {double(c.r), double(c.g), double(c.b), z};
+        return {double(c.r), double(c.g), double(c.b), z, 1.0};
     }
 };
 
@@ -54,8 +57,9 @@ public:
 
     // The rasterizers behind every call, for a primitive with attributes and a given id (a clipped 3D
     // triangle draws several pieces under its one id). The depth test applies when the image has a z-buffer.
+    // `perspective`: alpha corrected by the ends' clip w (GL's smooth varyings along a line).
     void raster_line(const p2d& u0, const p2d& u1, const fragment_attributes& a0, const fragment_attributes& a1,
-                     std::int32_t id);
+                     std::int32_t id, bool perspective = false);
     void raster_triangle(const p2d u[3], const fragment_attributes a[3], triangle_fill fill, std::int32_t id);
 
     // Each primitive drawn takes the next id (0, 1, 2, ...): the buffer holds the id of the primitive that

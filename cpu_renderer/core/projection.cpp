@@ -55,6 +55,17 @@ v3 camera::project(const v3& view, int width, int height) const {
     return {cx + f * view.x / view.z, cy + f * view.y / view.z, view.z};
 }
 
+v3 camera::snap_to_pixel(const v3& view, int width, int height) const {
+    if (projection == projection_kind::perspective && !(view.z > 0.0)) return view;
+    const v3 w = project(view, width, height);
+    if (!std::isfinite(w.x) || !std::isfinite(w.y) || std::fabs(w.x) > 1e15 || std::fabs(w.y) > 1e15) return view;
+    const double f = focal_pixels(height);
+    const double cx = 0.5 * width + 0.5, cy = 0.5 * height + 0.5;
+    const double px = std::floor(w.x) + 0.5, py = std::floor(w.y) + 0.5;
+    const double scale = projection == projection_kind::perspective ? view.z / f : 1.0 / f;
+    return {(px - cx) * scale, (py - cy) * scale, view.z};
+}
+
 v3 camera::to_camera(const v3& view) const {
     if (projection == projection_kind::orthographic) return {0.0, 0.0, -1.0};
     return (-view).normalized();

@@ -41,6 +41,11 @@ struct camera {
     // Window coordinates of a point in the camera's frame; z keeps the view depth for the z-buffer.
     // Perspective needs z > 0: callers clip first.
     v3 project(const v3& view, int width, int height) const;
+    // The point moved within its plane z = const so that it projects onto the centre of its lab pixel
+    // floor(w): the lab rasterizes integer vertices, and moving the 3D point (rather than rounding after
+    // clipping) keeps the clipped edges on the same lines GL clips. Points with z <= 0 (perspective) have no
+    // pixel and are returned as they are.
+    v3 snap_to_pixel(const v3& view, int width, int height) const;
     // The unit vector from a point in the camera's frame towards the camera: -p for perspective, the
     // reversed view direction for orthographic (the camera at infinity).
     v3 to_camera(const v3& view) const;

@@ -53,6 +53,33 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
                 b0 * a0.z + b1 * a1.z + b2 * a2.z};
         return true;
     };
+    // A triangle crossing the eye plane is interpolated perspective-correctly, that is linearly on its 3D plane:
+    // a new vertex becomes the point of the plane seen through the centre of the pixel it is drawn at, with
+    // the values interpolated there, so the fan's pieces again all interpolate the one original triangle.
+    const v3 edge1 = original[1].view - original[0].view, edge2 = original[2].view - original[0].view;
+    const v3 normal = edge1.cross(edge2);
+    const double normal2 = normal.dot(normal);
+    const auto plane_attributes = [&](v3* p, fragment_attributes* out) {
+        if (camera_.projection != projection_kind::perspective || !(normal2 > 0.0)) return;
+        const p2d u = to_pixel(camera_.project(*p, width_, height_));
+        const double f = camera_.focal_pixels(height_);
+        const v3 ray{(u.x + 0.5 - (0.5 * width_ + 0.5)) / f, (u.y + 0.5 - (0.5 * height_ + 0.5)) / f, 1.0};
+        const double along = normal.dot(ray);
+        if (along == 0.0) return;
+        const double t = normal.dot(original[0].view) / along;
+        if (!(t > 0.0) || !std::isfinite(t)) return;
+        const v3 x = ray * t;
+        // Barycentric coordinates of x in the 3D triangle (areas against the normal).
+        const v3 d = x - original[0].view;
+        const double b1 = d.cross(edge2).dot(normal) / normal2, b2 = edge1.cross(d).dot(normal) / normal2;
+        const double b0 = 1.0 - b1 - b2;
+        const fragment_attributes& a0 = original[0].attributes;
+        const fragment_attributes& a1 = original[1].attributes;
+        const fragment_attributes& a2 = original[2].attributes;
+        *out = {b0 * a0.r + b1 * a1.r + b2 * a2.r, b0 * a0.g + b1 * a1.g + b2 * a2.g, b0 * a0.b + b1 * a1.b + b2 * a2.b,
+                x.z, x.z};
+        *p = x;
+    };
     std::vector<clip_vertex> next;
     for (const clip_plane& plane : planes_) {
         if (polygon.empty()) return;
@@ -67,9 +94,11 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
                 const v3 p = a.view + (b.view - a.view) * t;
                 fragment_attributes f{(1 - t) * a.attributes.r + t * b.attributes.r,
                                       (1 - t) * a.attributes.g + t * b.attributes.g,
-                                      (1 - t) * a.attributes.b + t * b.attributes.b, p.z};
-                screen_attributes(p, &f);
-                next.push_back({p, f});
+                                      (1 - t) * a.attributes.b + t * b.attributes.b, p.z,
+                                      camera_.projection == projection_kind::perspective ? p.z : 1.0};
+                v3 q = p;
+                if (!screen_attributes(p, &f)) plane_attributes(&q, &f);
+                next.push_back({q, f});
             }
         }
         polygon.swap(next);
@@ -117,13 +146,15 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
         if (!finite(world)) throw std::invalid_argument("vertex " + std::to_string(i) + ": coordinates must be finite");
         const v3 view = camera_.to_view(world);
         const std::uint8_t* c = arrays.colors + 3 * i;
-        fragment_attributes a{double(c[0]), double(c[1]), double(c[2]), view.z};
+        const double w = camera_.projection == projection_kind::perspective ? view.z : 1.0;
+        fragment_attributes a{double(c[0]), double(c[1]), double(c[2]), view.z, w};
         if (sha != nullptr && arrays.normals != nullptr) {
             const v3 n = camera_.direction_to_view(read_v3(arrays.normals + 3 * i)).normalized();
             const shaded_color s = shading(view, n, camera_.to_camera(view), {c[0], c[1], c[2]}, *sha, light);
-            a = {s.r, s.g, s.b, view.z};
+            a = {s.r, s.g, s.b, view.z, w};
         }
-        vertices[i] = {view, a};
+        // Shaded where it is; drawn at its lab pixel (GL's reference snaps gl_Position the same way).
+        vertices[i] = {camera_.snap_to_pixel(view, width_, height_), a};
     }
 
     std::vector<clip_vertex> polygon;
@@ -143,13 +174,13 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
             const std::uint8_t* c = arrays.face_colors + 3 * f;
             for (int k = 0; k < 3; ++k) {
                 clip_vertex& v = polygon[static_cast<std::size_t>(k)];
-                v.attributes = {double(c[0]), double(c[1]), double(c[2]), v.view.z};
+                v.attributes = {double(c[0]), double(c[1]), double(c[2]), v.view.z, v.attributes.w};
                 if (sha != nullptr && arrays.normals != nullptr) {
                     const std::size_t i = static_cast<std::size_t>(face[k]);
                     const v3 n = camera_.direction_to_view(read_v3(arrays.normals + 3 * i)).normalized();
                     const shaded_color s =
                         shading(v.view, n, camera_.to_camera(v.view), {c[0], c[1], c[2]}, *sha, light);
-                    v.attributes = {s.r, s.g, s.b, v.view.z};
+                    v.attributes = {s.r, s.g, s.b, v.view.z, v.attributes.w};
                 }
             }
         }
@@ -162,6 +193,12 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
                 continue;
             }
         }
+        // A triangle crossing the eye plane has no screen-space image for the lab's interpolation: it is
+        // interpolated perspective-correctly, as GL's smooth varyings (the reference does the same).
+        bool behind_eye = false;
+        for (const clip_vertex& v : polygon)
+            behind_eye = behind_eye || (camera_.projection == projection_kind::perspective && !(v.view.z > 0.0));
+        const triangle_fill fill = behind_eye ? triangle_fill::perspective : options_.fill;
         clip(polygon);
         pixels.clear();
         for (const clip_vertex& v : polygon) pixels.push_back(to_pixel(camera_.project(v.view, width_, height_)));
@@ -170,7 +207,7 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
         for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
             const p2d u[3] = {pixels[0], pixels[k], pixels[k + 1]};
             const fragment_attributes a[3] = {polygon[0].attributes, polygon[k].attributes, polygon[k + 1].attributes};
-            im.raster_triangle(u, a, options_.fill, id);
+            im.raster_triangle(u, a, fill, id);
         }
     }
 }
@@ -189,7 +226,7 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
                 throw std::invalid_argument("line " + std::to_string(i) + ": coordinates must be finite");
             const v3 view = camera_.to_view(world);
             const std::uint8_t* c = colors + 6 * i + 3 * k;
-            ends[k] = {view, {double(c[0]), double(c[1]), double(c[2]), view.z}};
+            ends[k] = {view, {double(c[0]), double(c[1]), double(c[2]), view.z, 1.0}};
         }
         // Clip the segment by the parametric interval inside every plane.
         double t0 = 0.0, t1 = 1.0;
@@ -230,7 +267,7 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
         const p2d u0 = to_pixel(camera_.project(a.view, width_, height_));
         const p2d u1 = to_pixel(camera_.project(b.view, width_, height_));
         add_outline({u0, u1});
-        im.raster_line(u0, u1, a.attributes, b.attributes, id);
+        im.raster_line(u0, u1, a.attributes, b.attributes, id, !in_front);
     }
 }
 
