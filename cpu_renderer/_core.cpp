@@ -95,6 +95,25 @@ std::vector<std::uint8_t> flatten_colors(const std::vector<color>& colors) {
     return out;
 }
 
+// A camera's projection fields set and checked (std::invalid_argument names the bad field).
+camera with_projection(camera c, projection_kind projection, double fov_y, double height, double near, double far) {
+    c.projection = projection;
+    c.fov_y_degrees = fov_y;
+    c.ortho_height = height;
+    c.near = near;
+    c.far = far;
+    c.validate();
+    return c;
+}
+
+nb::ndarray<nb::numpy, double> v3_array(const std::vector<v3>& points) {
+    return owned_array(flatten_v3(points), {points.size(), 3});
+}
+
+nb::ndarray<nb::numpy, std::uint8_t> color_array(const std::vector<color>& colors) {
+    return owned_array(flatten_colors(colors), {colors.size(), 3});
+}
+
 void check_batch(std::size_t geometry, std::size_t colors, const char* what) {
     if (geometry != colors)
         throw std::invalid_argument(std::string(what) + ": " + std::to_string(geometry) + " primitives but " +
@@ -387,14 +406,7 @@ NB_MODULE(_core, m) {
         .def(
             "__init__",
             [](camera* self, projection_kind projection, double fov_y, double height, double near, double far) {
-                camera c;
-                c.projection = projection;
-                c.fov_y_degrees = fov_y;
-                c.ortho_height = height;
-                c.near = near;
-                c.far = far;
-                c.validate();
-                new (self) camera(c);
+                new (self) camera(with_projection(camera{}, projection, fov_y, height, near, far));
             },
             "projection"_a = projection_kind::perspective, "fov_y"_a = 60.0, "height"_a = 2.0, "near"_a = 0.1,
             "far"_a = 100.0)
@@ -402,14 +414,8 @@ NB_MODULE(_core, m) {
             "look_at",
             [](const std::array<double, 3>& eye, const std::array<double, 3>& target, const std::array<double, 3>& up,
                projection_kind projection, double fov_y, double height, double near, double far) {
-                camera c = camera::look_at(to_v3(eye), to_v3(target), to_v3(up));
-                c.projection = projection;
-                c.fov_y_degrees = fov_y;
-                c.ortho_height = height;
-                c.near = near;
-                c.far = far;
-                c.validate();
-                return c;
+                return with_projection(camera::look_at(to_v3(eye), to_v3(target), to_v3(up)), projection, fov_y, height,
+                                       near, far);
             },
             "eye"_a, "target"_a, "up"_a, "projection"_a = projection_kind::perspective, "fov_y"_a = 60.0,
             "height"_a = 2.0, "near"_a = 0.1, "far"_a = 100.0, "A camera at eye looking at target, up up in the image.")
@@ -484,29 +490,13 @@ NB_MODULE(_core, m) {
         .def("auto_scale", &mesh::auto_scale, "size"_a,
              "Centres the bounding box on the origin; its largest side becomes `size`.")
         .def_prop_ro(
-            "vertices",
-            [](const mesh& me) {
-                return owned_array(flatten_v3(me.vertices), {me.vertices.size(), 3});
-            },
-            nb::rv_policy::move)
+            "vertices", [](const mesh& me) { return v3_array(me.vertices); }, nb::rv_policy::move)
         .def_prop_ro(
-            "normals",
-            [](const mesh& me) {
-                return owned_array(flatten_v3(me.normals), {me.normals.size(), 3});
-            },
-            nb::rv_policy::move)
+            "normals", [](const mesh& me) { return v3_array(me.normals); }, nb::rv_policy::move)
         .def_prop_ro(
-            "colors",
-            [](const mesh& me) {
-                return owned_array(flatten_colors(me.colors), {me.colors.size(), 3});
-            },
-            nb::rv_policy::move)
+            "colors", [](const mesh& me) { return color_array(me.colors); }, nb::rv_policy::move)
         .def_prop_ro(
-            "face_colors",
-            [](const mesh& me) {
-                return owned_array(flatten_colors(me.face_colors), {me.face_colors.size(), 3});
-            },
-            nb::rv_policy::move)
+            "face_colors", [](const mesh& me) { return color_array(me.face_colors); }, nb::rv_policy::move)
         .def_prop_ro(
             "faces",
             [](const mesh& me) {

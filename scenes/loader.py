@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -174,6 +174,16 @@ def _colors(fields: _Fields, count: int) -> tuple[tuple[RGB, ...], bool]:
     return tuple(_color(fields, f"{fields.key('colors')}[{i}]", c) for i, c in enumerate(value)), False
 
 
+def _segments(top: _Fields, point: Callable[[_Fields, str, Any], Any]) -> Iterator[tuple[Any, Any, tuple[RGB, RGB]]]:
+    """Each [[lines]] table as (from, to, (colour at from, colour at to)), points read by `point`."""
+    for f in _array_of_tables(top, "lines"):
+        f.check_keys(("from", "to", "color", "colors"))
+        start = point(f, f.key("from"), f.get("from", required=True))
+        end = point(f, f.key("to"), f.get("to", required=True))
+        colors, _ = _colors(f, 2)
+        yield start, end, (colors[0], colors[1])
+
+
 def _array_of_tables(fields: _Fields, name: str) -> Iterator[_Fields]:
     value = fields.get(name, [])
     if not isinstance(value, list):
@@ -212,13 +222,7 @@ def parse_scene(data: dict[str, Any], source: str, path: Path | None = None) -> 
     if is_3d:
         return _parse_3d(top, head, path, name, stage, (width, height), background, interpolation, tolerance)
 
-    lines = []
-    for f in _array_of_tables(top, "lines"):
-        f.check_keys(("from", "to", "color", "colors"))
-        start = _point(f, f.key("from"), f.get("from", required=True))
-        end = _point(f, f.key("to"), f.get("to", required=True))
-        colors, _ = _colors(f, 2)
-        lines.append(Line2D(start, end, (colors[0], colors[1])))
+    lines = [Line2D(*ends) for ends in _segments(top, _point)]
 
     triangles = []
     for f in _array_of_tables(top, "triangles"):
@@ -377,13 +381,7 @@ def _parse_3d(
     interpolation: str,
     tolerance: Tolerance | None,
 ) -> Scene:
-    lines = []
-    for f in _array_of_tables(top, "lines"):
-        f.check_keys(("from", "to", "color", "colors"))
-        start = _vec3(f, f.key("from"), f.get("from", required=True))
-        end = _vec3(f, f.key("to"), f.get("to", required=True))
-        colors, _ = _colors(f, 2)
-        lines.append(Line3D(start, end, (colors[0], colors[1])))
+    lines = [Line3D(*ends) for ends in _segments(top, _vec3)]
     triangles = []
     for f in _array_of_tables(top, "triangles"):
         f.check_keys(("vertices", "color", "colors", "normals"))
