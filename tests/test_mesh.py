@@ -94,3 +94,25 @@ def test_mesh_render_mesh_as_the_labs_main() -> None:
     drawn = image.primitive_ids >= 0
     assert 500 < drawn.sum() < 5000 and set(np.unique(image.primitive_ids[drawn])) <= {0, 1, 2, 3}
     assert (image.pixels[drawn][:, 1] == image.pixels[drawn][:, 2]).all()  # red lit by white: g == b
+
+
+def test_mesh_lab_main_scene_equals_the_class_by_class_main(tmp_path: Path) -> None:
+    # The README's class-by-class main (a look-at camera at (0, 0, 2.2)) and `crosscheck render MESH.off`
+    # (the lab's camera, the mesh turned 180 degrees about x and moved to z = 2.2) draw the same image.
+    from cpu_renderer.render import render_scene
+    from scenes.lab_main import lab_main_scene
+
+    off = tmp_path / "tetra.off"
+    off.write_text(TETRA)
+    im = ImageDrawableZBuffer(120)
+    im.fill((255, 255, 255))
+    mesh = Mesh()
+    mesh.load_off(str(off))
+    mesh.compute_normal()
+    mesh.fill_color((255, 0, 0))
+    mesh.auto_scale(1.2)
+    camera = Camera.look_at((0.0, 0.0, 2.2), (0.0, 0.0, 0.0), (0.0, 1.0, 0.0), fov_y=40.0, near=0.5, far=10.0)
+    RenderEngine(camera).render_mesh(mesh, ShadingParameters(0.2, 0.9, 300, 50), LightParameters((0, -2, -10)), im)
+    frame = render_scene(lab_main_scene(off, size=120))
+    assert (im.primitive_ids >= 0).sum() > 1000
+    assert np.abs(im.pixels.astype(int) - frame.color).max() <= 1  # the same model, rotations in double
