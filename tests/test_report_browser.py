@@ -26,7 +26,11 @@ ROOT = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="module")
 def report(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("report")
-    scenes = [ROOT / "scenes/lines/lab_fig4_interpolated.toml", ROOT / "scenes/triangles/shared_edge.toml"]
+    scenes = [
+        ROOT / "scenes/lines/lab_fig4_interpolated.toml",
+        ROOT / "scenes/triangles/shared_edge.toml",
+        ROOT / "scenes/zbuffer/lab_fig8_three_triangles.toml",
+    ]
     args = ["run", "--platform", PLATFORM, "--jobs", "1", "--out", str(out)]
     assert main(args + [a for s in scenes for a in ("--scene", str(s))]) == 0
     return out / "index.html"
@@ -57,5 +61,14 @@ def test_report_opens_in_chromium_with_every_image_loaded(report: Path) -> None:
         slider.fill("20")
         clip = page.locator(".swipe .top").first.evaluate("e => e.style.clipPath")
         assert clip == "inset(0px 80% 0px 0px)"
+        # A 3D stage page: a depth difference map for each reference, and pyrender's silhouette verdict.
+        page.goto(report.as_uri())
+        page.click("text=zbuffer")
+        page.wait_for_load_state("load")
+        depth = page.eval_on_selector_all(
+            "img[alt='depth difference']", "els => els.map(e => e.complete && e.naturalWidth > 0)"
+        )
+        assert depth == [True, True]
+        assert "silhouette" in page.inner_text("body")
         assert problems == []
         browser.close()
