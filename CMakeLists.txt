@@ -27,6 +27,8 @@ find_package(nanobind CONFIG REQUIRED)
 add_library(cpu_renderer_core STATIC
   cpu_renderer/core/algorithm.cpp
   cpu_renderer/core/color.cpp
+  cpu_renderer/core/gl_clip.cpp
+  cpu_renderer/core/halfspace.cpp
   cpu_renderer/core/image.cpp
   cpu_renderer/core/image_drawable.cpp
   cpu_renderer/core/mesh.cpp

@@ -235,7 +235,13 @@ NB_MODULE(_core, m) {
     nb::enum_<triangle_fill>(m, "TriangleFill", "How a triangle with per-vertex colours is filled (lab 4.2).")
         .value("FLAT", triangle_fill::flat, "one colour")
         .value("BARYCENTRIC", triangle_fill::barycentric, "direct barycentric coordinates (determinant ratios)")
-        .value("INCREMENTAL", triangle_fill::incremental, "two successive linear interpolations");
+        .value("INCREMENTAL", triangle_fill::incremental, "two successive linear interpolations")
+        .value("PERSPECTIVE", triangle_fill::perspective, "perspective-correct (GL's smooth); needs clip w");
+
+    nb::enum_<raster_mode>(m, "RasterMode", "Which rasterizer fills triangles.")
+        .value("LAB", raster_mode::lab, "the lab's Bresenham edges and column scanline, integer vertices")
+        .value("HALFSPACE", raster_mode::halfspace,
+               "GL's: edge functions at pixel centres, fixed-point vertices, llvmpipe's fill rule");
 
     nb::class_<image>(m, "Image", "An RGB image, row 0 at the top (lab 2.2.5).")
         .def(nb::init<int, int>(), "width"_a, "height"_a)
@@ -321,7 +327,12 @@ NB_MODULE(_core, m) {
                 return ids_view(im.primitive_ids(), {std::size_t(im.height()), std::size_t(im.width())}, nb::handle());
             },
             nb::rv_policy::reference_internal, "The primitive id of each pixel, int32 [H, W], -1 where empty.")
-        .def_prop_ro("next_primitive_id", &image_drawable::next_primitive_id);
+        .def_prop_ro("next_primitive_id", &image_drawable::next_primitive_id)
+        .def("set_raster", &image_drawable::set_raster, "mode"_a, "subpixel_bits"_a = 8,
+             "The rasterizer of triangle() and triangles(): the lab's, or the half-space one with vertices in\n"
+             "fixed point of subpixel_bits fractional bits (llvmpipe uses 8).")
+        .def_prop_ro("raster", &image_drawable::raster)
+        .def_prop_ro("subpixel_bits", &image_drawable::subpixel_bits);
 
     nb::class_<image_drawable_zbuffer, image_drawable>(
         m, "ImageDrawableZBuffer", "An image_drawable with the lab's z-buffer (lab 2.2.7, question 6).")

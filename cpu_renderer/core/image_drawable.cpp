@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 namespace cpu_renderer {
 
@@ -60,8 +62,113 @@ void image_drawable::raster_line(const p2d& u0, const p2d& u1, const fragment_at
     }
 }
 
+void image_drawable::set_raster(raster_mode mode, int subpixel_bits) {
+    if (subpixel_bits < 0 || subpixel_bits > 16)
+        throw std::invalid_argument("subpixel_bits must be in 0..16, got " + std::to_string(subpixel_bits));
+    raster_ = mode;
+    subpixel_bits_ = subpixel_bits;
+}
+
+namespace {
+// Rasterizes one triangle given in GL window coordinates (y up) with its attributes and clip w.
+template <typename Write>
+void fill_halfspace(const gl_window_triangle& t, const fragment_attributes* a[3], const double w[3], bool perspective,
+                    int width, int height, int subpixel_bits, Write&& write) {
+    const halfspace_triangle tri(t, subpixel_bits);
+    if (tri.empty()) return;
+    // e[i] weighs the oriented vertex (i + 2) % 3, i.e. input vertex tri.source((i + 2) % 3).
+    const int weighted[3] = {tri.source(2), tri.source(0), tri.source(1)};
+    tri.rasterize(0, width - 1, 0, height - 1, [&](std::int64_t px, std::int64_t py_gl, const __int128* e) {
+        double b[3] = {static_cast<double>(e[0]), static_cast<double>(e[1]), static_cast<double>(e[2])};
+        if (perspective)
+            for (int i = 0; i < 3; ++i) b[i] /= w[weighted[i]];
+        const double sum = b[0] + b[1] + b[2];
+        fragment_attributes f{};
+        for (int i = 0; i < 3; ++i) {
+            const fragment_attributes& v = *a[weighted[i]];
+            const double bi = b[i] / sum;
+            f.r += bi * v.r;
+            f.g += bi * v.g;
+            f.b += bi * v.b;
+            f.z += bi * v.z;
+        }
+        write(static_cast<int>(px), height - 1 - static_cast<int>(py_gl), f);
+    });
+}
+}  // namespace
+
+void image_drawable::raster_triangle_window(const float x[3], const float y[3], const fragment_attributes a[3],
+                                            triangle_fill fill, std::int32_t id, int subpixel_bits) {
+    // GL's window frame is bottom-up: y_gl = H - y.
+    gl_window_triangle t{};
+    const fragment_attributes* pa[3] = {&a[0], &a[1], &a[2]};
+    double w[3];
+    for (int k = 0; k < 3; ++k) {
+        t.x[k] = x[k];
+        t.y[k] = static_cast<float>(height()) - y[k];
+        w[k] = a[k].w;
+    }
+    const bool flat = fill == triangle_fill::flat;
+    const color flat_color = rounded(a[0]);
+    fill_halfspace(t, pa, w, fill == triangle_fill::perspective, width(), height(), subpixel_bits,
+                   [&](int column, int row, const fragment_attributes& f) {
+                       write(column, row, flat ? flat_color : rounded(f), id, f.z);
+                   });
+}
+
+void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle_fill fill, std::int32_t id,
+                                          int subpixel_bits) {
+    const bool perspective = fill == triangle_fill::perspective;
+    const std::vector<clip_space_vertex> polygon = clip_triangle_like_mesa(v, !perspective);
+    if (polygon.size() < 3) return;
+    const viewport_transform viewport = viewport_transform::for_size(width(), height());
+    std::vector<float> wx(polygon.size()), wy(polygon.size());
+    std::vector<fragment_attributes> attributes(polygon.size());
+    for (std::size_t k = 0; k < polygon.size(); ++k) {
+        float window[3];
+        viewport.apply(polygon[k].pos, window);
+        wx[k] = window[0];
+        wy[k] = window[1];
+        const float* at = polygon[k].attr;
+        attributes[k] = {at[0], at[1], at[2], at[3], polygon[k].pos[3]};
+    }
+    const bool flat = fill == triangle_fill::flat;
+    const color flat_color = rounded(attributes[0]);
+    // Emitted as Mesa emits a clipped polygon: (poly[i-1], poly[i], poly[0]).
+    for (std::size_t i = 2; i < polygon.size(); ++i) {
+        const std::size_t k[3] = {i - 1, i, 0};
+        gl_window_triangle t{};
+        const fragment_attributes* pa[3];
+        double w[3];
+        for (int j = 0; j < 3; ++j) {
+            t.x[j] = wx[k[j]];
+            t.y[j] = wy[k[j]];
+            pa[j] = &attributes[k[j]];
+            w[j] = attributes[k[j]].w;
+        }
+        fill_halfspace(t, pa, w, perspective, width(), height(), subpixel_bits,
+                       [&](int column, int row, const fragment_attributes& f) {
+                           write(column, row, flat ? flat_color : rounded(f), id, f.z);
+                       });
+    }
+}
+
 void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a[3], triangle_fill fill,
                                      std::int32_t id) {
+    if (raster_ == raster_mode::halfspace) {
+        // GL's path for the 2D stages, as the reference's vertex shader feeds it: the lab's pixel (x, y) is the
+        // window position (x + 1/2, H - y - 1/2), handed over in clip space as window / viewport * 2 - 1.
+        clip_space_vertex v[3];
+        const float w = static_cast<float>(width()), h = static_cast<float>(height());
+        for (int k = 0; k < 3; ++k) {
+            const float wx = static_cast<float>(u[k].x + 0.5), wy = static_cast<float>(height() - u[k].y - 0.5);
+            v[k] = {{wx / w * 2.0f - 1.0f, wy / h * 2.0f - 1.0f, 0.0f, 1.0f},
+                    {static_cast<float>(a[k].r), static_cast<float>(a[k].g), static_cast<float>(a[k].b),
+                     static_cast<float>(a[k].z)}};
+        }
+        raster_triangle_clip(v, fill, id, subpixel_bits_);
+        return;
+    }
     const int x_first = std::max({0, std::min({u[0].x, u[1].x, u[2].x})});
     const int x_last = std::min({width() - 1, std::max({u[0].x, u[1].x, u[2].x})});
     if (x_first > x_last) return;

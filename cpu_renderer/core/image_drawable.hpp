@@ -9,6 +9,8 @@
 #include <vector>
 
 #include "algorithm.hpp"
+#include "gl_clip.hpp"
+#include "halfspace.hpp"
 #include "image.hpp"
 
 namespace cpu_renderer {
@@ -19,6 +21,12 @@ enum class triangle_fill {
     barycentric,  // direct barycentric coordinates from determinant ratios at each pixel
     incremental,  // two successive linear interpolations: along the edges, then along the column
     perspective,  // barycentric weights corrected by each vertex's clip w: GL's smooth (perspective-correct)
+};
+
+// Which rasterizer fills triangles.
+enum class raster_mode {
+    lab,        // the lab's: Bresenham edges, filled by columns between them (integer vertices)
+    halfspace,  // GL's: pixel centres inside three edge functions, vertices in fixed point, llvmpipe's fill rule
 };
 
 // What a vertex carries into the fragment stage: its colour (channels in 0..255, not yet rounded), its depth
@@ -61,6 +69,19 @@ public:
     void raster_line(const p2d& u0, const p2d& u1, const fragment_attributes& a0, const fragment_attributes& a1,
                      std::int32_t id, bool perspective = false);
     void raster_triangle(const p2d u[3], const fragment_attributes a[3], triangle_fill fill, std::int32_t id);
+    // The half-space rasterizer on window coordinates (ours: x right, y down, pixel (i, j) covering
+    // [i, i+1) x [j, j+1)), float32 as GL receives them. The lab's incremental interpolation walks Bresenham
+    // edges, which this rasterizer has not: it interpolates barycentrically instead.
+    void raster_triangle_window(const float x[3], const float y[3], const fragment_attributes a[3], triangle_fill fill,
+                                std::int32_t id, int subpixel_bits);
+    // GL's path from clip space: Mesa's clipper (x, y at the viewport, z at +-w), the viewport transform, then
+    // the half-space rasterizer. attr[] of the vertices are (r, g, b in 0..255, view z).
+    void raster_triangle_clip(const clip_space_vertex v[3], triangle_fill fill, std::int32_t id, int subpixel_bits);
+
+    // The rasterizer of the 2D calls (line and triangle); the 3D engine chooses per its own options.
+    void set_raster(raster_mode mode, int subpixel_bits);
+    raster_mode raster() const { return raster_; }
+    int subpixel_bits() const { return subpixel_bits_; }
 
     // Each primitive drawn takes the next id (0, 1, 2, ...): the buffer holds the id of the primitive that
     // last wrote each pixel, -1 where none did.
@@ -94,6 +115,8 @@ private:
 
     std::vector<std::int32_t> primitive_id_;
     std::int32_t next_id_ = 0;
+    raster_mode raster_ = raster_mode::lab;
+    int subpixel_bits_ = 8;
 };
 
 // Lab 2.2.7: lines and triangles drawn through the z-buffer, so that what is nearer wins whatever the order.

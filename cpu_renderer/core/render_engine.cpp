@@ -31,7 +31,7 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
     double sx[3] = {}, sy[3] = {}, area = 0.0;
     if (in_front) {
         for (int k = 0; k < 3; ++k) {
-            const p2d u = to_pixel(camera_.project(original[k].view, width_, height_));
+            const screen_point u = raster_position(original[k].view);
             sx[k] = u.x;
             sy[k] = u.y;
         }
@@ -39,9 +39,9 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
     }
     const auto screen_attributes = [&](const v3& p, fragment_attributes* out) {
         if (!in_front || area == 0.0) return false;
-        // At the integer pixel the new vertex will be drawn at, so that every piece of the fan interpolates the
-        // one plane of the original triangle.
-        const p2d u = to_pixel(camera_.project(p, width_, height_));
+        // Where the new vertex will be drawn (the lab: its integer pixel), so that every piece of the fan
+        // interpolates the one plane of the original triangle.
+        const screen_point u = raster_position(p);
         const double x = u.x, y = u.y;
         const double b1 = ((x - sx[0]) * (sy[2] - sy[0]) - (sx[2] - sx[0]) * (y - sy[0])) / area;
         const double b2 = ((sx[1] - sx[0]) * (y - sy[0]) - (x - sx[0]) * (sy[1] - sy[0])) / area;
@@ -61,7 +61,7 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
     const double normal2 = normal.dot(normal);
     const auto plane_attributes = [&](v3* p, fragment_attributes* out) {
         if (camera_.projection != projection_kind::perspective || !(normal2 > 0.0)) return;
-        const p2d u = to_pixel(camera_.project(*p, width_, height_));
+        const screen_point u = raster_position(*p);
         const double f = camera_.focal_pixels(height_);
         const v3 ray{(u.x + 0.5 - (0.5 * width_ + 0.5)) / f, (u.y + 0.5 - (0.5 * height_ + 0.5)) / f, 1.0};
         const double along = normal.dot(ray);
@@ -110,14 +110,21 @@ p2d render_engine::to_pixel(const v3& window) const {
     return {static_cast<int>(std::floor(window.x)), static_cast<int>(std::floor(window.y))};
 }
 
-void render_engine::add_outline(const std::vector<p2d>& points) {
+render_engine::screen_point render_engine::raster_position(const v3& view) const {
+    const v3 w = camera_.project(view, width_, height_);
+    if (options_.raster == raster_mode::halfspace) return {w.x - 0.5, w.y - 0.5};
+    const p2d u = to_pixel(w);
+    return {double(u.x), double(u.y)};
+}
+
+void render_engine::add_outline(const std::vector<screen_point>& points) {
     const double nan = std::numeric_limits<double>::quiet_NaN();
     for (std::size_t k = 0; k < max_outline; ++k) {
         if (points.empty()) {
             outlines_.push_back(nan);
             outlines_.push_back(nan);
         } else {
-            const p2d& p = points[k < points.size() ? k : 0];
+            const screen_point& p = points[k < points.size() ? k : 0];
             outlines_.push_back(p.x);
             outlines_.push_back(p.y);
         }
@@ -154,11 +161,11 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
             a = {s.r, s.g, s.b, view.z, w};
         }
         // Shaded where it is; drawn at its lab pixel (GL's reference snaps gl_Position the same way).
-        vertices[i] = {camera_.snap_to_pixel(view, width_, height_), a};
+        const bool lab = options_.raster == raster_mode::lab;
+        vertices[i] = {lab ? camera_.snap_to_pixel(view, width_, height_) : view, a};
     }
 
     std::vector<clip_vertex> polygon;
-    std::vector<p2d> pixels;
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
         const std::int32_t id = im.take_primitive_id();
         const std::int32_t* face = arrays.faces + 3 * f;
@@ -200,12 +207,29 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
             behind_eye = behind_eye || (camera_.projection == projection_kind::perspective && !(v.view.z > 0.0));
         const triangle_fill fill = behind_eye ? triangle_fill::perspective : options_.fill;
         clip(polygon);
-        pixels.clear();
-        for (const clip_vertex& v : polygon) pixels.push_back(to_pixel(camera_.project(v.view, width_, height_)));
-        add_outline(pixels);
+        std::vector<screen_point> outline;
+        for (const clip_vertex& v : polygon) outline.push_back(raster_position(v.view));
+        add_outline(outline);
         // The clipped polygon is convex: a fan from its first vertex, every piece under the face's id.
+        if (options_.raster == raster_mode::halfspace) {
+            std::vector<float> wx, wy;
+            for (const clip_vertex& v : polygon) {
+                const v3 w = camera_.project(v.view, width_, height_);
+                wx.push_back(static_cast<float>(w.x));
+                wy.push_back(static_cast<float>(w.y));
+            }
+            for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
+                const float x[3] = {wx[0], wx[k], wx[k + 1]}, y[3] = {wy[0], wy[k], wy[k + 1]};
+                const fragment_attributes a[3] = {polygon[0].attributes, polygon[k].attributes,
+                                                  polygon[k + 1].attributes};
+                im.raster_triangle_window(x, y, a, fill, id, options_.subpixel_bits);
+            }
+            continue;
+        }
         for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
-            const p2d u[3] = {pixels[0], pixels[k], pixels[k + 1]};
+            const p2d u[3] = {to_pixel(camera_.project(polygon[0].view, width_, height_)),
+                              to_pixel(camera_.project(polygon[k].view, width_, height_)),
+                              to_pixel(camera_.project(polygon[k + 1].view, width_, height_))};
             const fragment_attributes a[3] = {polygon[0].attributes, polygon[k].attributes, polygon[k + 1].attributes};
             im.raster_triangle(u, a, fill, id);
         }
@@ -266,7 +290,7 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
         const clip_vertex a = at(t0), b = at(t1);
         const p2d u0 = to_pixel(camera_.project(a.view, width_, height_));
         const p2d u1 = to_pixel(camera_.project(b.view, width_, height_));
-        add_outline({u0, u1});
+        add_outline({{double(u0.x), double(u0.y)}, {double(u1.x), double(u1.y)}});
         im.raster_line(u0, u1, a.attributes, b.attributes, id, !in_front);
     }
 }

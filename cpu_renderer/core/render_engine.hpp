@@ -18,6 +18,8 @@ namespace cpu_renderer {
 struct render_options {
     triangle_fill fill = triangle_fill::barycentric;
     bool cull_back_faces = false;  // off by default, as in the lab; front faces wind counter-clockwise
+    raster_mode raster = raster_mode::lab;
+    int subpixel_bits = 8;  // the half-space rasterizer's fixed point (llvmpipe's: 8)
 };
 
 // Indexed triangles in world coordinates: positions and normals [vertex_count][3], colours
@@ -55,7 +57,7 @@ public:
                      image_drawable_zbuffer* im);
 
     // For each primitive drawn so far, in id order, the outline of its visible (clipped) part in the lab's
-    // integer pixel coordinates: max_outline (x, y) points, the polygon padded by repeating its first point;
+    // pixel coordinates (integers at pixel centres): max_outline (x, y) points, the polygon padded by repeating its first point;
     // all NaN when nothing of it was drawn (culled, or outside the view volume).
     const std::vector<double>& outlines() const { return outlines_; }
 
@@ -65,7 +67,13 @@ private:
         fragment_attributes attributes;
     };
     void clip(std::vector<clip_vertex>& polygon) const;
-    void add_outline(const std::vector<p2d>& points);
+    struct screen_point {
+        double x, y;  // the lab's pixel frame: integers are pixel centres
+    };
+    // Where a point of the camera's frame is rasterized: the lab's integer pixel, or (half-space) its exact
+    // projection.
+    screen_point raster_position(const v3& view) const;
+    void add_outline(const std::vector<screen_point>& points);
     p2d to_pixel(const v3& window) const;
 
     camera camera_;

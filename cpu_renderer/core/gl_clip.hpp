@@ -1,0 +1,36 @@
+// GL's primitive clipping as Mesa's draw module does it for llvmpipe (draw_pipe_clip.c, do_clip_tri), in
+// float32 and in the same order of operations, so that the half-space rasterizer receives the vertices GL's
+// rasterizer receives. llvmpipe clips x and y at the viewport (no guard band for these shaders) and z at
+// -w <= z <= w.
+#pragma once
+
+#include <vector>
+
+namespace cpu_renderer {
+
+// A vertex in clip space with its varyings (colour channels, the lab's view z).
+struct clip_space_vertex {
+    float pos[4];   // x, y, z, w
+    float attr[4];  // r, g, b in 0..1, view z
+};
+
+// The viewport transform (GL spec 13.8) for a W x H viewport at the origin: GL window coordinates, y up.
+struct viewport_transform {
+    float scale[3];
+    float translate[3];
+    static viewport_transform for_size(int width, int height);
+    // x * (1/w) * scale + translate, as the clipper computes new vertices' window positions.
+    void apply(const float pos[4], float window[3]) const;
+};
+
+// The clipper's output: a convex polygon, emitted as triangles (poly[i-1], poly[i], poly[0]) for i = 2..n-1
+// (the provoking vertex last, GL's default). Empty when the triangle lies outside. `noperspective`
+// interpolates the varyings in screen space at new vertices (GL's noperspective qualifier), else with the
+// clip-space parameter (smooth).
+std::vector<clip_space_vertex> clip_triangle_like_mesa(const clip_space_vertex v[3], bool noperspective);
+
+// The clip mask of one vertex: bit i set when it is outside Mesa's plane i: x <= w, -w <= x, y <= w,
+// -w <= y, -w <= z, z <= w.
+unsigned clip_mask(const float pos[4]);
+
+}  // namespace cpu_renderer

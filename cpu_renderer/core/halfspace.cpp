@@ -1,0 +1,63 @@
+#include "halfspace.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace cpu_renderer {
+
+namespace {
+// llvmpipe: _mm_cvtps_epi32((v - 0.5f) * FIXED_ONE), float32 arithmetic, rounding to nearest even.
+std::int64_t snap(float v, int bits) {
+    const float scaled = (v - 0.5f) * static_cast<float>(std::int64_t{1} << bits);
+    return static_cast<std::int64_t>(std::nearbyint(static_cast<double>(scaled)));
+}
+
+std::int64_t floor_shift(std::int64_t v, int bits) {
+    return v >= 0 ? v >> bits : -((-v + (std::int64_t{1} << bits) - 1) >> bits);
+}
+}  // namespace
+
+halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel_bits) : bits_(subpixel_bits) {
+    if (subpixel_bits < 0 || subpixel_bits > 16)
+        throw std::invalid_argument("subpixel_bits must be in 0..16, got " + std::to_string(subpixel_bits));
+    for (int k = 0; k < 3; ++k) {
+        if (!std::isfinite(t.x[k]) || !std::isfinite(t.y[k]) || std::fabs(t.x[k]) > 1e9f || std::fabs(t.y[k]) > 1e9f)
+            throw std::invalid_argument("halfspace: window coordinates must be finite and within 1e9 pixels");
+        fx_[k] = snap(t.x[k], bits_);
+        fy_[k] = snap(t.y[k], bits_);
+        order_[k] = k;
+    }
+    // The signed area of llvmpipe's calc_fixed_position; a clockwise triangle has v0 and v1 swapped.
+    const auto area = [&]() {
+        return static_cast<__int128>(fx_[0] - fx_[1]) * (fy_[2] - fy_[0]) -
+               static_cast<__int128>(fx_[2] - fx_[0]) * (fy_[0] - fy_[1]);
+    };
+    area_ = area();
+    if (area_ < 0) {
+        std::swap(fx_[0], fx_[1]);
+        std::swap(fy_[0], fy_[1]);
+        std::swap(order_[0], order_[1]);
+        area_ = -area_;
+    }
+    // Edge i runs from vertex i to vertex i + 1 (do_triangle_ccw). GL's fill convention as llvmpipe applies it
+    // (bottom_edge_rule 0 in GL's bottom-up window frame, measured): a centre exactly on a left edge, or on a
+    // horizontal edge with the triangle above it (our rows: the triangle's bottom edge), is covered.
+    for (int i = 0; i < 3; ++i) {
+        const int j = (i + 1) % 3;
+        dcdx_[i] = fy_[i] - fy_[j];
+        dcdy_[i] = fx_[i] - fx_[j];
+        c_[i] = static_cast<__int128>(dcdx_[i]) * fx_[i] - static_cast<__int128>(dcdy_[i]) * fy_[i];
+        if (dcdx_[i] < 0 || (dcdx_[i] == 0 && dcdy_[i] > 0)) c_[i] += 1;
+    }
+    const std::int64_t lo_x = std::min({fx_[0], fx_[1], fx_[2]}), hi_x = std::max({fx_[0], fx_[1], fx_[2]});
+    const std::int64_t lo_y = std::min({fy_[0], fy_[1], fy_[2]}), hi_y = std::max({fy_[0], fy_[1], fy_[2]});
+    // Pixel centres are at multiples of 2^bits: every centre inside lies in these ranges.
+    x_min_ = -floor_shift(-lo_x, bits_);
+    x_max_ = floor_shift(hi_x, bits_);
+    y_min_ = -floor_shift(-lo_y, bits_);
+    y_max_ = floor_shift(hi_y, bits_);
+}
+
+}  // namespace cpu_renderer

@@ -1,0 +1,72 @@
+// The half-space (edge function) rasterizer: OpenGL's pixel-centre sampling with the fill convention and the
+// fixed-point vertex snapping of Mesa's llvmpipe (lp_setup_tri.c), so that its coverage can equal GL's pixel
+// for pixel. The lab's rasterizer (Bresenham edges, column scanline) is in image_drawable.
+#pragma once
+
+#include <cstdint>
+
+namespace cpu_renderer {
+
+// A triangle in GL window coordinates (x right, y up, pixel (i, j) centred at (i + 1/2, j + 1/2)), float32 as
+// GL hands them to the rasterizer.
+struct gl_window_triangle {
+    float x[3];
+    float y[3];
+};
+
+// The set-up of one triangle: vertices snapped to 1/2^subpixel_bits pixel, oriented counter-clockwise, and its
+// three edge functions E_i(p) = c_i - dcdx_i p.x + dcdy_i p.y with the fill rule folded into c_i, so that a
+// pixel centre p (in fixed point) is covered when every E_i(p) > 0.
+class halfspace_triangle {
+public:
+    // Snaps and orients; empty() when the snapped triangle has zero area (GL draws nothing then).
+    halfspace_triangle(const gl_window_triangle& t, int subpixel_bits);
+
+    bool empty() const { return area_ == 0; }
+    // Which input vertex each oriented vertex is (a clockwise triangle has its first two swapped).
+    int source(int k) const { return order_[k]; }
+    // The inclusive range of GL pixel columns and rows the snapped triangle can cover (not clipped).
+    std::int64_t x_min() const { return x_min_; }
+    std::int64_t x_max() const { return x_max_; }
+    std::int64_t y_min() const { return y_min_; }
+    std::int64_t y_max() const { return y_max_; }
+
+    // Calls fragment(x, y_gl, e) for every covered pixel with x in [x0, x1], y_gl in [y0, y1], where e[3] are
+    // the edge functions there (e[i] opposite oriented vertex (i + 2) % 3, all > 0; their sum is constant).
+    template <typename Fragment>
+    void rasterize(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment&& fragment) const;
+
+private:
+    int bits_;
+    std::int64_t fx_[3], fy_[3];  // snapped, oriented vertices
+    int order_[3];
+    __int128 area_;
+    __int128 c_[3];
+    std::int64_t dcdx_[3], dcdy_[3];
+    std::int64_t x_min_, x_max_, y_min_, y_max_;
+};
+
+template <typename Fragment>
+void halfspace_triangle::rasterize(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1,
+                                   Fragment&& fragment) const {
+    if (empty()) return;
+    if (x0 < x_min_) x0 = x_min_;
+    if (x1 > x_max_) x1 = x_max_;
+    if (y0 < y_min_) y0 = y_min_;
+    if (y1 > y_max_) y1 = y_max_;
+    // 128-bit evaluation: snapped coordinates may reach 2^47 (16 subpixel bits, huge coordinates), their
+    // products 2^94; the rows and steps stay exact whatever the triangle.
+    for (std::int64_t y = y0; y <= y1; ++y) {
+        __int128 e[3];
+        for (int i = 0; i < 3; ++i)
+            e[i] = c_[i] - static_cast<__int128>(dcdx_[i]) * (x0 << bits_) + static_cast<__int128>(dcdy_[i]) * (y << bits_);
+        const __int128 step[3] = {static_cast<__int128>(dcdx_[0]) << bits_, static_cast<__int128>(dcdx_[1]) << bits_,
+                                  static_cast<__int128>(dcdx_[2]) << bits_};
+        for (std::int64_t x = x0; x <= x1; ++x) {
+            if (e[0] > 0 && e[1] > 0 && e[2] > 0) fragment(x, y, e);
+            for (int i = 0; i < 3; ++i) e[i] -= step[i];
+        }
+    }
+}
+
+}  // namespace cpu_renderer
