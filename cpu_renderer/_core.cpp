@@ -456,12 +456,17 @@ NB_MODULE(_core, m) {
     nb::class_<render_options>(m, "RenderOptions")
         .def(
             "__init__",
-            [](render_options* self, triangle_fill fill, bool cull) {
-                new (self) render_options{fill, cull};
+            [](render_options* self, triangle_fill fill, bool cull, raster_mode raster, int subpixel_bits) {
+                if (subpixel_bits < 0 || subpixel_bits > 16)
+                    throw std::invalid_argument("subpixel_bits must be in 0..16, got " + std::to_string(subpixel_bits));
+                new (self) render_options{fill, cull, raster, subpixel_bits};
             },
-            "fill"_a = triangle_fill::barycentric, "cull_back_faces"_a = false)
+            "fill"_a = triangle_fill::barycentric, "cull_back_faces"_a = false, "raster"_a = raster_mode::lab,
+            "subpixel_bits"_a = 8)
         .def_ro("fill", &render_options::fill)
-        .def_ro("cull_back_faces", &render_options::cull_back_faces);
+        .def_ro("cull_back_faces", &render_options::cull_back_faces)
+        .def_ro("raster", &render_options::raster)
+        .def_ro("subpixel_bits", &render_options::subpixel_bits);
 
     nb::class_<mesh>(m, "Mesh", "A triangulated surface read from ASCII OFF (lab 5.4).")
         .def(nb::init<>())
@@ -577,6 +582,17 @@ NB_MODULE(_core, m) {
             },
             "image"_a, "positions"_a.noconvert(), "colors"_a.noconvert(),
             "Draws segments: positions float64 [n, 2, 3] (world), colors uint8 [n, 2, 3].")
+        .def(
+            "clip_coordinates",
+            [](const render_engine& engine, const positions_in& positions, int width, int height) {
+                check_image_size(width, height);
+                std::vector<float> out(positions.shape(0) * 4);
+                engine.clip_coordinates(positions.data(), positions.shape(0), width, height, out.data());
+                return owned_array(std::move(out), {positions.shape(0), 4});
+            },
+            "positions"_a.noconvert(), "width"_a, "height"_a,
+            "The float32 clip coordinates [V, 4] of world positions float64 [V, 3] that the half-space path\n"
+            "rasterizes (GL's reference draws the same values in that mode).")
         .def("render_mesh", &render_engine::render_mesh, "mesh"_a, "shading"_a, "light"_a, "image"_a,
              nb::call_guard<nb::gil_scoped_release>(), "The lab's render_mesh (question 9).")
         .def_prop_ro(

@@ -13,27 +13,32 @@ from cpu_renderer._core import (
     ImageDrawableZBuffer,
     LightParameters,
     Projection,
+    RasterMode,
     RenderEngine,
     RenderOptions,
     ShadingParameters,
     TriangleFill,
 )
 from cpu_renderer.frame import Frame
+from cpu_renderer.options import RenderKnobs
 from scenes.model import CameraSpec, Scene
 
 _FILLS = {"barycentric": TriangleFill.BARYCENTRIC, "incremental": TriangleFill.INCREMENTAL}
+_RASTERS = {"lab": RasterMode.LAB, "halfspace": RasterMode.HALFSPACE}
+DEFAULT_KNOBS = RenderKnobs()
 
 
-def render_scene(scene: Scene) -> Frame:
+def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
     """Draw `scene` as the lab does: triangles first (ids 0..T-1), then lines (ids T..T+L-1).
 
     A 2D scene gets no depth buffer: the frame's depth is None. A 3D scene goes through the lab's projective
     pipeline (render_scene_3d).
     """
     if scene.is_3d:
-        return render_scene_3d(scene)[0]
+        return render_scene_3d(scene, knobs)[0]
     started = time.perf_counter()
     image = ImageDrawable(scene.width, scene.height)
+    image.set_raster(_RASTERS[knobs.raster], knobs.subpixel_bits)
     image.fill(scene.background)
     xy, rgb = scene.triangle_arrays()
     # Flat triangles in a scene of flat triangles take the cheaper flat path; mixed scenes interpolate, which
@@ -58,7 +63,14 @@ def make_camera(spec: CameraSpec) -> Camera:
     return Camera.look_at(spec.eye, spec.target, spec.up, projection, spec.fov_y, spec.height, spec.near, spec.far)
 
 
-def render_scene_3d(scene: Scene) -> tuple[Frame, npt.NDArray[np.float64]]:
+def render_options(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> RenderOptions:
+    """The C++ engine's options for a 3D scene under the given knobs."""
+    return RenderOptions(
+        _FILLS[scene.interpolation], scene.cull_back_faces, _RASTERS[knobs.raster], knobs.subpixel_bits
+    )
+
+
+def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> tuple[Frame, npt.NDArray[np.float64]]:
     """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer.
 
     Returns the frame and the outline of every primitive's clipped part in pixel coordinates [P, 9, 2].
@@ -70,7 +82,7 @@ def render_scene_3d(scene: Scene) -> tuple[Frame, npt.NDArray[np.float64]]:
     resolved = time.perf_counter()
     image = ImageDrawableZBuffer(scene.width, scene.height)
     image.fill(scene.background)
-    engine = RenderEngine(make_camera(scene.camera), RenderOptions(_FILLS[scene.interpolation], scene.cull_back_faces))
+    engine = RenderEngine(make_camera(scene.camera), render_options(scene, knobs))
     lighting = scene.lighting
     if lighting is None:
         engine.render_triangles(image, geometry.positions, geometry.colors, geometry.faces)

@@ -19,6 +19,9 @@ import numpy as np
 import numpy.typing as npt
 
 from cpu_renderer.frame import Frame
+from cpu_renderer.options import RenderKnobs
+
+DEFAULT_KNOBS = RenderKnobs()
 from scenes.geometry import scene_geometry
 from scenes.model import CameraSpec, Scene
 
@@ -36,6 +39,8 @@ uniform bool lit;
 uniform vec4 shading;        // ka, kd, ks, ns
 uniform vec3 light_position; // in the lab's frame
 uniform vec3 light_color;    // 0..255
+uniform bool use_clip;       // the half-space mode: draw the CPU renderer's own float32 clip coordinates
+in vec4 in_clip;
 in dvec3 in_position;
 in vec3 in_normal;
 in vec3 in_color;            // 0..255
@@ -63,14 +68,17 @@ void main() {
     vec3 color = in_color;
     if (lit) color = gouraud(vec3(p), safe_normalize(vec3(view_rotation * dvec3(in_normal))), in_color);
     dvec4 clip = projection * dvec4(p.x, -p.y, -p.z, 1.0);
-    if (clip.w > 0.0) {
+    if (use_clip) {
+        // GL's rasterization of exactly the CPU's vertices, which are not snapped to the lab's pixels then.
+        gl_Position = in_clip;
+    } else if (clip.w > 0.0) {
         // Snap to the centre of the lab's pixel floor(w), w the window position with row 0 at the top.
         dvec2 window = (clip.xy / clip.w * 0.5 + 0.5) * viewport;
         double row = floor(viewport.y - window.y) + 0.5;
         window = dvec2(floor(window.x) + 0.5, viewport.y - row);
         clip.xy = (window / viewport * 2.0 - 1.0) * clip.w;
     }
-    gl_Position = vec4(clip);
+    if (!use_clip) gl_Position = vec4(clip);
     vs_color = color / 255.0;
     vs_view_z = float(p.z);
 }
@@ -182,7 +190,12 @@ def compile_programs(ctx: moderngl.Context) -> tuple[moderngl.Program, moderngl.
     )
 
 
-def render_3d(ctx: moderngl.Context, programs: tuple[moderngl.Program, moderngl.Program], scene: Scene) -> Frame:
+def render_3d(
+    ctx: moderngl.Context,
+    programs: tuple[moderngl.Program, moderngl.Program],
+    scene: Scene,
+    knobs: RenderKnobs = DEFAULT_KNOBS,
+) -> Frame:
     width, height = scene.size
     geometry = scene_geometry(scene)
     started = time.perf_counter()
@@ -225,12 +238,14 @@ def render_3d(ctx: moderngl.Context, programs: tuple[moderngl.Program, moderngl.
             mode: int,
             offset: int,
             lit: bool,
+            clip: npt.NDArray[np.float32] | None = None,
         ) -> None:
             if len(positions) == 0:
                 return
-            record = np.dtype([("position", "<f8", 3), ("normal", "<f4", 3), ("color", "<f4", 3)])
+            record = np.dtype([("clip", "<f4", 4), ("position", "<f8", 3), ("normal", "<f4", 3), ("color", "<f4", 3)])
             data = np.empty(len(positions), record)
             data["position"], data["normal"], data["color"] = positions, normals, colors
+            data["clip"] = clip if clip is not None else 0.0
             vbo = ctx.buffer(data.tobytes())
             resources.append(vbo)
             ibo = None
@@ -239,13 +254,14 @@ def render_3d(ctx: moderngl.Context, programs: tuple[moderngl.Program, moderngl.
                 resources.append(ibo)
             vao = ctx.vertex_array(
                 program,
-                [(vbo, "3f8 3f4 3f4", "in_position", "in_normal", "in_color")],
+                [(vbo, "4f4 3f8 3f4 3f4", "in_clip", "in_position", "in_normal", "in_color")],
                 index_buffer=ibo,
                 index_element_size=4,
             )
             resources.append(vao)
             program["primitive_offset"].value = offset  # type: ignore[union-attr]
             program["lit"].value = lit  # type: ignore[union-attr]
+            program["use_clip"].value = clip is not None  # type: ignore[union-attr]
             vao.render(mode)
 
         draw(
@@ -257,6 +273,7 @@ def render_3d(ctx: moderngl.Context, programs: tuple[moderngl.Program, moderngl.
             moderngl.TRIANGLES,
             0,
             scene.lighting is not None,
+            _cpu_clip_coordinates(scene, knobs, geometry.positions) if knobs.raster == "halfspace" else None,
         )
         lines = geometry.line_positions.reshape(-1, 3)
         draw(
@@ -288,6 +305,18 @@ def render_3d(ctx: moderngl.Context, programs: tuple[moderngl.Program, moderngl.
         primitive_id=np.ascontiguousarray(ids, dtype=np.int32),
         timings={"render": draw_time},
     )
+
+
+def _cpu_clip_coordinates(
+    scene: Scene, knobs: RenderKnobs, positions: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float32]:
+    """The CPU renderer's float32 clip coordinates: GL rasterizes the very vertices the half-space path does
+    (the projection is checked in the lab mode, where GL computes it)."""
+    from cpu_renderer._core import RenderEngine
+    from cpu_renderer.render import make_camera, render_options
+
+    engine = RenderEngine(make_camera(scene.camera), render_options(scene, knobs))
+    return np.asarray(engine.clip_coordinates(positions, scene.width, scene.height), np.float32)
 
 
 def set_uniforms(

@@ -9,8 +9,11 @@ import numpy as np
 import numpy.typing as npt
 
 from cpu_renderer.frame import Frame
+from cpu_renderer.options import RenderKnobs
 from reference.context import GLInfo, create_context, gl_info
 from reference.moderngl_3d import compile_programs, render_3d
+
+DEFAULT_KNOBS = RenderKnobs()
 from scenes.model import Scene
 
 # 2D stages: the lab's integer pixel (x, y), x right and y down, is the centre of pixel (x, y), i.e. window
@@ -63,10 +66,12 @@ class ModernGLRenderer:
             )
         return self._programs[qualifier]
 
-    def render(self, scene: Scene) -> Frame:
+    def render(self, scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
+        """GL's image of the scene; `knobs` says which CPU model it is compared with (the half-space mode hands
+        GL the CPU renderer's clip coordinates instead of snapping vertices to the lab's pixels)."""
         with self.ctx:
             if scene.is_3d:
-                return render_3d(self.ctx, self._programs_3d, scene)
+                return render_3d(self.ctx, self._programs_3d, scene, knobs)
             return self._render_2d(scene)
 
     def _render_2d(self, scene: Scene) -> Frame:

@@ -19,6 +19,7 @@ float linterp(float t, float out, float in) {
 // interp() of draw_pipe_clip.c: dst between `out` and `in` at clip-space parameter t.
 clip_space_vertex interpolate(float t, const clip_space_vertex& out, const clip_space_vertex& in, bool noperspective) {
     clip_space_vertex dst{};
+    dst.original = false;
     for (int i = 0; i < 4; ++i) dst.pos[i] = linterp(t, out.pos[i], in.pos[i]);
     float t_attr = t;
     if (noperspective) {
@@ -43,9 +44,21 @@ viewport_transform viewport_transform::for_size(int width, int height) {
     return {{half_w, half_h, 0.5f}, {half_w, half_h, 0.5f}};
 }
 
-void viewport_transform::apply(const float pos[4], float window[3]) const {
+void viewport_transform::apply(const float pos[4], float window[3], bool fused) const {
     const float oow = 1.0f / pos[3];
-    for (int i = 0; i < 3; ++i) window[i] = pos[i] * oow * scale[i] + translate[i];
+    for (int i = 0; i < 3; ++i) {
+        const float divided = pos[i] * oow;
+        window[i] = fused ? std::fmaf(divided, scale[i], translate[i]) : divided * scale[i] + translate[i];
+    }
+}
+
+bool host_has_fma() {
+#if defined(__x86_64__) || defined(__i386__)
+    static const bool has = __builtin_cpu_supports("fma");
+    return has;
+#else
+    return true;  // AArch64 and POWER have fused multiply-add
+#endif
 }
 
 unsigned clip_mask(const float pos[4]) {

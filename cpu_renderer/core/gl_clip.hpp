@@ -11,7 +11,8 @@ namespace cpu_renderer {
 // A vertex in clip space with its varyings (colour channels, the lab's view z).
 struct clip_space_vertex {
     float pos[4];   // x, y, z, w
-    float attr[4];  // r, g, b in 0..1, view z
+    float attr[4];  // r, g, b in 0..255, view z
+    bool original = true;  // false for a vertex the clipper made
 };
 
 // The viewport transform (GL spec 13.8) for a W x H viewport at the origin: GL window coordinates, y up.
@@ -19,8 +20,10 @@ struct viewport_transform {
     float scale[3];
     float translate[3];
     static viewport_transform for_size(int width, int height);
-    // x * (1/w) * scale + translate, as the clipper computes new vertices' window positions.
-    void apply(const float pos[4], float window[3]) const;
+    // x * (1/w) * scale + translate. The clipper computes a new vertex's window position so, in C; the vertex
+    // pipeline computes the original vertices' in LLVM code with a fused multiply-add where the CPU has one
+    // (llvmpipe compiles for the host): `fused` says which.
+    void apply(const float pos[4], float window[3], bool fused) const;
 };
 
 // The clipper's output: a convex polygon, emitted as triangles (poly[i-1], poly[i], poly[0]) for i = 2..n-1
@@ -32,5 +35,8 @@ std::vector<clip_space_vertex> clip_triangle_like_mesa(const clip_space_vertex v
 // The clip mask of one vertex: bit i set when it is outside Mesa's plane i: x <= w, -w <= x, y <= w,
 // -w <= y, -w <= z, z <= w.
 unsigned clip_mask(const float pos[4]);
+
+// Whether this CPU has fused multiply-add, hence whether llvmpipe's vertex pipeline fuses the viewport transform.
+bool host_has_fma();
 
 }  // namespace cpu_renderer

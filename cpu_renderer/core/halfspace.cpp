@@ -35,6 +35,8 @@ halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel
                static_cast<__int128>(fx_[2] - fx_[0]) * (fy_[0] - fy_[1]);
     };
     area_ = area();
+    // This area is positive for a clockwise triangle in the bottom-up frame (llvmpipe's "ccw" is y-down).
+    clockwise_ = area_ > 0;
     if (area_ < 0) {
         std::swap(fx_[0], fx_[1]);
         std::swap(fy_[0], fy_[1]);

@@ -23,6 +23,9 @@ public:
     halfspace_triangle(const gl_window_triangle& t, int subpixel_bits);
 
     bool empty() const { return area_ == 0; }
+    // Whether the snapped triangle winds clockwise in GL's window frame (y up): a back face under GL's default
+    // glFrontFace(GL_CCW).
+    bool clockwise() const { return clockwise_; }
     // Which input vertex each oriented vertex is (a clockwise triangle has its first two swapped).
     int source(int k) const { return order_[k]; }
     // The inclusive range of GL pixel columns and rows the snapped triangle can cover (not clipped).
@@ -41,6 +44,7 @@ private:
     std::int64_t fx_[3], fy_[3];  // snapped, oriented vertices
     int order_[3];
     __int128 area_;
+    bool clockwise_ = false;
     __int128 c_[3];
     std::int64_t dcdx_[3], dcdy_[3];
     std::int64_t x_min_, x_max_, y_min_, y_max_;

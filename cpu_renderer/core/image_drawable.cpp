@@ -73,24 +73,29 @@ namespace {
 // Rasterizes one triangle given in GL window coordinates (y up) with its attributes and clip w.
 template <typename Write>
 void fill_halfspace(const gl_window_triangle& t, const fragment_attributes* a[3], const double w[3], bool perspective,
-                    int width, int height, int subpixel_bits, Write&& write) {
+                    int width, int height, int subpixel_bits, Write&& write, bool cull_back_faces = false) {
     const halfspace_triangle tri(t, subpixel_bits);
-    if (tri.empty()) return;
-    // e[i] weighs the oriented vertex (i + 2) % 3, i.e. input vertex tri.source((i + 2) % 3).
-    const int weighted[3] = {tri.source(2), tri.source(0), tri.source(1)};
-    tri.rasterize(0, width - 1, 0, height - 1, [&](std::int64_t px, std::int64_t py_gl, const __int128* e) {
-        double b[3] = {static_cast<double>(e[0]), static_cast<double>(e[1]), static_cast<double>(e[2])};
-        if (perspective)
-            for (int i = 0; i < 3; ++i) b[i] /= w[weighted[i]];
-        const double sum = b[0] + b[1] + b[2];
+    if (tri.empty() || (cull_back_faces && tri.clockwise())) return;
+    // Coverage comes from the snapped edge functions; the varyings, as llvmpipe sets up their planes, from the
+    // unsnapped window positions: barycentric weights of the pixel centre in the float triangle.
+    const double x0 = t.x[0], y0 = t.y[0], x1 = t.x[1], y1 = t.y[1], x2 = t.x[2], y2 = t.y[2];
+    const double area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
+    tri.rasterize(0, width - 1, 0, height - 1, [&](std::int64_t px, std::int64_t py_gl, const __int128*) {
+        const double cx = px + 0.5, cy = py_gl + 0.5;
+        double b[3] = {((x1 - cx) * (y2 - cy) - (x2 - cx) * (y1 - cy)) / area,
+                       ((x2 - cx) * (y0 - cy) - (x0 - cx) * (y2 - cy)) / area, 0.0};
+        b[2] = 1.0 - b[0] - b[1];
+        if (perspective) {
+            for (int i = 0; i < 3; ++i) b[i] /= w[i];
+            const double sum = b[0] + b[1] + b[2];
+            for (double& bi : b) bi /= sum;
+        }
         fragment_attributes f{};
         for (int i = 0; i < 3; ++i) {
-            const fragment_attributes& v = *a[weighted[i]];
-            const double bi = b[i] / sum;
-            f.r += bi * v.r;
-            f.g += bi * v.g;
-            f.b += bi * v.b;
-            f.z += bi * v.z;
+            f.r += b[i] * a[i]->r;
+            f.g += b[i] * a[i]->g;
+            f.b += b[i] * a[i]->b;
+            f.z += b[i] * a[i]->z;
         }
         write(static_cast<int>(px), height - 1 - static_cast<int>(py_gl), f);
     });
@@ -117,18 +122,20 @@ void image_drawable::raster_triangle_window(const float x[3], const float y[3], 
 }
 
 void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle_fill fill, std::int32_t id,
-                                          int subpixel_bits) {
+                                          int subpixel_bits, bool cull_back_faces, std::vector<float>* clipped) {
     const bool perspective = fill == triangle_fill::perspective;
     const std::vector<clip_space_vertex> polygon = clip_triangle_like_mesa(v, !perspective);
+    if (clipped != nullptr) clipped->clear();
     if (polygon.size() < 3) return;
     const viewport_transform viewport = viewport_transform::for_size(width(), height());
     std::vector<float> wx(polygon.size()), wy(polygon.size());
     std::vector<fragment_attributes> attributes(polygon.size());
     for (std::size_t k = 0; k < polygon.size(); ++k) {
         float window[3];
-        viewport.apply(polygon[k].pos, window);
+        viewport.apply(polygon[k].pos, window, polygon[k].original && host_has_fma());
         wx[k] = window[0];
         wy[k] = window[1];
+        if (clipped != nullptr) clipped->insert(clipped->end(), {window[0], window[1]});
         const float* at = polygon[k].attr;
         attributes[k] = {at[0], at[1], at[2], at[3], polygon[k].pos[3]};
     }
@@ -146,10 +153,12 @@ void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle
             pa[j] = &attributes[k[j]];
             w[j] = attributes[k[j]].w;
         }
-        fill_halfspace(t, pa, w, perspective, width(), height(), subpixel_bits,
-                       [&](int column, int row, const fragment_attributes& f) {
-                           write(column, row, flat ? flat_color : rounded(f), id, f.z);
-                       });
+        fill_halfspace(
+            t, pa, w, perspective, width(), height(), subpixel_bits,
+            [&](int column, int row, const fragment_attributes& f) {
+                write(column, row, flat ? flat_color : rounded(f), id, f.z);
+            },
+            cull_back_faces);
     }
 }
 

@@ -76,7 +76,10 @@ public:
                                 std::int32_t id, int subpixel_bits);
     // GL's path from clip space: Mesa's clipper (x, y at the viewport, z at +-w), the viewport transform, then
     // the half-space rasterizer. attr[] of the vertices are (r, g, b in 0..255, view z).
-    void raster_triangle_clip(const clip_space_vertex v[3], triangle_fill fill, std::int32_t id, int subpixel_bits);
+    // `cull_back_faces` drops triangles that wind clockwise in GL's window frame (GL_CULL_FACE, GL_CCW front);
+    // `clipped`, when given, receives the clipped polygon's window positions (GL frame).
+    void raster_triangle_clip(const clip_space_vertex v[3], triangle_fill fill, std::int32_t id, int subpixel_bits,
+                              bool cull_back_faces = false, std::vector<float>* clipped = nullptr);
 
     // The rasterizer of the 2D calls (line and triangle); the 3D engine chooses per its own options.
     void set_raster(raster_mode mode, int subpixel_bits);

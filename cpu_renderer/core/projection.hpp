@@ -1,6 +1,7 @@
 // The camera and projection (lab 5.2, question 7), and clipping against the view volume.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "math.hpp"
@@ -46,6 +47,12 @@ struct camera {
     // clipping) keeps the clipped edges on the same lines GL clips. Points with z <= 0 (perspective) have no
     // pixel and are returned as they are.
     v3 snap_to_pixel(const v3& view, int width, int height) const;
+    // GL's projection matrix of this camera (row-major), for GL's eye space, which is the lab's frame with y and
+    // z reversed; the principal point at the centre of pixel (W/2, H/2) as in project().
+    std::array<double, 16> gl_projection(int width, int height) const;
+    // Clip coordinates of a point in the camera's frame: gl_projection * (x, -y, -z, 1), rounded to float32
+    // as GL receives gl_Position.
+    std::array<float, 4> clip(const v3& view, int width, int height) const;
     // The unit vector from a point in the camera's frame towards the camera: -p for perspective, the
     // reversed view direction for orthographic (the camera at infinity).
     v3 to_camera(const v3& view) const;

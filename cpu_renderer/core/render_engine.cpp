@@ -191,6 +191,10 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
                 }
             }
         }
+        if (options_.raster == raster_mode::halfspace) {
+            render_halfspace(im, polygon, id);
+            continue;
+        }
         if (options_.cull_back_faces) {
             // Front faces wind counter-clockwise seen from the camera: their normal points towards it.
             const v3 n = (polygon[1].view - polygon[0].view).cross(polygon[2].view - polygon[0].view);
@@ -233,6 +237,37 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
             const fragment_attributes a[3] = {polygon[0].attributes, polygon[k].attributes, polygon[k + 1].attributes};
             im.raster_triangle(u, a, fill, id);
         }
+    }
+}
+
+// GL's path: clip coordinates in float32, Mesa's clipper, the half-space rasterizer; the rasterizer culls by the
+// snapped winding as llvmpipe does. Colours and the lab's view z are noperspective varyings, but for a triangle
+// crossing the eye plane (no screen-space image), which GL's reference interpolates with smooth varyings.
+void render_engine::render_halfspace(image_drawable_zbuffer& im, const std::vector<clip_vertex>& triangle,
+                                     std::int32_t id) {
+    clip_space_vertex v[3];
+    bool behind_eye = false;
+    for (int k = 0; k < 3; ++k) {
+        const clip_vertex& c = triangle[static_cast<std::size_t>(k)];
+        const std::array<float, 4> pos = camera_.clip(c.view, width_, height_);
+        v[k] = {{pos[0], pos[1], pos[2], pos[3]},
+                {static_cast<float>(c.attributes.r), static_cast<float>(c.attributes.g),
+                 static_cast<float>(c.attributes.b), static_cast<float>(c.attributes.z)}};
+        behind_eye = behind_eye || !(pos[3] > 0.0f);
+    }
+    const triangle_fill fill = behind_eye ? triangle_fill::perspective : options_.fill;
+    std::vector<float> window;
+    im.raster_triangle_clip(v, fill, id, options_.subpixel_bits, options_.cull_back_faces, &window);
+    std::vector<screen_point> outline;
+    for (std::size_t k = 0; k + 1 < window.size(); k += 2)
+        outline.push_back({window[k] - 0.5, (height_ - double(window[k + 1])) - 0.5});
+    add_outline(outline);
+}
+
+void render_engine::clip_coordinates(const double* positions, std::size_t n, int width, int height, float* out) const {
+    for (std::size_t i = 0; i < n; ++i) {
+        const std::array<float, 4> c = camera_.clip(camera_.to_view(read_v3(positions + 3 * i)), width, height);
+        for (int k = 0; k < 4; ++k) out[4 * i + k] = c[k];
     }
 }
 

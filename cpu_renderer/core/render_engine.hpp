@@ -52,6 +52,9 @@ public:
                           const light_parameters& light);
     // Segments in world coordinates: positions [n][2][3], colours [n][2][3]; clipped, then Bresenham.
     void render_lines(image_drawable_zbuffer& im, const double* positions, const std::uint8_t* colors, std::size_t n);
+    // The float32 clip coordinates this engine's half-space path hands the rasterizer, for world positions
+    // [n][3] and a W x H image: out [n][4]. The GL reference draws these very values (gl_Position).
+    void clip_coordinates(const double* positions, std::size_t n, int width, int height, float* out) const;
     // Question 9: the lab's render_mesh, through render_triangles.
     void render_mesh(const mesh& m, const shading_parameters& sha, const light_parameters& light,
                      image_drawable_zbuffer* im);
@@ -67,6 +70,7 @@ private:
         fragment_attributes attributes;
     };
     void clip(std::vector<clip_vertex>& polygon) const;
+    void render_halfspace(image_drawable_zbuffer& im, const std::vector<clip_vertex>& triangle, std::int32_t id);
     struct screen_point {
         double x, y;  // the lab's pixel frame: integers are pixel centres
     };
