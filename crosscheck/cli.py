@@ -13,6 +13,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from cpu_renderer.options import MODES, RASTERS, SUBPIXEL_BITS, RenderKnobs
 from reference.context import PLATFORMS, GLUnavailableError
 from scenes.loader import SceneError, library_paths, load_scene
 from scenes.model import STAGES
@@ -41,6 +42,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes (default: cores)")
     run.add_argument("--candidate", help='an external renderer under test: "CMD {scene} {out}" ({scene_json} too)')
     run.add_argument("--candidate-timeout", type=float, default=60.0, help="seconds per scene (default 60)")
+    _add_knobs(run)
 
     render = sub.add_parser(
         "render", help="draw one scene (or, as the lab's main does, one OFF mesh) into an image file"
@@ -49,10 +51,28 @@ def _parser() -> argparse.ArgumentParser:
     render.add_argument("-o", "--output", type=Path, required=True, help="OUT.png or OUT.ppm")
     render.add_argument("--renderer", choices=("cpu", "moderngl", "pyrender"), default="cpu")
     render.add_argument("--platform", choices=PLATFORMS, default="egl")
+    _add_knobs(render)
 
     scenes = sub.add_parser("scenes", help="list the built-in scene library")
     scenes.add_argument("--stage", action="append", default=[], choices=STAGES)
     return parser
+
+
+def _add_knobs(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--mode", choices=tuple(MODES), default="lab",
+        help="a preset of the knobs: lab (the lab's choices, default) or gl-exact (llvmpipe's coverage exactly)",
+    )  # fmt: skip
+    parser.add_argument("--raster", choices=RASTERS, help="lab (Bresenham + column scanline) or halfspace")
+    parser.add_argument("--subpixel-bits", type=int, choices=SUBPIXEL_BITS, help="half-space fixed point")
+
+
+def _knobs(args: argparse.Namespace) -> RenderKnobs:
+    base = MODES[args.mode]
+    return RenderKnobs(
+        raster=args.raster or base.raster,
+        subpixel_bits=args.subpixel_bits if args.subpixel_bits is not None else base.subpixel_bits,
+    )
 
 
 def _scene_paths(stages: list[str], files: list[Path]) -> tuple[Path, ...]:
@@ -91,6 +111,7 @@ def command_run(args: argparse.Namespace) -> int:
         jobs=min(args.jobs, len(paths)),
         candidate=args.candidate,
         candidate_timeout=args.candidate_timeout,
+        knobs=_knobs(args),
     )
     started = time.perf_counter()
     with Progress(
@@ -110,6 +131,8 @@ def command_run(args: argparse.Namespace) -> int:
         "platform": args.platform,
         "run_seconds": seconds,
         "jobs": options.jobs,
+        "knobs": options.knobs.as_dict(),
+        "mode": args.mode,
     }
     index = write_report(results, options.out_dir, meta)
     if args.junit:
@@ -157,11 +180,11 @@ def command_render(args: argparse.Namespace) -> int:
     if args.renderer == "cpu":
         from cpu_renderer.render import render_scene
 
-        frame = render_scene(scene)
+        frame = render_scene(scene, _knobs(args))
     elif args.renderer == "moderngl":
         from reference.moderngl_renderer import ModernGLRenderer
 
-        frame = ModernGLRenderer(args.platform).render(scene)
+        frame = ModernGLRenderer(args.platform).render(scene, _knobs(args))
     else:
         os.environ["PYOPENGL_PLATFORM"] = args.platform
         from reference.pyrender_renderer import PyrenderRenderer

@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 from cpu_renderer.frame import Frame
+from cpu_renderer.options import RenderKnobs
 from cpu_renderer.io import save_image
 from cpu_renderer.render import render_scene
 from reference.context import GLUnavailableError
@@ -33,6 +34,7 @@ class RunOptions:
     jobs: int = 1
     candidate: str | None = None  # an external command template, or None for the built-in cpu_renderer
     candidate_timeout: float = 60.0
+    knobs: RenderKnobs = RenderKnobs()  # the CPU renderer's; the references follow where GL can
 
 
 @dataclass
@@ -68,7 +70,7 @@ def _init_worker(options: RunOptions) -> None:
 
 def _render_candidate(scene: Scene, options: RunOptions) -> Frame:
     if options.candidate is None:
-        return render_scene(scene)
+        return render_scene(scene, options.knobs)
     from crosscheck.candidate import run_candidate
 
     return run_candidate(options.candidate, scene, options.candidate_timeout)
@@ -88,7 +90,7 @@ def process_scene(path: Path) -> dict[str, Any]:
         save_image(pixels, file)
         return str(file.relative_to(options.out_dir))
 
-    tolerance = tolerance_for(scene)
+    tolerance = tolerance_for(scene, options.knobs)
     depth_tolerance = DEPTH_RELATIVE_TOLERANCE if tolerance.depth is None else tolerance.depth
     candidate_name = "cpu_renderer" if options.candidate is None else "candidate"
     result: dict[str, Any] = {
@@ -106,6 +108,7 @@ def process_scene(path: Path) -> dict[str, Any]:
             "depth": depth_tolerance if scene.needs_depth else None,
         },
         "candidate": {"name": candidate_name},
+        "knobs": options.knobs.as_dict(),
         "references": {},
         "images": {},
         "stem": stem,
@@ -122,7 +125,7 @@ def process_scene(path: Path) -> dict[str, Any]:
         return result
     result["candidate"]["timings"] = candidate.timings
     result["images"]["candidate"] = write(candidate_name, candidate.color)
-    primitives = Primitives.from_scene(scene)
+    primitives = Primitives.from_scene(scene, options.knobs)
 
     for name in options.references:
         renderer = _worker.reference(name)
@@ -132,7 +135,7 @@ def process_scene(path: Path) -> dict[str, Any]:
             if not ok:
                 result["references"][name] = {"skipped": why, "passed": True}
                 continue
-        reference = renderer.render(scene)
+        reference = renderer.render(scene, options.knobs)
         geometry_only = bool(getattr(renderer, "geometry_only", lambda _: False)(scene))
         if geometry_only:
             shapes = silhouettes(candidate, reference)

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from cpu_renderer.frame import Frame
+from cpu_renderer.options import RenderKnobs
 from reference.context import APT_PACKAGES, GLInfo, GLUnavailableError, cpu_name, mesa_variables
 from scenes.model import Scene
 
@@ -94,7 +95,8 @@ class PyrenderRenderer:
 
         return GLInfo(self.platform, text(GL_VENDOR), text(GL_RENDERER), text(GL_VERSION), mesa_variables(), cpu_name())
 
-    def render(self, scene: Scene) -> Frame:
+    def render(self, scene: Scene, knobs: RenderKnobs | None = None) -> Frame:
+        """pyrender's own model whatever the CPU renderer's knobs (it has none of them)."""
         if scene.is_3d:
             return self._render_3d(scene)
         pr = self._pyrender

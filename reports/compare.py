@@ -11,6 +11,7 @@ import numpy.typing as npt
 from skimage.metrics import structural_similarity
 
 from cpu_renderer.frame import Frame
+from cpu_renderer.options import RenderKnobs
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE
 from scenes.model import Scene, Tolerance
 
@@ -36,12 +37,12 @@ class Primitives:
     is_line: npt.NDArray[np.bool_]  # [P]
 
     @staticmethod
-    def from_scene(scene: Scene) -> Primitives:
+    def from_scene(scene: Scene, knobs: RenderKnobs | None = None) -> Primitives:
         if scene.is_3d:
-            from cpu_renderer.render import render_scene_3d
+            from cpu_renderer.render import DEFAULT_KNOBS, render_scene_3d
 
             # The CPU renderer's own projection and clipping give each primitive's outline in pixels.
-            _, outlines = render_scene_3d(scene)
+            _, outlines = render_scene_3d(scene, knobs or DEFAULT_KNOBS)
             from scenes.geometry import scene_geometry
 
             return Primitives.from_outlines(outlines, scene_geometry(scene).triangle_count)
@@ -126,6 +127,20 @@ class DepthComparison:
             "relative_tolerance": None if math.isinf(self.tolerance) else self.tolerance,  # None: not judged
             "passed": self.passed,
         }
+
+
+def _line_pixels(
+    candidate: Frame, reference: Frame, primitives: Primitives, background: tuple[int, int, int]
+) -> npt.NDArray[np.bool_]:
+    """Pixels where either side drew a line primitive."""
+    out = np.zeros(candidate.color.shape[:2], bool)
+    if not primitives.is_line.any():
+        return out
+    for frame in (candidate, reference):
+        ids = _primitive_ids(frame, background)
+        known = (ids >= 0) & (ids < len(primitives))
+        out[known] |= primitives.is_line[ids[known]]
+    return out
 
 
 def _depth_ties(
@@ -365,6 +380,7 @@ def judge(
     candidate: npt.NDArray[np.uint8],
     reference: npt.NDArray[np.uint8],
     depth_ties: npt.NDArray[np.bool_] | None = None,
+    line_pixels: npt.NDArray[np.bool_] | None = None,
 ) -> tuple[bool, str]:
     """Apply a tolerance model; the reason names the model and what decided it."""
     over = error > tolerance.lsb
@@ -386,6 +402,21 @@ def judge(
         if bad:
             return False, f"{name}: {bad} pixels beyond ±{tolerance.lsb} away from edges and endpoints"
         return True, f"{name}: {int((over & excused).sum())} edge/endpoint pixels excused, the rest within"
+    if tolerance.model == "coverage":
+        # Every pixel the same primitive on both sides (depth ties excused); lines keep the edge model.
+        lines = line_pixels if line_pixels is not None else np.zeros(class_map.shape, bool)
+        ties = depth_ties if depth_ties is not None else np.zeros(class_map.shape, bool)
+        other = (class_map >= 0) & (class_map != CLASS_INDEX["shading"]) & ~ties
+        edge_like = (class_map == CLASS_INDEX["edge"]) | (class_map == CLASS_INDEX["endpoint"])
+        wrong_primitive = int((other & ~lines).sum())
+        wrong_colour = int((over & ~other & ~lines & ~ties).sum())
+        wrong_line = int((lines & (error > max(tolerance.lsb, 2)) & ~edge_like).sum())
+        if wrong_primitive or wrong_colour or wrong_line:
+            return False, (
+                f"{name}: {wrong_primitive} pixels show another primitive, {wrong_colour} beyond ±{tolerance.lsb}"
+                + (f", {wrong_line} line pixels off" if wrong_line else "")
+            )
+        return True, f"{name}: every pixel the same primitive on both sides (lines aside), colours within"
     if tolerance.model == "silhouette":
         excused = (class_map == CLASS_INDEX["edge"]) | (class_map == CLASS_INDEX["endpoint"])
         order = int((class_map == CLASS_INDEX["depth_order"]).sum())
@@ -430,7 +461,8 @@ def compare(
     mse = float((diff.astype(np.float64) ** 2).mean())
     ssim_value, ssim_map = ssim(a, b)
     ties = _depth_ties(candidate, reference, class_map, depth_tolerance) if scene.needs_depth else None
-    passed, reason = judge(tolerance, error, class_map, a, b, ties)
+    lines = _line_pixels(candidate, reference, primitives, scene.background)
+    passed, reason = judge(tolerance, error, class_map, a, b, ties, lines)
     depth = compare_depth(candidate, reference, depth_tolerance) if scene.needs_depth else None
     if depth is not None and not depth.passed:
         passed = False

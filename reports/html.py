@@ -12,7 +12,8 @@ from jinja2 import Environment, PackageLoader, select_autoescape
 
 from reports.compare import CLASSES
 from reports.images import CLASS_COLORS
-from reports.tolerance import STAGE_DEFAULTS
+from cpu_renderer.options import RenderKnobs
+from reports.tolerance import HALFSPACE_DEFAULT, HALFSPACE_DEFAULTS, STAGE_DEFAULTS
 from scenes.model import STAGES
 
 # Small scenes are shown enlarged by an integer factor so that single pixels stay visible.
@@ -54,7 +55,9 @@ def write_report(results: list[dict[str, Any]], out_dir: Path, meta: dict[str, A
         {},
     )
     references = list(meta.get("references", []))
+    knobs = RenderKnobs(**meta["knobs"]) if "knobs" in meta else RenderKnobs()
     common = {
+        "mode": f"{meta.get('mode', 'lab')} ({knobs.describe()})",
         "gl_line": _gl_line(gl),
         "class_colors": CLASS_COLORS,
         "classes": CLASSES,
@@ -73,6 +76,8 @@ def write_report(results: list[dict[str, Any]], out_dir: Path, meta: dict[str, A
                 totals = {c: sum(o["classes"][c] for o in drawn) for c in CLASSES}
                 differing[ref] = {"total": sum(o["differing_pixels"] for o in drawn), **totals}
         default = STAGE_DEFAULTS.get(stage)
+        if knobs.raster == "halfspace" and stage != "lines":
+            default = HALFSPACE_DEFAULTS.get(stage, HALFSPACE_DEFAULT)
         summary.append(
             {
                 "name": stage,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from cpu_renderer.options import RenderKnobs
 from scenes.model import Scene, Tolerance
 
 STAGE_DEFAULTS: dict[str, Tolerance] = {
@@ -34,8 +35,29 @@ STAGE_DEFAULTS: dict[str, Tolerance] = {
 DEPTH_RELATIVE_TOLERANCE = 1e-5
 
 
-def tolerance_for(scene: Scene) -> Tolerance:
-    """The scene's own override, else its stage's default."""
+# The half-space rasterizer (the gl-exact mode) reproduces llvmpipe's snapping, fill rule and clipping: every
+# pixel shows the same primitive on both sides (but for depth ties within the depth tolerance, and for lines,
+# which stay the lab's Bresenham segments). Colours: flat ones exact; interpolated ones computed in double
+# from the same float positions as llvmpipe's float32 planes, so within 1 LSB of rounding.
+HALFSPACE_DEFAULTS: dict[str, Tolerance] = {
+    "triangles": Tolerance("coverage", 0, "gl-exact: llvmpipe's coverage pixel for pixel; flat colours exact"),
+}
+HALFSPACE_DEFAULT = Tolerance(
+    "coverage", 1, "gl-exact: llvmpipe's coverage pixel for pixel; varyings in double vs float32 planes: 1 LSB"
+)
+# Depth under the half-space rasterizer: vertices are no longer on pixel centres, and llvmpipe evaluates the
+# varying's plane a0 + x dadx + y dady in float32 from the window origin, which at x, y ~ 500 carries a few
+# float32 ulps of the plane's terms: measured up to 1.1e-5 relative on the library's meshes.
+HALFSPACE_DEPTH_TOLERANCE = 3e-5
+
+
+def tolerance_for(scene: Scene, knobs: RenderKnobs | None = None) -> Tolerance:
+    """The scene's own override, else its stage's default; under the half-space rasterizer every stage but
+    lines takes the `coverage` model (keeping a scene's depth override)."""
+    if knobs is not None and knobs.raster == "halfspace" and scene.stage != "lines":
+        base = HALFSPACE_DEFAULTS.get(scene.stage, HALFSPACE_DEFAULT)
+        depth = scene.tolerance.depth if scene.tolerance is not None else None
+        return Tolerance(base.model, base.lsb, base.reason, HALFSPACE_DEPTH_TOLERANCE if depth is None else depth)
     if scene.tolerance is not None:
         return scene.tolerance
     if scene.stage not in STAGE_DEFAULTS:

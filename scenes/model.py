@@ -21,7 +21,7 @@ STAGES = (
     "texture",
     "extremes",
 )
-TOLERANCE_MODELS = ("exact", "lsb", "edge", "deviation", "silhouette")
+TOLERANCE_MODELS = ("exact", "lsb", "edge", "deviation", "silhouette", "coverage")
 INTERPOLATIONS = ("barycentric", "incremental")
 
 STAGES_2D = ("lines", "triangles", "interpolation")
