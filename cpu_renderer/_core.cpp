@@ -328,6 +328,23 @@ NB_MODULE(_core, m) {
             },
             nb::rv_policy::reference_internal, "The primitive id of each pixel, int32 [H, W], -1 where empty.")
         .def_prop_ro("next_primitive_id", &image_drawable::next_primitive_id)
+        .def(
+            "triangle_window",
+            [](image_drawable& im, const std::array<std::array<float, 2>, 3>& window, const rgb& c0, const rgb& c1,
+               const rgb& c2, int subpixel_bits) {
+                if (subpixel_bits < 0 || subpixel_bits > 16)
+                    throw std::invalid_argument("subpixel_bits must be in 0..16, got " + std::to_string(subpixel_bits));
+                const color cs[3] = {to_color(c0), to_color(c1), to_color(c2)};
+                const float x[3] = {window[0][0], window[1][0], window[2][0]};
+                const float y[3] = {window[0][1], window[1][1], window[2][1]};
+                const fragment_attributes a[3] = {fragment_attributes::from(cs[0]), fragment_attributes::from(cs[1]),
+                                                  fragment_attributes::from(cs[2])};
+                nb::gil_scoped_release release;
+                im.raster_triangle_window(x, y, a, triangle_fill::barycentric, im.take_primitive_id(), subpixel_bits);
+            },
+            "window"_a, "c0"_a, "c1"_a, "c2"_a, "subpixel_bits"_a = 8,
+            "A triangle through the half-space rasterizer at window positions ((x, y) * 3, float32; ours: y down,\n"
+            "pixel (i, j) covering [i, i+1) x [j, j+1)), unclipped.")
         .def("set_raster", &image_drawable::set_raster, "mode"_a, "subpixel_bits"_a = 8,
              "The rasterizer of triangle() and triangles(): the lab's, or the half-space one with vertices in\n"
              "fixed point of subpixel_bits fractional bits (llvmpipe uses 8).")

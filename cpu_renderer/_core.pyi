@@ -135,6 +135,20 @@ class TriangleFill(enum.Enum):
     INCREMENTAL = 2
     """two successive linear interpolations"""
 
+    PERSPECTIVE = 3
+    """perspective-correct (GL's smooth); needs clip w"""
+
+class RasterMode(enum.Enum):
+    """Which rasterizer fills triangles."""
+
+    LAB = 0
+    """the lab's Bresenham edges and column scanline, integer vertices"""
+
+    HALFSPACE = 1
+    """
+    GL's: edge functions at pixel centres, fixed-point vertices, llvmpipe's fill rule
+    """
+
 class Image:
     """An RGB image, row 0 at the top (lab 2.2.5)."""
 
@@ -208,6 +222,24 @@ class ImageDrawable(Image):
 
     @property
     def next_primitive_id(self) -> int: ...
+
+    def triangle_window(self, window: Sequence[Sequence[float]], c0: Sequence[int], c1: Sequence[int], c2: Sequence[int], subpixel_bits: int = 8) -> None:
+        """
+        A triangle through the half-space rasterizer at window positions ((x, y) * 3, float32; ours: y down,
+        pixel (i, j) covering [i, i+1) x [j, j+1)), unclipped.
+        """
+
+    def set_raster(self, mode: RasterMode, subpixel_bits: int = 8) -> None:
+        """
+        The rasterizer of triangle() and triangles(): the lab's, or the half-space one with vertices in
+        fixed point of subpixel_bits fractional bits (llvmpipe uses 8).
+        """
+
+    @property
+    def raster(self) -> RasterMode: ...
+
+    @property
+    def subpixel_bits(self) -> int: ...
 
 class ImageDrawableZBuffer(ImageDrawable):
     """An image_drawable with the lab's z-buffer (lab 2.2.7, question 6)."""
@@ -330,13 +362,19 @@ class Camera:
         """
 
 class RenderOptions:
-    def __init__(self, fill: TriangleFill = TriangleFill.BARYCENTRIC, cull_back_faces: bool = False) -> None: ...
+    def __init__(self, fill: TriangleFill = TriangleFill.BARYCENTRIC, cull_back_faces: bool = False, raster: RasterMode = RasterMode.LAB, subpixel_bits: int = 8) -> None: ...
 
     @property
     def fill(self) -> TriangleFill: ...
 
     @property
     def cull_back_faces(self) -> bool: ...
+
+    @property
+    def raster(self) -> RasterMode: ...
+
+    @property
+    def subpixel_bits(self) -> int: ...
 
 class Mesh:
     """A triangulated surface read from ASCII OFF (lab 5.4)."""
@@ -402,6 +440,12 @@ class RenderEngine:
     def render_lines(self, image: ImageDrawableZBuffer, positions: Annotated[NDArray[numpy.float64], dict(shape=(None, 2, 3), order='C', device='cpu', writable=False)], colors: Annotated[NDArray[numpy.uint8], dict(shape=(None, 2, 3), order='C', device='cpu', writable=False)]) -> None:
         """
         Draws segments: positions float64 [n, 2, 3] (world), colors uint8 [n, 2, 3].
+        """
+
+    def clip_coordinates(self, positions: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], width: int, height: int) -> NDArray[numpy.float32]:
+        """
+        The float32 clip coordinates [V, 4] of world positions float64 [V, 3] that the half-space path
+        rasterizes (GL's reference draws the same values in that mode).
         """
 
     def render_mesh(self, mesh: Mesh, shading: ShadingParameters, light: LightParameters, image: ImageDrawableZBuffer) -> None:

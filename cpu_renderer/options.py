@@ -41,3 +41,4 @@ MODES: dict[str, RenderKnobs] = {
     "lab": RenderKnobs(),
     "gl-exact": RenderKnobs(raster="halfspace", subpixel_bits=8),
 }
+DEFAULT_KNOBS = MODES["lab"]

@@ -20,12 +20,11 @@ from cpu_renderer._core import (
     TriangleFill,
 )
 from cpu_renderer.frame import Frame
-from cpu_renderer.options import RenderKnobs
+from cpu_renderer.options import DEFAULT_KNOBS, RenderKnobs
 from scenes.model import CameraSpec, Scene
 
 _FILLS = {"barycentric": TriangleFill.BARYCENTRIC, "incremental": TriangleFill.INCREMENTAL}
 _RASTERS = {"lab": RasterMode.LAB, "halfspace": RasterMode.HALFSPACE}
-DEFAULT_KNOBS = RenderKnobs()
 
 
 def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:

@@ -12,8 +12,8 @@ from pathlib import Path
 from typing import Any
 
 from cpu_renderer.frame import Frame
-from cpu_renderer.options import RenderKnobs
 from cpu_renderer.io import save_image
+from cpu_renderer.options import RenderKnobs
 from cpu_renderer.render import render_scene
 from reference.context import GLUnavailableError
 from reports.compare import SILHOUETTE_TOLERANCE, Primitives, compare, silhouettes
@@ -34,7 +34,7 @@ class RunOptions:
     jobs: int = 1
     candidate: str | None = None  # an external command template, or None for the built-in cpu_renderer
     candidate_timeout: float = 60.0
-    knobs: RenderKnobs = RenderKnobs()  # the CPU renderer's; the references follow where GL can
+    knobs: RenderKnobs = field(default_factory=RenderKnobs)  # the CPU renderer's; the references follow
 
 
 @dataclass

@@ -19,9 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from cpu_renderer.frame import Frame
-from cpu_renderer.options import RenderKnobs
-
-DEFAULT_KNOBS = RenderKnobs()
+from cpu_renderer.options import DEFAULT_KNOBS, RenderKnobs
 from scenes.geometry import scene_geometry
 from scenes.model import CameraSpec, Scene
 

@@ -9,11 +9,9 @@ import numpy as np
 import numpy.typing as npt
 
 from cpu_renderer.frame import Frame
-from cpu_renderer.options import RenderKnobs
+from cpu_renderer.options import DEFAULT_KNOBS, RenderKnobs
 from reference.context import GLInfo, create_context, gl_info
 from reference.moderngl_3d import compile_programs, render_3d
-
-DEFAULT_KNOBS = RenderKnobs()
 from scenes.model import Scene
 
 # 2D stages: the lab's integer pixel (x, y), x right and y down, is the centre of pixel (x, y), i.e. window

@@ -39,7 +39,8 @@ class Primitives:
     @staticmethod
     def from_scene(scene: Scene, knobs: RenderKnobs | None = None) -> Primitives:
         if scene.is_3d:
-            from cpu_renderer.render import DEFAULT_KNOBS, render_scene_3d
+            from cpu_renderer.options import DEFAULT_KNOBS
+            from cpu_renderer.render import render_scene_3d
 
             # The CPU renderer's own projection and clipping give each primitive's outline in pixels.
             _, outlines = render_scene_3d(scene, knobs or DEFAULT_KNOBS)

@@ -160,3 +160,25 @@ def test_cli_render_mesh_off_as_the_labs_main(tmp_path: Path, renderer: str) -> 
 def test_cli_render_missing_mesh_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["render", str(tmp_path / "none.off"), "-o", str(tmp_path / "x.png")]) == 2
     assert "no such mesh file" in capsys.readouterr().err
+
+
+@pytest.mark.gl
+def test_cli_run_gl_exact_mode_records_knobs_and_has_no_coverage_difference(tmp_path: Path) -> None:
+    out = tmp_path / "report"
+    code = main(["run", "--stage", "triangles", "--mode", "gl-exact", "--platform", PLATFORM, "--jobs", "1",
+                 "--out", str(out), "--reference", "moderngl"])  # fmt: skip
+    assert code == 0
+    results = json.loads((out / "results.json").read_text())
+    assert results["knobs"] == {"raster": "halfspace", "subpixel_bits": 8} and results["mode"] == "gl-exact"
+    for scene in results["scenes"]:
+        outcome = scene["references"]["moderngl"]
+        assert scene["knobs"]["raster"] == "halfspace" and outcome["tolerance"]["model"] == "coverage"
+        assert outcome["differing_pixels"] == 0  # flat triangles: llvmpipe's coverage and colours exactly
+    assert "gl-exact" in (out / "index.html").read_text()
+
+
+def test_cli_bad_knob_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exit_info:
+        main(["run", "--subpixel-bits", "5"])
+    assert exit_info.value.code == 2
+    assert "invalid choice: 5" in capsys.readouterr().err

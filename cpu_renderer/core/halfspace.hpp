@@ -63,7 +63,8 @@ void halfspace_triangle::rasterize(std::int64_t x0, std::int64_t x1, std::int64_
     for (std::int64_t y = y0; y <= y1; ++y) {
         __int128 e[3];
         for (int i = 0; i < 3; ++i)
-            e[i] = c_[i] - static_cast<__int128>(dcdx_[i]) * (x0 << bits_) + static_cast<__int128>(dcdy_[i]) * (y << bits_);
+            e[i] = c_[i] - static_cast<__int128>(dcdx_[i]) * (x0 << bits_) +
+                   static_cast<__int128>(dcdy_[i]) * (y << bits_);
         const __int128 step[3] = {static_cast<__int128>(dcdx_[0]) << bits_, static_cast<__int128>(dcdx_[1]) << bits_,
                                   static_cast<__int128>(dcdx_[2]) << bits_};
         for (std::int64_t x = x0; x <= x1; ++x) {

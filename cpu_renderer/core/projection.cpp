@@ -70,16 +70,40 @@ std::array<double, 16> camera::gl_projection(int width, int height) const {
     const double aspect = double(width) / height;
     if (projection == projection_kind::perspective) {
         const double f = 1.0 / std::tan(0.5 * fov_y_degrees * pi / 180.0);
-        return {f / aspect, 0, -1.0 / width, 0,  //
-                0, f, 1.0 / height, 0,           //
-                0, 0, (far + near) / (near - far), 2 * far * near / (near - far),
-                0, 0, -1, 0};
+        return {f / aspect,
+                0,
+                -1.0 / width,
+                0,  //
+                0,
+                f,
+                1.0 / height,
+                0,  //
+                0,
+                0,
+                (far + near) / (near - far),
+                2 * far * near / (near - far),
+                0,
+                0,
+                -1,
+                0};
     }
     const double half = 0.5 * ortho_height;
-    return {1 / (half * aspect), 0, 0, 1.0 / width,  //
-            0, 1 / half, 0, -1.0 / height,           //
-            0, 0, -2 / (far - near), -(far + near) / (far - near),
-            0, 0, 0, 1};
+    return {1 / (half * aspect),
+            0,
+            0,
+            1.0 / width,  //
+            0,
+            1 / half,
+            0,
+            -1.0 / height,  //
+            0,
+            0,
+            -2 / (far - near),
+            -(far + near) / (far - near),
+            0,
+            0,
+            0,
+            1};
 }
 
 std::array<float, 4> camera::clip(const v3& view, int width, int height) const {
@@ -87,7 +111,8 @@ std::array<float, 4> camera::clip(const v3& view, int width, int height) const {
     const double eye[4] = {view.x, -view.y, -view.z, 1.0};
     std::array<float, 4> out{};
     for (int r = 0; r < 4; ++r)
-        out[r] = static_cast<float>(m[4 * r] * eye[0] + m[4 * r + 1] * eye[1] + m[4 * r + 2] * eye[2] + m[4 * r + 3] * eye[3]);
+        out[r] = static_cast<float>(m[4 * r] * eye[0] + m[4 * r + 1] * eye[1] + m[4 * r + 2] * eye[2] +
+                                    m[4 * r + 3] * eye[3]);
     return out;
 }
 

@@ -60,8 +60,8 @@ public:
                      image_drawable_zbuffer* im);
 
     // For each primitive drawn so far, in id order, the outline of its visible (clipped) part in the lab's
-    // pixel coordinates (integers at pixel centres): max_outline (x, y) points, the polygon padded by repeating its first point;
-    // all NaN when nothing of it was drawn (culled, or outside the view volume).
+    // pixel coordinates (integers at pixel centres): max_outline (x, y) points, the polygon padded by repeating its
+    // first point; all NaN when nothing of it was drawn (culled, or outside the view volume).
     const std::vector<double>& outlines() const { return outlines_; }
 
 private:

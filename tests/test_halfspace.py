@@ -1,0 +1,139 @@
+"""The half-space rasterizer (the gl-exact mode): no crack and no double hit, llvmpipe's coverage exactly."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pytest
+
+import cpu_renderer as cr
+from cpu_renderer.options import MODES
+from cpu_renderer.render import render_scene
+from reports.compare import compare
+from reports.tolerance import tolerance_for
+from scenes import library_paths, load_scene
+
+SIDE = 64  # a power of two: window / 64 * 2 - 1 and back are exact in float32, so GL sees our positions exactly
+
+
+def coverage(window: np.ndarray, bits: int = 8) -> np.ndarray:
+    image = cr.ImageDrawable(SIDE)
+    image.triangle_window(window.tolist(), (0, 0, 0), (0, 0, 0), (0, 0, 0), bits)
+    return np.asarray(image.primitive_ids == 0)
+
+
+def fan(center: tuple[float, float], count: int, radius: float, rng: np.random.Generator) -> list[np.ndarray]:
+    """`count` triangles around a shared centre, their rim vertices on the 1/256 grid."""
+    angles = np.sort(rng.uniform(0, 2 * np.pi, count))
+    rim = np.stack([center[0] + radius * np.cos(angles), center[1] + radius * np.sin(angles)], axis=1)
+    rim = np.round(rim * 256) / 256
+    return [np.array([center, rim[i], rim[(i + 1) % count]], np.float32) for i in range(count)]
+
+
+@pytest.mark.parametrize("bits", [4, 8, 16])
+def test_halfspace_fan_covers_every_pixel_once(bits: int) -> None:
+    rng = np.random.default_rng(bits)
+    triangles = fan((32.5, 32.5), 17, 25.0, rng)  # the centre exactly on a pixel centre: every tie at once
+    hits = sum(coverage(t, bits).astype(int) for t in triangles)
+    assert hits.max() == 1  # no double hit
+    # No crack: every pixel centre strictly inside the fan's polygon is hit (its rim edges aside).
+    ys, xs = np.mgrid[0:SIDE, 0:SIDE] + 0.5
+    inside = np.ones((SIDE, SIDE), bool)
+    rim = [t[1] for t in triangles]
+    for a, b in zip(rim, rim[1:] + rim[:1], strict=True):
+        inside &= (b[0] - a[0]) * (ys - a[1]) - (b[1] - a[1]) * (xs - a[0]) > 1e-3
+    assert hits[inside].min() == 1
+
+
+def test_halfspace_grid_of_quads_tiles_the_plane() -> None:
+    # A 6 x 6 grid of quads (two triangles each) with jittered subpixel corners: every pixel centre inside
+    # the grid is hit exactly once.
+    rng = np.random.default_rng(7)
+    corners = np.mgrid[0:7, 0:7].transpose(1, 2, 0).astype(np.float64) * 9 + 4
+    corners[1:-1, 1:-1] += rng.uniform(-3, 3, (5, 5, 2))
+    corners = np.round(corners * 256) / 256
+    hits = np.zeros((SIDE, SIDE), int)
+    for i in range(6):
+        for j in range(6):
+            a, b, c, d = corners[i, j], corners[i + 1, j], corners[i + 1, j + 1], corners[i, j + 1]
+            hits += coverage(np.array([a, b, c], np.float32))
+            hits += coverage(np.array([a, c, d], np.float32))
+    assert hits.max() == 1
+    assert hits[5:58, 5:58].min() == 1  # the grid spans 4..58 at least; inside it no crack
+
+
+def test_halfspace_pixel_centres_on_edges_follow_gl_fill_rule() -> None:
+    # A square whose edges pass through pixel centres: its left and bottom edges' pixels are drawn, its top and
+    # right ones not (measured on llvmpipe; our rows, row 0 at the top).
+    square = [np.array(t, np.float32) for t in ([(10.5, 10.5), (20.5, 10.5), (20.5, 20.5)],
+                                                 [(10.5, 10.5), (20.5, 20.5), (10.5, 20.5)])]  # fmt: skip
+    hits = coverage(square[0]).astype(int) + coverage(square[1])
+    ys, xs = np.nonzero(hits)
+    assert hits.max() == 1 and (xs.min(), xs.max(), ys.min(), ys.max()) == (10, 19, 11, 20)
+
+
+def test_halfspace_zero_area_and_subpixel_triangles() -> None:
+    assert not coverage(np.array([(5.2, 5.2), (9.7, 9.7), (20.1, 20.1)], np.float32)).any()  # collinear
+    # Smaller than the snapping step: collapses to one point, zero area.
+    assert not coverage(np.array([(5.5, 5.5), (5.501, 5.5), (5.5, 5.501)], np.float32)).any()
+    # A tiny triangle around a pixel centre covers exactly that pixel.
+    tiny = coverage(np.array([(7.4, 7.4), (7.7, 7.45), (7.5, 7.7)], np.float32))
+    assert tiny.sum() == 1 and tiny[7, 7]
+
+
+@pytest.mark.gl
+def test_halfspace_vertex_swept_in_256ths_matches_gl_at_every_step(moderngl_renderer: Any) -> None:
+    ctx = moderngl_renderer.ctx
+    with ctx:  # current for everything below (another library's context may be current in this process)
+        program = ctx.program(
+            vertex_shader="""#version 330 core
+uniform vec2 viewport; in vec2 in_window;
+void main() { gl_Position = vec4(vec2(in_window.x, viewport.y - in_window.y) / viewport * 2.0 - 1.0, 0.0, 1.0); }""",
+            fragment_shader="""#version 330 core
+layout(location = 0) out int f_id; void main() { f_id = 1; }""",
+        )
+        program["viewport"].value = (float(SIDE), float(SIDE))
+        target = ctx.renderbuffer((SIDE, SIDE), components=1, dtype="i4")
+        fbo = ctx.framebuffer(color_attachments=[target])
+        try:
+            for base in ([(20.0, 12.0), (44.0, 30.0)], [(30.5, 50.5), (10.5, 20.5)]):
+                for step in range(2 * 256 + 1):  # two pixels, 1/256 at a time, through pixel centres and edges
+                    moving = (30.0 + step / 256.0, 30.25 + step / 512.0)
+                    window = np.array([base[0], moving, base[1]], np.float32)
+                    assert np.array_equal(coverage(window), _gl_coverage(ctx, program, fbo, window)), (base, step)
+        finally:
+            fbo.release()
+            target.release()
+            program.release()
+
+
+def _gl_coverage(ctx: Any, program: Any, fbo: Any, window: np.ndarray) -> np.ndarray:
+    import moderngl
+
+    fbo.use()
+    fbo.clear(0.0, 0.0, 0.0, 0.0)
+    vbo = ctx.buffer(window.astype(np.float32).tobytes())
+    vao = ctx.vertex_array(program, [(vbo, "2f", "in_window")])
+    vao.render(moderngl.TRIANGLES)
+    vao.release()
+    vbo.release()
+    ids = np.frombuffer(fbo.read(components=1, dtype="i4", alignment=1), np.int32).reshape(SIDE, SIDE)
+    return np.asarray(ids[::-1] > 0)
+
+
+TRIANGLE_SCENES = library_paths(["triangles", "interpolation", "zbuffer", "projection", "shading", "mesh"])
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("path", TRIANGLE_SCENES, ids=[f"{p.parent.name}/{p.stem}" for p in TRIANGLE_SCENES])
+def test_halfspace_gl_exact_library_has_no_coverage_difference(path: Any, moderngl_renderer: Any) -> None:
+    scene = load_scene(path)
+    knobs = MODES["gl-exact"]
+    cpu, gl = render_scene(scene, knobs), moderngl_renderer.render(scene, knobs)
+    result = compare(cpu, gl, "moderngl", scene, tolerance_for(scene, knobs))
+    assert result.passed, result.verdict_reason
+    assert result.tolerance.model == "coverage"
+    # Lines stay the lab's Bresenham segments; every triangle pixel shows the same primitive on both sides.
+    if not scene.lines_3d:
+        assert result.classes["coverage"] == result.classes["edge"] == result.classes["depth_order"] == 0
