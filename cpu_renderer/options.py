@@ -7,6 +7,7 @@ from typing import Any
 
 RASTERS = ("lab", "halfspace")
 SUBPIXEL_BITS = (4, 8, 16)
+INTERPOLATIONS = ("incremental", "barycentric", "perspective")
 
 
 @dataclass(frozen=True)
@@ -16,24 +17,32 @@ class RenderKnobs:
     raster: "lab" (Bresenham edges, column scanline, integer vertices) or "halfspace" (GL's pixel-centre rule,
         vertices in fixed point, llvmpipe's fill convention, primitives clipped as Mesa clips them).
     subpixel_bits: the half-space rasterizer's fixed point (llvmpipe: 8).
+    interpolation: None (the scene's own), "incremental" (the lab's two linear steps), "barycentric" (direct,
+        in screen space: GL's noperspective) or "perspective" (perspective-correct: GL's smooth), for colours
+        and the lab's view z; 2D stages have no perspective and treat it as barycentric.
     """
 
     raster: str = "lab"
     subpixel_bits: int = 8
+    interpolation: str | None = None
 
     def __post_init__(self) -> None:
         if self.raster not in RASTERS:
             raise ValueError(f"raster must be one of {', '.join(RASTERS)}, got {self.raster!r}")
         if self.subpixel_bits not in SUBPIXEL_BITS:
             raise ValueError(f"subpixel_bits must be one of {SUBPIXEL_BITS}, got {self.subpixel_bits}")
+        if self.interpolation is not None and self.interpolation not in INTERPOLATIONS:
+            raise ValueError(f"interpolation must be one of {', '.join(INTERPOLATIONS)}, got {self.interpolation!r}")
+
+    def interpolation_for(self, scene_interpolation: str) -> str:
+        return self.interpolation or scene_interpolation
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
 
     def describe(self) -> str:
-        if self.raster == "lab":
-            return "lab raster"
-        return f"half-space raster, {self.subpixel_bits} subpixel bits"
+        text = "lab raster" if self.raster == "lab" else f"half-space raster, {self.subpixel_bits} subpixel bits"
+        return text if self.interpolation is None else f"{text}, {self.interpolation} interpolation"
 
 
 # The presets. "gl-exact" is the closest to GL: llvmpipe's coverage pixel for pixel.

@@ -23,7 +23,11 @@ from cpu_renderer.frame import Frame
 from cpu_renderer.options import DEFAULT_KNOBS, RenderKnobs
 from scenes.model import CameraSpec, Scene
 
-_FILLS = {"barycentric": TriangleFill.BARYCENTRIC, "incremental": TriangleFill.INCREMENTAL}
+_FILLS = {
+    "barycentric": TriangleFill.BARYCENTRIC,
+    "incremental": TriangleFill.INCREMENTAL,
+    "perspective": TriangleFill.PERSPECTIVE,
+}
 _RASTERS = {"lab": RasterMode.LAB, "halfspace": RasterMode.HALFSPACE}
 
 
@@ -42,7 +46,9 @@ def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
     xy, rgb = scene.triangle_arrays()
     # Flat triangles in a scene of flat triangles take the cheaper flat path; mixed scenes interpolate, which
     # gives a flat triangle its one colour exactly.
-    fill = TriangleFill.FLAT if scene.all_flat else _FILLS[scene.interpolation]
+    # 2D has no depth to correct for: perspective interpolation is the barycentric one there.
+    interpolation = knobs.interpolation_for(scene.interpolation).replace("perspective", "barycentric")
+    fill = TriangleFill.FLAT if scene.all_flat else _FILLS[interpolation]
     image.triangles(xy, rgb, fill)
     line_xy, line_rgb = scene.line_arrays()
     image.lines(line_xy, line_rgb)
@@ -65,7 +71,10 @@ def make_camera(spec: CameraSpec) -> Camera:
 def render_options(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> RenderOptions:
     """The C++ engine's options for a 3D scene under the given knobs."""
     return RenderOptions(
-        _FILLS[scene.interpolation], scene.cull_back_faces, _RASTERS[knobs.raster], knobs.subpixel_bits
+        _FILLS[knobs.interpolation_for(scene.interpolation)],
+        scene.cull_back_faces,
+        _RASTERS[knobs.raster],
+        knobs.subpixel_bits,
     )
 
 

@@ -13,7 +13,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from cpu_renderer.options import MODES, RASTERS, SUBPIXEL_BITS, RenderKnobs
+from cpu_renderer.options import INTERPOLATIONS, MODES, RASTERS, SUBPIXEL_BITS, RenderKnobs
 from reference.context import PLATFORMS, GLUnavailableError
 from scenes.loader import SceneError, library_paths, load_scene
 from scenes.model import STAGES
@@ -65,6 +65,9 @@ def _add_knobs(parser: argparse.ArgumentParser) -> None:
     )  # fmt: skip
     parser.add_argument("--raster", choices=RASTERS, help="lab (Bresenham + column scanline) or halfspace")
     parser.add_argument("--subpixel-bits", type=int, choices=SUBPIXEL_BITS, help="half-space fixed point")
+    parser.add_argument(
+        "--interpolation", choices=INTERPOLATIONS, help="override the scenes' colour and depth interpolation"
+    )
 
 
 def _knobs(args: argparse.Namespace) -> RenderKnobs:
@@ -72,6 +75,7 @@ def _knobs(args: argparse.Namespace) -> RenderKnobs:
     return RenderKnobs(
         raster=args.raster or base.raster,
         subpixel_bits=args.subpixel_bits if args.subpixel_bits is not None else base.subpixel_bits,
+        interpolation=args.interpolation or base.interpolation,
     )
 
 

@@ -125,12 +125,14 @@ noperspective in float v_view_z;
 smooth in vec3 s_color;
 smooth in float s_view_z;
 flat in int behind_eye;
+uniform bool perspective;  // the CPU interpolates perspective-correctly: GL's smooth varyings
 layout(location = 0) out vec4 f_color;
 layout(location = 1) out int f_primitive;
 layout(location = 2) out float f_view_z;
 void main() {
-    vec3 color = behind_eye != 0 ? s_color : v_color;
-    float view_z = behind_eye != 0 ? s_view_z : v_view_z;
+    bool smooth_varyings = perspective || behind_eye != 0;
+    vec3 color = smooth_varyings ? s_color : v_color;
+    float view_z = smooth_varyings ? s_view_z : v_view_z;
     f_color = vec4(color, 1.0);
     f_primitive = gl_PrimitiveID + primitive_offset + 1;
     f_view_z = view_z;
@@ -225,7 +227,7 @@ def render_3d(
             ctx.disable(moderngl.CULL_FACE)
         eye, rows = camera_basis(scene.camera)
         for program in programs:
-            set_uniforms(program, scene, eye, rows)
+            set_uniforms(program, scene, eye, rows, knobs)
 
         def draw(
             program: moderngl.Program,
@@ -318,7 +320,11 @@ def _cpu_clip_coordinates(
 
 
 def set_uniforms(
-    program: moderngl.Program, scene: Scene, eye: npt.NDArray[np.float64], rows: npt.NDArray[np.float64]
+    program: moderngl.Program,
+    scene: Scene,
+    eye: npt.NDArray[np.float64],
+    rows: npt.NDArray[np.float64],
+    knobs: RenderKnobs = DEFAULT_KNOBS,
 ) -> None:
     values: dict[str, object] = {
         # GLSL matrices are column-major: the transpose of rows, flattened, gives mat3(rows) applied as rows.
@@ -328,6 +334,7 @@ def set_uniforms(
         "viewport": (float(scene.width), float(scene.height)),
         "orthographic": scene.camera.projection == "orthographic",
         "depth_range": (scene.camera.near, scene.camera.far),
+        "perspective": knobs.interpolation_for(scene.interpolation) == "perspective",
     }
     lighting = scene.lighting
     if lighting is not None:
