@@ -169,7 +169,8 @@ def test_cli_run_gl_exact_mode_records_knobs_and_has_no_coverage_difference(tmp_
                  "--out", str(out), "--reference", "moderngl"])  # fmt: skip
     assert code == 0
     results = json.loads((out / "results.json").read_text())
-    assert results["knobs"] == {"raster": "halfspace", "subpixel_bits": 8} and results["mode"] == "gl-exact"
+    assert results["knobs"] == {"raster": "halfspace", "subpixel_bits": 8, "interpolation": None}
+    assert results["mode"] == "gl-exact"
     for scene in results["scenes"]:
         outcome = scene["references"]["moderngl"]
         assert scene["knobs"]["raster"] == "halfspace" and outcome["tolerance"]["model"] == "coverage"
