@@ -53,6 +53,17 @@ def _parser() -> argparse.ArgumentParser:
     render.add_argument("--platform", choices=PLATFORMS, default="egl")
     _add_knobs(render)
 
+    bench = sub.add_parser("bench", help="time every combination of knobs and its distance to GL: the trade page")
+    bench.add_argument("--stage", action="append", default=[], choices=STAGES, help="only this stage (repeatable)")
+    bench.add_argument("--scene", action="extend", nargs="+", default=[], type=Path, help="scene files")
+    bench.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT})")
+    bench.add_argument("--platform", choices=PLATFORMS, default="egl")
+    bench.add_argument("--repeats", type=int, default=5, help="timed runs per measurement, after a warm-up")
+    bench.add_argument(
+        "--sizes", type=int, nargs="*", default=[1_000, 10_000, 100_000, 500_000],
+        help="triangle counts of the cost curve (1000 10000 100000 500000; none to skip)",
+    )  # fmt: skip
+
     scenes = sub.add_parser("scenes", help="list the built-in scene library")
     scenes.add_argument("--stage", action="append", default=[], choices=STAGES)
     return parser
@@ -199,6 +210,40 @@ def command_render(args: argparse.Namespace) -> int:
     return EXIT_PASS
 
 
+def command_bench(args: argparse.Namespace) -> int:
+    from crosscheck.bench import COST_SIZES, run_bench
+    from reports.trade import write_trade_page
+
+    if args.repeats < 1:
+        raise UsageError(f"--repeats must be at least 1, got {args.repeats}")
+    for size in args.sizes:
+        if size not in COST_SIZES:
+            raise UsageError(f"--sizes: {size} is not one of {', '.join(map(str, COST_SIZES))}")
+    os.environ["PYOPENGL_PLATFORM"] = args.platform
+    paths = list(_scene_paths(args.stage, args.scene))
+    started = time.perf_counter()
+    with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+                  console=console, transient=True) as progress:  # fmt: skip
+        task = progress.add_task("benchmarking", total=len(paths))
+        bench = run_bench(
+            paths, args.platform, args.repeats, tuple(args.sizes),
+            on_scene=lambda name: progress.update(task, advance=1, description=name),
+        )  # fmt: skip
+    page = write_trade_page(bench, args.out.resolve())
+    table = Table(title="speed against accuracy (whole stages)")
+    for column in ("stage", "combination", "CPU ms", "moderngl ms", "px ≠ GL", "Pareto"):
+        table.add_column(column)
+    for stage, rows in bench["stages"].items():
+        for row in rows:
+            table.add_row(
+                stage, row["label"], f"{1000 * row['cpu_s']:.2f}", f"{1000 * row['moderngl_s']:.2f}",
+                str(row["differing_pixels"]), "★" if row["pareto"] else "",
+            )  # fmt: skip
+    Console().print(table)
+    console.print(f"trade page: {page}  ({time.perf_counter() - started:.1f} s)")
+    return EXIT_PASS
+
+
 def command_scenes(args: argparse.Namespace) -> int:
     table = Table(title="scene library")
     for column in ("stage", "scene", "size", "primitives", "name"):
@@ -212,7 +257,7 @@ def command_scenes(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    commands = {"run": command_run, "render": command_render, "scenes": command_scenes}
+    commands = {"run": command_run, "render": command_render, "bench": command_bench, "scenes": command_scenes}
     try:
         return commands[args.command](args)
     except (SceneError, UsageError, GLUnavailableError) as error:

@@ -1,0 +1,191 @@
+"""`crosscheck bench`: the speed/accuracy trade, measured. For every combination of the CPU renderer's knobs, its
+time per frame and its distance to GL (compared with the GL equivalent of the same choice) on the same scenes,
+moderngl's own time per frame in the same run, and the cost of meshes of growing size."""
+
+from __future__ import annotations
+
+import statistics
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, replace
+from functools import partial
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from cpu_renderer.frame import Frame
+from cpu_renderer.options import RenderKnobs
+from cpu_renderer.render import render_scene
+from reports.compare import Primitives, compare
+from reports.tolerance import tolerance_for
+from scenes.loader import load_scene
+from scenes.model import CameraSpec, Lighting, MeshInstance, Scene
+
+# Every valid combination: the lab's rasterizer with its three interpolations; the half-space one (which has
+# no Bresenham edges to interpolate along, so no incremental) at each fixed point, in screen space and
+# perspective-correct.
+COMBINATIONS: tuple[RenderKnobs, ...] = (
+    RenderKnobs("lab", 8, "incremental"),
+    RenderKnobs("lab", 8, "barycentric"),
+    RenderKnobs("lab", 8, "perspective"),
+    *(RenderKnobs("halfspace", bits, interp) for bits in (4, 8, 16) for interp in ("barycentric", "perspective")),
+)
+# Meshes for the cost curve: UV spheres of about 1k, 10k, 100k and 500k triangles.
+COST_SIZES = {1_000: 32, 10_000: 100, 100_000: 316, 500_000: 707}
+
+
+def label(knobs: RenderKnobs) -> str:
+    raster = "lab" if knobs.raster == "lab" else f"halfspace/{knobs.subpixel_bits}"
+    return f"{raster} {knobs.interpolation}"
+
+
+@dataclass(frozen=True)
+class Timing:
+    median: float
+    minimum: float
+    maximum: float
+    runs: int
+
+    def as_dict(self) -> dict[str, float | int]:
+        return {"median_s": self.median, "min_s": self.minimum, "max_s": self.maximum, "runs": self.runs}
+
+
+def time_frames(draw: Callable[[], Frame], repeats: int, warmup: int = 1) -> tuple[Timing, Frame]:
+    """Median, min and max wall time of `draw` over `repeats` runs after `warmup` runs; the last frame."""
+    frame = draw()
+    for _ in range(warmup - 1):
+        frame = draw()
+    times = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        frame = draw()
+        times.append(time.perf_counter() - started)
+    return Timing(statistics.median(times), min(times), max(times), repeats), frame
+
+
+def pareto_front(points: list[tuple[float, float]]) -> list[int]:
+    """Indices of the points no other point beats on both axes (lower is better), by increasing x."""
+    order = sorted(range(len(points)), key=lambda i: (points[i][0], points[i][1]))
+    front, best = [], float("inf")
+    for i in order:
+        if points[i][1] < best:
+            front.append(i)
+            best = points[i][1]
+    return front
+
+
+def bench_scene(scene: Scene, reference: Any, repeats: int) -> dict[str, Any]:
+    """Every combination on one scene: CPU time, distance to GL, and GL's time under each combination."""
+    rows = []
+    for knobs in COMBINATIONS:
+        cpu_time, cpu = time_frames(partial(render_scene, scene, knobs), repeats)
+        gl_time, gl = time_frames(partial(reference.render, scene, knobs), repeats)
+        result = compare(cpu, gl, "moderngl", scene, tolerance_for(scene, knobs), Primitives.from_scene(scene, knobs))
+        rows.append(
+            {
+                "knobs": knobs.as_dict(),
+                "label": label(knobs),
+                "cpu": cpu_time.as_dict(),
+                "moderngl": gl_time.as_dict(),
+                "differing_pixels": result.differing,
+                "max_error": result.max_error,
+                "mean_error": result.mean_error,
+                "ssim": result.ssim,
+                "classes": result.classes,
+                "passed": result.passed,
+            }
+        )
+    return {"id": scene.id, "stage": scene.stage, "name": scene.name, "size": list(scene.size), "rows": rows}
+
+
+def sphere_scene(triangles: int) -> Scene:
+    """A lit UV sphere of about `triangles` triangles filling a 500x500 image."""
+    segments = COST_SIZES[triangles]
+    return Scene(
+        name=f"sphere of {triangles} triangles",
+        stage="mesh",
+        size=(500, 500),
+        meshes=(
+            MeshInstance(
+                source="procedural:sphere",
+                procedural="sphere",
+                segments=(segments, segments // 2),
+                color=(200, 60, 40),
+                translate=(0.0, 0.0, 3.0),
+            ),
+        ),
+        camera=CameraSpec(fov_y=45.0, near=0.5, far=10.0),
+        lighting=Lighting(0.2, 0.8, 60.0, 20.0, (-2.0, -3.0, -4.0)),
+    )
+
+
+def cost_curve(reference: Any, sizes: tuple[int, ...], repeats: int) -> list[dict[str, Any]]:
+    """Time per frame against triangle count, for each raster mode and for GL."""
+    modes = (RenderKnobs("lab", 8, "barycentric"), RenderKnobs("halfspace", 8, "barycentric"))
+    from scenes.geometry import scene_geometry
+
+    points = []
+    for size in sizes:
+        scene = sphere_scene(size)
+        runs = max(2, repeats if size <= 10_000 else repeats // 2)
+        triangles = scene_geometry(scene).triangle_count
+        for knobs in modes:
+            timing, _ = time_frames(partial(render_scene, scene, knobs), runs)
+            points.append({"triangles": triangles, "renderer": f"cpu {label(knobs)}", **timing.as_dict()})
+        timing, _ = time_frames(partial(reference.render, scene, modes[0]), runs)
+        points.append({"triangles": triangles, "renderer": "moderngl (llvmpipe)", **timing.as_dict()})
+    return points
+
+
+def stage_summary(scenes: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+    """Per stage and combination: total CPU and GL time per frame over the stage's scenes, and the distance."""
+    out: dict[str, list[dict[str, Any]]] = {}
+    for stage in dict.fromkeys(s["stage"] for s in scenes):
+        rows = []
+        members = [s for s in scenes if s["stage"] == stage]
+        for i, knobs in enumerate(COMBINATIONS):
+            picked = [s["rows"][i] for s in members]
+            rows.append(
+                {
+                    "label": label(knobs),
+                    "knobs": knobs.as_dict(),
+                    "cpu_s": sum(r["cpu"]["median_s"] for r in picked),
+                    "moderngl_s": sum(r["moderngl"]["median_s"] for r in picked),
+                    "differing_pixels": sum(r["differing_pixels"] for r in picked),
+                    "max_error": max(r["max_error"] for r in picked),
+                    "mean_ssim": float(np.mean([r["ssim"] for r in picked if r["ssim"] is not None] or [1.0])),
+                    "passed": sum(1 for r in picked if r["passed"]),
+                    "scenes": len(picked),
+                }
+            )
+        front = pareto_front([(r["cpu_s"], r["differing_pixels"]) for r in rows])
+        for i, row in enumerate(rows):
+            row["pareto"] = i in front
+        out[stage] = rows
+    return out
+
+
+def run_bench(paths: list[Path], platform: str, repeats: int, sizes: tuple[int, ...],
+              on_scene: Callable[[str], None] | None = None) -> dict[str, Any]:  # fmt: skip
+    from reference.moderngl_renderer import ModernGLRenderer
+
+    reference = ModernGLRenderer(platform)
+    try:
+        scenes = []
+        for path in paths:
+            scene = load_scene(path)
+            if on_scene:
+                on_scene(scene.id)
+            scenes.append(bench_scene(scene, reference, repeats))
+        curve = cost_curve(reference, sizes, repeats) if sizes else []
+        return {
+            "gl": reference.info.as_dict(),
+            "repeats": repeats,
+            "combinations": [replace(k).as_dict() | {"label": label(k)} for k in COMBINATIONS],
+            "scenes": scenes,
+            "stages": stage_summary(scenes),
+            "cost_curve": curve,
+        }
+    finally:
+        reference.release()

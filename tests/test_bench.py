@@ -1,0 +1,53 @@
+"""`crosscheck bench` and its trade page (the measurements themselves are not asserted: they are timings)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from crosscheck.bench import COMBINATIONS, label, pareto_front
+from crosscheck.cli import main
+from tests.conftest import PLATFORM
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_bench_pareto_front_keeps_only_undominated_points() -> None:
+    points = [(3.0, 10.0), (1.0, 50.0), (2.0, 5.0), (4.0, 5.0), (2.5, 20.0), (5.0, 0.0)]
+    assert pareto_front(points) == [1, 2, 5]  # (1, 50), (2, 5), (5, 0); the rest are beaten on both axes
+    assert pareto_front([]) == []
+
+
+def test_bench_combinations_are_valid_and_distinct() -> None:
+    labels = [label(k) for k in COMBINATIONS]
+    assert len(set(labels)) == len(labels) == 9
+    assert not any(k.raster == "halfspace" and k.interpolation == "incremental" for k in COMBINATIONS)
+
+
+@pytest.mark.gl
+def test_bench_writes_bench_json_and_the_trade_page(tmp_path: Path) -> None:
+    scene = ROOT / "scenes/zbuffer/lab_fig8_three_triangles.toml"
+    args = ["bench", "--scene", str(scene), "--repeats", "1", "--sizes", "1000", "--platform", PLATFORM]
+    assert main([*args, "--out", str(tmp_path)]) == 0
+    bench = json.loads((tmp_path / "bench.json").read_text())
+    rows = bench["scenes"][0]["rows"]
+    assert [r["label"] for r in rows] == [label(k) for k in COMBINATIONS]
+    for row in rows:
+        assert 0 < row["cpu"]["min_s"] <= row["cpu"]["median_s"] <= row["cpu"]["max_s"]
+        assert row["moderngl"]["median_s"] > 0 and row["ssim"] is not None
+    exact = next(r for r in rows if r["knobs"] == {"raster": "halfspace", "subpixel_bits": 8,
+                                                     "interpolation": "barycentric"})  # fmt: skip
+    assert exact["classes"]["coverage"] == exact["classes"]["edge"] == 0 and exact["passed"]
+    assert any(r["pareto"] for r in bench["stages"]["zbuffer"])
+    assert {p["renderer"] for p in bench["cost_curve"]} == {
+        "cpu lab barycentric", "cpu halfspace/8 barycentric", "moderngl (llvmpipe)"
+    }  # fmt: skip
+    page = (tmp_path / "trade.html").read_text()
+    assert page.count("<svg") == 2 and "Pareto" in page  # the zbuffer chart and the cost curve, inlined
+
+
+def test_bench_rejects_bad_sizes(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["bench", "--sizes", "1234", "--stage", "triangles"]) == 2
+    assert "--sizes: 1234 is not one of" in capsys.readouterr().err
