@@ -26,8 +26,10 @@ test-egl:
 test-osmesa:
 	CROSSCHECK_PLATFORM=osmesa $(PY) -m pytest -n $(JOBS) -m gl
 
+# pytest-benchmark timings of the core, then the trade page (every knob combination against GL): reports/out/trade.html.
 bench: setup
 	$(PY) -m pytest benchmarks --benchmark-only --benchmark-columns=min,median,max,rounds
+	$(PY) -m crosscheck bench --platform $(PLATFORM) --out reports/out
 
 stubs: build
 	$(PY) -m nanobind.stubgen -q -m cpu_renderer._core -o cpu_renderer/_core.pyi
