@@ -55,6 +55,10 @@ halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel
     }
     const std::int64_t lo_x = std::min({fx_[0], fx_[1], fx_[2]}), hi_x = std::max({fx_[0], fx_[1], fx_[2]});
     const std::int64_t lo_y = std::min({fy_[0], fy_[1], fy_[2]}), hi_y = std::max({fy_[0], fy_[1], fy_[2]});
+    // 64-bit evaluation is exact when every coordinate (and so every edge delta and pixel position in fixed
+    // point) stays below 2^30: products below 2^61, sums of three below 2^63.
+    const std::int64_t limit = std::int64_t{1} << 30;
+    fits_64_ = std::max({-lo_x, hi_x, -lo_y, hi_y}) < limit / 2;
     // Pixel centres are at multiples of 2^bits: every centre inside lies in these ranges.
     x_min_ = -floor_shift(-lo_x, bits_);
     x_max_ = floor_shift(hi_x, bits_);

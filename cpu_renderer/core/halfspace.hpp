@@ -40,7 +40,11 @@ public:
     void rasterize(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment&& fragment) const;
 
 private:
+    template <typename Integer, typename Fragment>
+    void walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment& fragment) const;
+
     int bits_;
+    bool fits_64_ = false;
     std::int64_t fx_[3], fy_[3];  // snapped, oriented vertices
     int order_[3];
     __int128 area_;
@@ -58,19 +62,38 @@ void halfspace_triangle::rasterize(std::int64_t x0, std::int64_t x1, std::int64_
     if (x1 > x_max_) x1 = x_max_;
     if (y0 < y_min_) y0 = y_min_;
     if (y1 > y_max_) y1 = y_max_;
-    // 128-bit evaluation: snapped coordinates may reach 2^47 (16 subpixel bits, huge coordinates), their
-    // products 2^94; the rows and steps stay exact whatever the triangle.
+    if (x0 > x1 || y0 > y1) return;
+    // Snapped coordinates may reach 2^47 (16 subpixel bits, huge coordinates) and their products 2^94: those
+    // triangles are evaluated in 128 bits. The usual ones (every coordinate and step below 2^30 in fixed point)
+    // fit 64 bits exactly, which is markedly faster.
+    if (fits_64_) {
+        walk<std::int64_t>(x0, x1, y0, y1, fragment);
+    } else {
+        walk<__int128>(x0, x1, y0, y1, fragment);
+    }
+}
+
+template <typename Integer, typename Fragment>
+void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1,
+                              Fragment& fragment) const {
+    Integer step[3], row[3], e[3];
+    __int128 e128[3];
+    for (int i = 0; i < 3; ++i) {
+        step[i] = static_cast<Integer>(dcdx_[i]) << bits_;
+        row[i] = static_cast<Integer>(dcdy_[i]) << bits_;
+        e[i] = static_cast<Integer>(c_[i] - static_cast<__int128>(dcdx_[i]) * (x0 << bits_) +
+                                    static_cast<__int128>(dcdy_[i]) * (y0 << bits_));
+    }
     for (std::int64_t y = y0; y <= y1; ++y) {
-        __int128 e[3];
-        for (int i = 0; i < 3; ++i)
-            e[i] = c_[i] - static_cast<__int128>(dcdx_[i]) * (x0 << bits_) +
-                   static_cast<__int128>(dcdy_[i]) * (y << bits_);
-        const __int128 step[3] = {static_cast<__int128>(dcdx_[0]) << bits_, static_cast<__int128>(dcdx_[1]) << bits_,
-                                  static_cast<__int128>(dcdx_[2]) << bits_};
+        Integer ex[3] = {e[0], e[1], e[2]};
         for (std::int64_t x = x0; x <= x1; ++x) {
-            if (e[0] > 0 && e[1] > 0 && e[2] > 0) fragment(x, y, e);
-            for (int i = 0; i < 3; ++i) e[i] -= step[i];
+            if (ex[0] > 0 && ex[1] > 0 && ex[2] > 0) {
+                for (int i = 0; i < 3; ++i) e128[i] = ex[i];
+                fragment(x, y, e128);
+            }
+            for (int i = 0; i < 3; ++i) ex[i] -= step[i];
         }
+        for (int i = 0; i < 3; ++i) e[i] += row[i];
     }
 }
 

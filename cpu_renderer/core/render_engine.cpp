@@ -24,6 +24,11 @@ v3 render_engine::project(const v3& x) {
 // triangle has no screen-space image to interpolate over; the new vertex then takes the values interpolated in the
 // camera's frame, where the edge is a straight 3D segment.
 void render_engine::clip(std::vector<clip_vertex>& polygon) const {
+    // Most triangles lie inside every plane: nothing to do.
+    bool inside = true;
+    for (const clip_plane& plane : planes_)
+        for (const clip_vertex& v : polygon) inside = inside && plane.distance(v.view) >= 0.0;
+    if (inside) return;
     const clip_vertex original[3] = {polygon[0], polygon[1], polygon[2]};
     bool in_front = true;
     for (const clip_vertex& v : original) in_front = in_front && v.view.z > 0.0;
@@ -211,9 +216,9 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
             behind_eye = behind_eye || (camera_.projection == projection_kind::perspective && !(v.view.z > 0.0));
         const triangle_fill fill = behind_eye ? triangle_fill::perspective : options_.fill;
         clip(polygon);
-        std::vector<screen_point> outline;
-        for (const clip_vertex& v : polygon) outline.push_back(raster_position(v.view));
-        add_outline(outline);
+        outline_.clear();
+        for (const clip_vertex& v : polygon) outline_.push_back(raster_position(v.view));
+        add_outline(outline_);
         // The clipped polygon is convex: a fan from its first vertex, every piece under the face's id.
         if (options_.raster == raster_mode::halfspace) {
             std::vector<float> wx, wy;
@@ -230,10 +235,10 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
             }
             continue;
         }
+        // The lab's integer pixels are the outline's points.
         for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
-            const p2d u[3] = {to_pixel(camera_.project(polygon[0].view, width_, height_)),
-                              to_pixel(camera_.project(polygon[k].view, width_, height_)),
-                              to_pixel(camera_.project(polygon[k + 1].view, width_, height_))};
+            const auto pixel = [&](std::size_t i) { return p2d{int(outline_[i].x), int(outline_[i].y)}; };
+            const p2d u[3] = {pixel(0), pixel(k), pixel(k + 1)};
             const fragment_attributes a[3] = {polygon[0].attributes, polygon[k].attributes, polygon[k + 1].attributes};
             im.raster_triangle(u, a, fill, id);
         }
@@ -258,10 +263,10 @@ void render_engine::render_halfspace(image_drawable_zbuffer& im, const std::vect
     const triangle_fill fill = behind_eye ? triangle_fill::perspective : options_.fill;
     std::vector<float> window;
     im.raster_triangle_clip(v, fill, id, options_.subpixel_bits, options_.cull_back_faces, &window);
-    std::vector<screen_point> outline;
+    outline_.clear();
     for (std::size_t k = 0; k + 1 < window.size(); k += 2)
-        outline.push_back({window[k] - 0.5, (height_ - double(window[k + 1])) - 0.5});
-    add_outline(outline);
+        outline_.push_back({window[k] - 0.5, (height_ - double(window[k + 1])) - 0.5});
+    add_outline(outline_);
 }
 
 void render_engine::clip_coordinates(const double* positions, std::size_t n, int width, int height, float* out) const {

@@ -85,6 +85,7 @@ private:
     std::vector<clip_plane> planes_;
     int width_ = 0, height_ = 0;
     std::vector<double> outlines_;
+    std::vector<screen_point> outline_;  // scratch, one primitive's
 };
 
 }  // namespace cpu_renderer
