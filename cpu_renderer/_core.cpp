@@ -238,6 +238,13 @@ NB_MODULE(_core, m) {
         .value("INCREMENTAL", triangle_fill::incremental, "two successive linear interpolations")
         .value("PERSPECTIVE", triangle_fill::perspective, "perspective-correct (GL's smooth); needs clip w");
 
+    nb::enum_<depth_mode>(m, "DepthMode", "What the z-buffer tests.")
+        .value("VIEW_Z", depth_mode::view_z, "the lab's: view z, interpolated like colour")
+        .value("WINDOW_Z", depth_mode::window_z, "GL's: NDC z mapped to [0, 1], interpolated affinely");
+    nb::enum_<depth_format>(m, "DepthFormat", "How the z-buffer stores what it tests.")
+        .value("FLOAT32", depth_format::float32, "the lab's float")
+        .value("UNORM24", depth_format::unorm24, "GL's usual 24-bit integer");
+
     nb::enum_<raster_mode>(m, "RasterMode", "Which rasterizer fills triangles.")
         .value("LAB", raster_mode::lab, "the lab's Bresenham edges and column scanline, integer vertices")
         .value("HALFSPACE", raster_mode::halfspace,
@@ -376,6 +383,9 @@ NB_MODULE(_core, m) {
             "u0"_a, "u1"_a, "u2"_a, "c0"_a, "c1"_a, "c2"_a, "z0"_a, "z1"_a, "z2"_a,
             "fill"_a = triangle_fill::barycentric,
             "A triangle through the z-buffer: a fragment is kept when 0 < z < zbuffer(u).")
+        .def("set_depth_model", &image_drawable_zbuffer::set_depth_model, "mode"_a, "format"_a, "far"_a,
+             "What the z-buffer tests (view z or window z) and in which format (float32 or unorm24; for view z\n"
+             "the 24-bit key quantizes z / (z + far), as the GL reference writes it).")
         .def_prop_ro(
             "depth",
             [](image_drawable_zbuffer& im) {

@@ -138,6 +138,24 @@ class TriangleFill(enum.Enum):
     PERSPECTIVE = 3
     """perspective-correct (GL's smooth); needs clip w"""
 
+class DepthMode(enum.Enum):
+    """What the z-buffer tests."""
+
+    VIEW_Z = 0
+    """the lab's: view z, interpolated like colour"""
+
+    WINDOW_Z = 1
+    """GL's: NDC z mapped to [0, 1], interpolated affinely"""
+
+class DepthFormat(enum.Enum):
+    """How the z-buffer stores what it tests."""
+
+    FLOAT32 = 0
+    """the lab's float"""
+
+    UNORM24 = 1
+    """GL's usual 24-bit integer"""
+
 class RasterMode(enum.Enum):
     """Which rasterizer fills triangles."""
 
@@ -258,6 +276,12 @@ class ImageDrawableZBuffer(ImageDrawable):
     def triangle(self, u0: Sequence[int], u1: Sequence[int], u2: Sequence[int], c0: Sequence[int], c1: Sequence[int], c2: Sequence[int], z0: float, z1: float, z2: float, fill: TriangleFill = TriangleFill.BARYCENTRIC) -> None:
         """
         A triangle through the z-buffer: a fragment is kept when 0 < z < zbuffer(u).
+        """
+
+    def set_depth_model(self, mode: DepthMode, format: DepthFormat, far: float) -> None:
+        """
+        What the z-buffer tests (view z or window z) and in which format (float32 or unorm24; for view z
+        the 24-bit key quantizes z / (z + far), as the GL reference writes it).
         """
 
     @property

@@ -8,6 +8,8 @@ from typing import Any
 RASTERS = ("lab", "halfspace")
 SUBPIXEL_BITS = (4, 8, 16)
 INTERPOLATIONS = ("incremental", "barycentric", "perspective")
+DEPTHS = ("view_z", "window_z")
+DEPTH_FORMATS = ("float", "unorm24")
 
 
 @dataclass(frozen=True)
@@ -20,11 +22,16 @@ class RenderKnobs:
     interpolation: None (the scene's own), "incremental" (the lab's two linear steps), "barycentric" (direct,
         in screen space: GL's noperspective) or "perspective" (perspective-correct: GL's smooth), for colours
         and the lab's view z; 2D stages have no perspective and treat it as barycentric.
+    depth: "view_z" (the lab: view z interpolated like colour, tested 0 < z < zbuffer) or "window_z" (GL: NDC z
+        mapped to [0, 1] by glDepthRange, interpolated affinely in screen space).
+    depth_format: "float" (the lab's float z-buffer) or "unorm24" (GL's 24-bit integer buffer).
     """
 
     raster: str = "lab"
     subpixel_bits: int = 8
     interpolation: str | None = None
+    depth: str = "view_z"
+    depth_format: str = "float"
 
     def __post_init__(self) -> None:
         if self.raster not in RASTERS:
@@ -33,6 +40,10 @@ class RenderKnobs:
             raise ValueError(f"subpixel_bits must be one of {SUBPIXEL_BITS}, got {self.subpixel_bits}")
         if self.interpolation is not None and self.interpolation not in INTERPOLATIONS:
             raise ValueError(f"interpolation must be one of {', '.join(INTERPOLATIONS)}, got {self.interpolation!r}")
+        if self.depth not in DEPTHS:
+            raise ValueError(f"depth must be one of {', '.join(DEPTHS)}, got {self.depth!r}")
+        if self.depth_format not in DEPTH_FORMATS:
+            raise ValueError(f"depth_format must be one of {', '.join(DEPTH_FORMATS)}, got {self.depth_format!r}")
 
     def interpolation_for(self, scene_interpolation: str) -> str:
         return self.interpolation or scene_interpolation
@@ -41,8 +52,12 @@ class RenderKnobs:
         return asdict(self)
 
     def describe(self) -> str:
-        text = "lab raster" if self.raster == "lab" else f"half-space raster, {self.subpixel_bits} subpixel bits"
-        return text if self.interpolation is None else f"{text}, {self.interpolation} interpolation"
+        parts = ["lab raster" if self.raster == "lab" else f"half-space raster, {self.subpixel_bits} subpixel bits"]
+        if self.interpolation is not None:
+            parts.append(f"{self.interpolation} interpolation")
+        if (self.depth, self.depth_format) != ("view_z", "float"):
+            parts.append(f"{self.depth} depth ({self.depth_format})")
+        return ", ".join(parts)
 
 
 # The presets. "gl-exact" is the closest to GL: llvmpipe's coverage pixel for pixel.

@@ -9,6 +9,8 @@ import numpy.typing as npt
 
 from cpu_renderer._core import (
     Camera,
+    DepthFormat,
+    DepthMode,
     ImageDrawable,
     ImageDrawableZBuffer,
     LightParameters,
@@ -90,6 +92,11 @@ def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> tuple[F
     resolved = time.perf_counter()
     image = ImageDrawableZBuffer(scene.width, scene.height)
     image.fill(scene.background)
+    image.set_depth_model(
+        DepthMode.WINDOW_Z if knobs.depth == "window_z" else DepthMode.VIEW_Z,
+        DepthFormat.UNORM24 if knobs.depth_format == "unorm24" else DepthFormat.FLOAT32,
+        scene.camera.far,
+    )
     engine = RenderEngine(make_camera(scene.camera), render_options(scene, knobs))
     lighting = scene.lighting
     if lighting is None:

@@ -30,6 +30,10 @@ COMBINATIONS: tuple[RenderKnobs, ...] = (
     RenderKnobs("lab", 8, "barycentric"),
     RenderKnobs("lab", 8, "perspective"),
     *(RenderKnobs("halfspace", bits, interp) for bits in (4, 8, 16) for interp in ("barycentric", "perspective")),
+    # The depth model, from the lab's choice and from the closest to GL.
+    RenderKnobs("lab", 8, "barycentric", depth="window_z"),
+    RenderKnobs("lab", 8, "barycentric", depth_format="unorm24"),
+    RenderKnobs("halfspace", 8, "barycentric", depth="window_z", depth_format="unorm24"),
 )
 # Meshes for the cost curve: UV spheres of about 1k, 10k, 100k and 500k triangles.
 COST_SIZES = {1_000: 32, 10_000: 100, 100_000: 316, 500_000: 707}
@@ -37,7 +41,10 @@ COST_SIZES = {1_000: 32, 10_000: 100, 100_000: 316, 500_000: 707}
 
 def label(knobs: RenderKnobs) -> str:
     raster = "lab" if knobs.raster == "lab" else f"halfspace/{knobs.subpixel_bits}"
-    return f"{raster} {knobs.interpolation}"
+    text = f"{raster} {knobs.interpolation}"
+    if (knobs.depth, knobs.depth_format) != ("view_z", "float"):
+        text += f" {knobs.depth}/{knobs.depth_format}"
+    return text
 
 
 @dataclass(frozen=True)
@@ -51,7 +58,7 @@ class Timing:
         return {"median_s": self.median, "min_s": self.minimum, "max_s": self.maximum, "runs": self.runs}
 
 
-def time_frames(draw: Callable[[], Frame], repeats: int, warmup: int = 1) -> tuple[Timing, Frame]:
+def time_frames(draw: Callable[[], Frame], repeats: int, warmup: int = 2) -> tuple[Timing, Frame]:
     """Median, min and max wall time of `draw` over `repeats` runs after `warmup` runs; the last frame."""
     frame = draw()
     for _ in range(warmup - 1):
@@ -76,11 +83,13 @@ def pareto_front(points: list[tuple[float, float]]) -> list[int]:
 
 
 def bench_scene(scene: Scene, reference: Any, repeats: int) -> dict[str, Any]:
-    """Every combination on one scene: CPU time, distance to GL, and GL's time under each combination."""
+    """Every combination on one scene: CPU time, distance to GL, and GL's time under each combination. The CPU
+    runs are timed together, then the GL ones: llvmpipe's rasterizer threads stay busy a while after a draw
+    and would otherwise slow the CPU renderer's next run on a small machine."""
+    cpu_runs = [time_frames(partial(render_scene, scene, knobs), repeats) for knobs in COMBINATIONS]
+    gl_runs = [time_frames(partial(reference.render, scene, knobs), repeats) for knobs in COMBINATIONS]
     rows = []
-    for knobs in COMBINATIONS:
-        cpu_time, cpu = time_frames(partial(render_scene, scene, knobs), repeats)
-        gl_time, gl = time_frames(partial(reference.render, scene, knobs), repeats)
+    for knobs, (cpu_time, cpu), (gl_time, gl) in zip(COMBINATIONS, cpu_runs, gl_runs, strict=True):
         result = compare(cpu, gl, "moderngl", scene, tolerance_for(scene, knobs), Primitives.from_scene(scene, knobs))
         rows.append(
             {
@@ -131,7 +140,8 @@ def cost_curve(reference: Any, sizes: tuple[int, ...], repeats: int) -> list[dic
         runs = max(2, repeats if size <= 10_000 else repeats // 2)
         triangles = scene_geometry(scene).triangle_count
         for knobs in modes:
-            timing, _ = time_frames(partial(render_scene, scene, knobs), runs)
+            timing, frame = time_frames(partial(render_scene, scene, knobs), runs)
+            del frame
             points.append({"triangles": triangles, "renderer": f"cpu {label(knobs)}", **timing.as_dict()})
         timing, _ = time_frames(partial(reference.render, scene, modes[0]), runs)
         points.append({"triangles": triangles, "renderer": "moderngl (llvmpipe)", **timing.as_dict()})

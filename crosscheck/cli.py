@@ -13,7 +13,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from cpu_renderer.options import INTERPOLATIONS, MODES, RASTERS, SUBPIXEL_BITS, RenderKnobs
+from cpu_renderer.options import DEPTH_FORMATS, DEPTHS, INTERPOLATIONS, MODES, RASTERS, SUBPIXEL_BITS, RenderKnobs
 from reference.context import PLATFORMS, GLUnavailableError
 from scenes.loader import SceneError, library_paths, load_scene
 from scenes.model import STAGES
@@ -79,6 +79,8 @@ def _add_knobs(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--interpolation", choices=INTERPOLATIONS, help="override the scenes' colour and depth interpolation"
     )
+    parser.add_argument("--depth", choices=DEPTHS, help="view_z (the lab) or window_z (GL)")
+    parser.add_argument("--depth-format", choices=DEPTH_FORMATS, help="float (the lab) or unorm24 (GL's usual)")
 
 
 def _knobs(args: argparse.Namespace) -> RenderKnobs:
@@ -87,6 +89,8 @@ def _knobs(args: argparse.Namespace) -> RenderKnobs:
         raster=args.raster or base.raster,
         subpixel_bits=args.subpixel_bits if args.subpixel_bits is not None else base.subpixel_bits,
         interpolation=args.interpolation or base.interpolation,
+        depth=args.depth or base.depth,
+        depth_format=args.depth_format or base.depth_format,
     )
 
 

@@ -126,6 +126,7 @@ smooth in vec3 s_color;
 smooth in float s_view_z;
 flat in int behind_eye;
 uniform bool perspective;  // the CPU interpolates perspective-correctly: GL's smooth varyings
+uniform bool window_depth; // the CPU tests GL's own window z
 layout(location = 0) out vec4 f_color;
 layout(location = 1) out int f_primitive;
 layout(location = 2) out float f_view_z;
@@ -135,10 +136,15 @@ void main() {
     float view_z = smooth_varyings ? s_view_z : v_view_z;
     f_color = vec4(color, 1.0);
     f_primitive = gl_PrimitiveID + primitive_offset + 1;
-    f_view_z = view_z;
-    // z / (z + far): increasing in z > 0 and never saturating, since the lab's screen-space view z may pass
-    // the far plane inside a clipped triangle (the lab tests only 0 < z < zbuffer).
-    gl_FragDepth = view_z / (view_z + depth_range.y);
+    if (window_depth) {
+        f_view_z = gl_FragCoord.z;
+        gl_FragDepth = gl_FragCoord.z;  // GL's own depth
+    } else {
+        f_view_z = view_z;
+        // z / (z + far): increasing in z > 0 and never saturating, since the lab's screen-space view z may
+        // pass the far plane inside a clipped triangle (the lab tests only 0 < z < zbuffer).
+        gl_FragDepth = view_z / (view_z + depth_range.y);
+    }
 }
 """
 
@@ -335,6 +341,7 @@ def set_uniforms(
         "orthographic": scene.camera.projection == "orthographic",
         "depth_range": (scene.camera.near, scene.camera.far),
         "perspective": knobs.interpolation_for(scene.interpolation) == "perspective",
+        "window_depth": knobs.depth == "window_z",
     }
     lighting = scene.lighting
     if lighting is not None:

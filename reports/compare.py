@@ -147,15 +147,17 @@ def _line_pixels(
 def _depth_ties(
     candidate: Frame, reference: Frame, class_map: npt.NDArray[np.int8], tolerance: float
 ) -> npt.NDArray[np.bool_] | None:
-    """depth_order pixels where the two winning depths agree within the depth tolerance: a tie that the
-    depth buffers' precision (float32 here, 24-bit in GL) breaks either way, excused like an edge pixel."""
+    """Pixels where both sides drew, different primitives won, and the two winning depths agree within the depth
+    tolerance: a tie that the depth buffers' precision (float32 here, 24-bit in GL) breaks either way, excused
+    like an edge pixel."""
     if candidate.depth is None or reference.depth is None:
         return None
     a, b = candidate.depth.astype(np.float64), reference.depth.astype(np.float64)
     close = np.zeros(class_map.shape, bool)
     finite = np.isfinite(a) & np.isfinite(b)
-    close[finite] = np.abs(a[finite] - b[finite]) <= tolerance * np.abs(b[finite])
-    return np.asarray((class_map == CLASS_INDEX["depth_order"]) & close)
+    close[finite] = np.abs(a[finite] - b[finite]) <= tolerance * np.maximum(np.abs(b[finite]), 1.0)
+    other = (class_map >= 0) & (class_map != CLASS_INDEX["shading"]) & (class_map != CLASS_INDEX["coverage"])
+    return np.asarray(other & close)
 
 
 def compare_depth(candidate: Frame, reference: Frame, tolerance: float) -> DepthComparison | None:
@@ -171,7 +173,8 @@ def compare_depth(candidate: Frame, reference: Frame, tolerance: float) -> Depth
     b = reference.depth.astype(np.float64)
     error = np.full(a.shape, np.nan)
     error[both] = np.abs(a[both] - b[both])
-    relative = np.where(both, error / np.maximum(np.abs(b), 1e-30), np.nan)
+    # Relative to the depth, or absolute below 1: window z lies in [0, 1] and near 0 at the near plane.
+    relative = np.where(both, error / np.maximum(np.abs(b), 1.0), np.nan)
     count = int(both.sum())
     return DepthComparison(
         compared=count,

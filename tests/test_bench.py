@@ -22,7 +22,7 @@ def test_bench_pareto_front_keeps_only_undominated_points() -> None:
 
 def test_bench_combinations_are_valid_and_distinct() -> None:
     labels = [label(k) for k in COMBINATIONS]
-    assert len(set(labels)) == len(labels) == 9
+    assert len(set(labels)) == len(labels) == 12
     assert not any(k.raster == "halfspace" and k.interpolation == "incremental" for k in COMBINATIONS)
 
 
@@ -37,8 +37,7 @@ def test_bench_writes_bench_json_and_the_trade_page(tmp_path: Path) -> None:
     for row in rows:
         assert 0 < row["cpu"]["min_s"] <= row["cpu"]["median_s"] <= row["cpu"]["max_s"]
         assert row["moderngl"]["median_s"] > 0 and row["ssim"] is not None
-    exact = next(r for r in rows if r["knobs"] == {"raster": "halfspace", "subpixel_bits": 8,
-                                                     "interpolation": "barycentric"})  # fmt: skip
+    exact = next(r for r in rows if r["label"] == "halfspace/8 barycentric")
     assert exact["classes"]["coverage"] == exact["classes"]["edge"] == 0 and exact["passed"]
     assert any(r["pareto"] for r in bench["stages"]["zbuffer"])
     assert {p["renderer"] for p in bench["cost_curve"]} == {

@@ -56,10 +56,23 @@ void image_drawable::raster_line(const p2d& u0, const p2d& u1, const fragment_at
                                  const fragment_attributes& a1, std::int32_t id, bool perspective) {
     for (const pixel_interp& p : algorithm::bresenham(u0, u1, window())) {
         double t = std::isnan(p.alpha) ? 0.0 : std::fmin(1.0, std::fmax(0.0, p.alpha));
+        const double t_affine = t;
         if (perspective) t = (t / a1.w) / ((1.0 - t) / a0.w + t / a1.w);
-        const fragment_attributes f = mix(a0, a1, t);
+        fragment_attributes f = mix(a0, a1, t);
+        if (affine_depth()) f.z = (1.0 - t_affine) * a0.z + t_affine * a1.z;
         write(p.u.x, p.u.y, rounded(f), id, f.z);
     }
+}
+
+void image_drawable::set_depth_model(depth_mode mode, depth_format format, double far) {
+    if (!(far > 0.0) || !std::isfinite(far))
+        throw std::invalid_argument("set_depth_model: far must be positive and finite, got " + std::to_string(far));
+    depth_mode_ = mode;
+    depth_far_ = far;
+    if (format == depth_format::unorm24 && !depth_.empty())
+        key_.assign(depth_.size(), std::uint32_t{1} << 24);
+    else
+        key_.clear();
 }
 
 void image_drawable::set_raster(raster_mode mode, int subpixel_bits) {
@@ -73,7 +86,8 @@ namespace {
 // Rasterizes one triangle given in GL window coordinates (y up) with its attributes and clip w.
 template <typename Write>
 void fill_halfspace(const gl_window_triangle& t, const fragment_attributes* a[3], const double w[3], bool perspective,
-                    int width, int height, int subpixel_bits, Write&& write, bool cull_back_faces = false) {
+                    int width, int height, int subpixel_bits, Write&& write, bool cull_back_faces = false,
+                    bool affine_z = false) {
     const halfspace_triangle tri(t, subpixel_bits);
     if (tri.empty() || (cull_back_faces && tri.clockwise())) return;
     // Coverage comes from the snapped edge functions; the varyings, as llvmpipe sets up their planes, from the
@@ -85,6 +99,7 @@ void fill_halfspace(const gl_window_triangle& t, const fragment_attributes* a[3]
         double b[3] = {((x1 - cx) * (y2 - cy) - (x2 - cx) * (y1 - cy)) / area,
                        ((x2 - cx) * (y0 - cy) - (x0 - cx) * (y2 - cy)) / area, 0.0};
         b[2] = 1.0 - b[0] - b[1];
+        const double z_affine = b[0] * a[0]->z + b[1] * a[1]->z + b[2] * a[2]->z;
         if (perspective) {
             for (int i = 0; i < 3; ++i) b[i] /= w[i];
             const double sum = b[0] + b[1] + b[2];
@@ -97,6 +112,7 @@ void fill_halfspace(const gl_window_triangle& t, const fragment_attributes* a[3]
             f.b += b[i] * a[i]->b;
             f.z += b[i] * a[i]->z;
         }
+        if (affine_z) f.z = z_affine;
         write(static_cast<int>(px), height - 1 - static_cast<int>(py_gl), f);
     });
 }
@@ -115,10 +131,12 @@ void image_drawable::raster_triangle_window(const float x[3], const float y[3], 
     }
     const bool flat = fill == triangle_fill::flat;
     const color flat_color = rounded(a[0]);
-    fill_halfspace(t, pa, w, fill == triangle_fill::perspective, width(), height(), subpixel_bits,
-                   [&](int column, int row, const fragment_attributes& f) {
-                       write(column, row, flat ? flat_color : rounded(f), id, f.z);
-                   });
+    fill_halfspace(
+        t, pa, w, fill == triangle_fill::perspective, width(), height(), subpixel_bits,
+        [&](int column, int row, const fragment_attributes& f) {
+            write(column, row, flat ? flat_color : rounded(f), id, f.z);
+        },
+        false, affine_depth());
 }
 
 void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle_fill fill, std::int32_t id,
@@ -137,7 +155,8 @@ void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle
         wy[k] = window[1];
         if (clipped != nullptr) clipped->insert(clipped->end(), {window[0], window[1]});
         const float* at = polygon[k].attr;
-        attributes[k] = {at[0], at[1], at[2], at[3], polygon[k].pos[3]};
+        // GL's window z comes from the position (the viewport maps NDC z to [0, 1]).
+        attributes[k] = {at[0], at[1], at[2], affine_depth() ? window[2] : at[3], polygon[k].pos[3]};
     }
     const bool flat = fill == triangle_fill::flat;
     const color flat_color = rounded(attributes[0]);
@@ -158,7 +177,7 @@ void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle
             [&](int column, int row, const fragment_attributes& f) {
                 write(column, row, flat ? flat_color : rounded(f), id, f.z);
             },
-            cull_back_faces);
+            cull_back_faces, affine_depth());
     }
 }
 
@@ -190,6 +209,7 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
         fill = triangle_fill::incremental;
     // Perspective-correct weights (GL spec 14.6.1): each screen weight divided by its vertex's w, renormalised.
     const bool perspective = fill == triangle_fill::perspective;
+    const bool affine_z = affine_depth();  // GL's window z is affine in screen space whatever the colours do
     const double inv_w[3] = {1.0 / a[0].w, 1.0 / a[1].w, 1.0 / a[2].w};
     if (perspective) fill = triangle_fill::barycentric;
     // A flat triangle still needs its depth interpolated: barycentrically, or incrementally when degenerate.
@@ -213,6 +233,7 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
                 double w0 = det(x - cx, y - cy, bx - cx, by - cy) / denominator;
                 double w1 = det(x - cx, y - cy, cx - ax, cy - ay) / denominator;
                 double w2 = det(x - bx, y - by, ax - bx, ay - by) / denominator;
+                const double z_affine = w0 * a[0].z + w1 * a[1].z + w2 * a[2].z;
                 if (perspective) {
                     w0 *= inv_w[0];
                     w1 *= inv_w[1];
@@ -222,9 +243,10 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
                     w1 /= sum;
                     w2 /= sum;
                 }
-                const fragment_attributes f{
-                    w0 * a[0].r + w1 * a[1].r + w2 * a[2].r, w0 * a[0].g + w1 * a[1].g + w2 * a[2].g,
-                    w0 * a[0].b + w1 * a[1].b + w2 * a[2].b, w0 * a[0].z + w1 * a[1].z + w2 * a[2].z};
+                const fragment_attributes f{w0 * a[0].r + w1 * a[1].r + w2 * a[2].r,
+                                            w0 * a[0].g + w1 * a[1].g + w2 * a[2].g,
+                                            w0 * a[0].b + w1 * a[1].b + w2 * a[2].b,
+                                            affine_z ? z_affine : w0 * a[0].z + w1 * a[1].z + w2 * a[2].z};
                 write(x, y, flat ? flat_color : rounded(f), id, f.z);
             }
             continue;

@@ -23,6 +23,13 @@ enum class triangle_fill {
     perspective,  // barycentric weights corrected by each vertex's clip w: GL's smooth (perspective-correct)
 };
 
+// What the z-buffer holds and tests (the lab: view z; GL: window z), and in which format.
+enum class depth_mode { view_z, window_z };
+enum class depth_format {
+    float32,  // the lab's float z-buffer
+    unorm24,  // GL's usual 24-bit integer buffer: the tested value quantized to 1/(2^24 - 1), nearest
+};
+
 // Which rasterizer fills triangles.
 enum class raster_mode {
     lab,        // the lab's: Bresenham edges, filled by columns between them (integer vertices)
@@ -95,6 +102,13 @@ public:
 
     bool has_depth() const { return !depth_.empty(); }
 
+    // How depth is tested: `window_z` keeps the window z of GL (interpolated affinely whatever the colours do,
+    // tested 0 <= z < zbuffer); `unorm24` compares 24-bit quantized keys (for view z the key quantizes
+    // z / (z + far), as the GL reference writes it). The buffer keeps the unquantized value for reports.
+    void set_depth_model(depth_mode mode, depth_format format, double far);
+    depth_mode depth_model() const { return depth_mode_; }
+    bool affine_depth() const { return depth_mode_ == depth_mode::window_z; }
+
 protected:
     // The lab's z-buffer (5.1): +inf everywhere to start with.
     void enable_depth() { depth_.assign(static_cast<std::size_t>(width()) * height(), inf); }
@@ -109,12 +123,29 @@ private:
         const std::size_t i = static_cast<std::size_t>(y) * width() + x;
         if (!depth_.empty()) {
             const float zf = static_cast<float>(z);
-            if (!(z > 0.0 && zf < depth_[i])) return;
+            const bool in_range = depth_mode_ == depth_mode::view_z ? z > 0.0 : z >= 0.0;
+            if (!in_range) return;
+            if (key_.empty()) {
+                if (!(zf < depth_[i])) return;
+            } else {
+                const std::uint32_t key = depth_key(z);
+                if (!(key < key_[i])) return;
+                key_[i] = key;
+            }
             depth_[i] = zf;
         }
         put(x, y, c);
         primitive_id_[i] = id;
     }
+    std::uint32_t depth_key(double z) const {
+        double d = depth_mode_ == depth_mode::view_z ? z / (z + depth_far_) : z;
+        d = d < 0.0 ? 0.0 : (d > 1.0 ? 1.0 : d);
+        return static_cast<std::uint32_t>(d * 16777215.0 + 0.5);
+    }
+
+    depth_mode depth_mode_ = depth_mode::view_z;
+    double depth_far_ = 1.0;
+    std::vector<std::uint32_t> key_;  // the 24-bit keys, when the format is unorm24 (+inf: 2^24)
 
     std::vector<std::int32_t> primitive_id_;
     std::int32_t next_id_ = 0;

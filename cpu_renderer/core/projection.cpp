@@ -116,6 +116,12 @@ std::array<float, 4> camera::clip(const v3& view, int width, int height) const {
     return out;
 }
 
+double camera::window_z(const v3& view, int width, int height) const {
+    const std::array<double, 16> m = gl_projection(width, height);
+    const double z_clip = m[10] * -view.z + m[11], w_clip = m[14] * -view.z + m[15];
+    return 0.5 * (z_clip / w_clip) + 0.5;
+}
+
 v3 camera::to_camera(const v3& view) const {
     if (projection == projection_kind::orthographic) return {0.0, 0.0, -1.0};
     return (-view).normalized();

@@ -53,6 +53,8 @@ struct camera {
     // Clip coordinates of a point in the camera's frame: gl_projection * (x, -y, -z, 1), rounded to float32
     // as GL receives gl_Position.
     std::array<float, 4> clip(const v3& view, int width, int height) const;
+    // GL's window z of a point in the camera's frame: NDC z of gl_projection mapped to [0, 1] (glDepthRange).
+    double window_z(const v3& view, int width, int height) const;
     // The unit vector from a point in the camera's frame towards the camera: -p for perspective, the
     // reversed view direction for orthographic (the camera at infinity).
     v3 to_camera(const v3& view) const;

@@ -103,6 +103,7 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
                                       camera_.projection == projection_kind::perspective ? p.z : 1.0};
                 v3 q = p;
                 if (!screen_attributes(p, &f)) plane_attributes(&q, &f);
+                if (window_depth_) f.z = camera_.window_z(q, width_, height_);  // exact: a function of the point
                 next.push_back({q, f});
             }
         }
@@ -150,6 +151,7 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
     width_ = im.width();
     height_ = im.height();
     planes_ = view_volume(camera_, width_, height_);
+    window_depth_ = im.depth_model() == depth_mode::window_z;
 
     // Vertex stage: each vertex moved into the camera's frame and shaded once.
     std::vector<clip_vertex> vertices(arrays.vertex_count);
@@ -159,11 +161,12 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
         const v3 view = camera_.to_view(world);
         const std::uint8_t* c = arrays.colors + 3 * i;
         const double w = camera_.projection == projection_kind::perspective ? view.z : 1.0;
-        fragment_attributes a{double(c[0]), double(c[1]), double(c[2]), view.z, w};
+        const double depth = window_depth_ ? camera_.window_z(view, width_, height_) : view.z;
+        fragment_attributes a{double(c[0]), double(c[1]), double(c[2]), depth, w};
         if (sha != nullptr && arrays.normals != nullptr) {
             const v3 n = camera_.direction_to_view(read_v3(arrays.normals + 3 * i)).normalized();
             const shaded_color s = shading(view, n, camera_.to_camera(view), {c[0], c[1], c[2]}, *sha, light);
-            a = {s.r, s.g, s.b, view.z, w};
+            a = {s.r, s.g, s.b, depth, w};
         }
         // Shaded where it is; drawn at its lab pixel (GL's reference snaps gl_Position the same way).
         const bool lab = options_.raster == raster_mode::lab;
@@ -186,13 +189,13 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
             const std::uint8_t* c = arrays.face_colors + 3 * f;
             for (int k = 0; k < 3; ++k) {
                 clip_vertex& v = polygon[static_cast<std::size_t>(k)];
-                v.attributes = {double(c[0]), double(c[1]), double(c[2]), v.view.z, v.attributes.w};
+                v.attributes = {double(c[0]), double(c[1]), double(c[2]), v.attributes.z, v.attributes.w};
                 if (sha != nullptr && arrays.normals != nullptr) {
                     const std::size_t i = static_cast<std::size_t>(face[k]);
                     const v3 n = camera_.direction_to_view(read_v3(arrays.normals + 3 * i)).normalized();
                     const shaded_color s =
                         shading(v.view, n, camera_.to_camera(v.view), {c[0], c[1], c[2]}, *sha, light);
-                    v.attributes = {s.r, s.g, s.b, v.view.z, v.attributes.w};
+                    v.attributes = {s.r, s.g, s.b, v.attributes.z, v.attributes.w};
                 }
             }
         }
@@ -281,6 +284,7 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
     width_ = im.width();
     height_ = im.height();
     planes_ = view_volume(camera_, width_, height_);
+    window_depth_ = im.depth_model() == depth_mode::window_z;
     for (std::size_t i = 0; i < n; ++i) {
         const std::int32_t id = im.take_primitive_id();
         clip_vertex ends[2];
@@ -290,7 +294,8 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
                 throw std::invalid_argument("line " + std::to_string(i) + ": coordinates must be finite");
             const v3 view = camera_.to_view(world);
             const std::uint8_t* c = colors + 6 * i + 3 * k;
-            ends[k] = {view, {double(c[0]), double(c[1]), double(c[2]), view.z, 1.0}};
+            const double depth = window_depth_ ? camera_.window_z(view, width_, height_) : view.z;
+            ends[k] = {view, {double(c[0]), double(c[1]), double(c[2]), depth, 1.0}};
         }
         // Clip the segment by the parametric interval inside every plane.
         double t0 = 0.0, t1 = 1.0;
@@ -323,9 +328,10 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
             }
             const fragment_attributes& a = ends[0].attributes;
             const fragment_attributes& b = ends[1].attributes;
-            return clip_vertex{
-                p,
-                {(1 - s) * a.r + s * b.r, (1 - s) * a.g + s * b.g, (1 - s) * a.b + s * b.b, (1 - s) * a.z + s * b.z}};
+            const double w = camera_.projection == projection_kind::perspective ? p.z : 1.0;
+            const double depth = window_depth_ ? camera_.window_z(p, width_, height_) : (1 - s) * a.z + s * b.z;
+            return clip_vertex{p,
+                               {(1 - s) * a.r + s * b.r, (1 - s) * a.g + s * b.g, (1 - s) * a.b + s * b.b, depth, w}};
         };
         const clip_vertex a = at(t0), b = at(t1);
         const p2d u0 = to_pixel(camera_.project(a.view, width_, height_));

@@ -86,6 +86,7 @@ private:
     int width_ = 0, height_ = 0;
     std::vector<double> outlines_;
     std::vector<screen_point> outline_;  // scratch, one primitive's
+    bool window_depth_ = false;          // the image tests GL's window z rather than the lab's view z
 };
 
 }  // namespace cpu_renderer
