@@ -355,6 +355,9 @@ NB_MODULE(_core, m) {
         .def("set_raster", &image_drawable::set_raster, "mode"_a, "subpixel_bits"_a = 8,
              "The rasterizer of triangle() and triangles(): the lab's, or the half-space one with vertices in\n"
              "fixed point of subpixel_bits fractional bits (llvmpipe uses 8).")
+        .def("set_single_precision", &image_drawable::set_single_precision, "single"_a,
+             "The scalar knob: triangle set-up and interpolation in float (True) or double (False, the default).")
+        .def_prop_ro("single_precision", &image_drawable::single_precision)
         .def_prop_ro("raster", &image_drawable::raster)
         .def_prop_ro("subpixel_bits", &image_drawable::subpixel_bits);
 

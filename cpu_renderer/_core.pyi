@@ -253,6 +253,14 @@ class ImageDrawable(Image):
         fixed point of subpixel_bits fractional bits (llvmpipe uses 8).
         """
 
+    def set_single_precision(self, single: bool) -> None:
+        """
+        The scalar knob: triangle set-up and interpolation in float (True) or double (False, the default).
+        """
+
+    @property
+    def single_precision(self) -> bool: ...
+
     @property
     def raster(self) -> RasterMode: ...
 

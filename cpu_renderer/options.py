@@ -10,6 +10,7 @@ SUBPIXEL_BITS = (4, 8, 16)
 INTERPOLATIONS = ("incremental", "barycentric", "perspective")
 DEPTHS = ("view_z", "window_z")
 DEPTH_FORMATS = ("float", "unorm24")
+SCALARS = ("double", "float")
 
 
 @dataclass(frozen=True)
@@ -25,6 +26,7 @@ class RenderKnobs:
     depth: "view_z" (the lab: view z interpolated like colour, tested 0 < z < zbuffer) or "window_z" (GL: NDC z
         mapped to [0, 1] by glDepthRange, interpolated affinely in screen space).
     depth_format: "float" (the lab's float z-buffer) or "unorm24" (GL's 24-bit integer buffer).
+    scalar: "double" or "float": the arithmetic of triangle set-up and interpolation.
     """
 
     raster: str = "lab"
@@ -32,6 +34,7 @@ class RenderKnobs:
     interpolation: str | None = None
     depth: str = "view_z"
     depth_format: str = "float"
+    scalar: str = "double"
 
     def __post_init__(self) -> None:
         if self.raster not in RASTERS:
@@ -42,6 +45,8 @@ class RenderKnobs:
             raise ValueError(f"interpolation must be one of {', '.join(INTERPOLATIONS)}, got {self.interpolation!r}")
         if self.depth not in DEPTHS:
             raise ValueError(f"depth must be one of {', '.join(DEPTHS)}, got {self.depth!r}")
+        if self.scalar not in SCALARS:
+            raise ValueError(f"scalar must be one of {', '.join(SCALARS)}, got {self.scalar!r}")
         if self.depth_format not in DEPTH_FORMATS:
             raise ValueError(f"depth_format must be one of {', '.join(DEPTH_FORMATS)}, got {self.depth_format!r}")
 
@@ -57,6 +62,8 @@ class RenderKnobs:
             parts.append(f"{self.interpolation} interpolation")
         if (self.depth, self.depth_format) != ("view_z", "float"):
             parts.append(f"{self.depth} depth ({self.depth_format})")
+        if self.scalar != "double":
+            parts.append(f"{self.scalar} arithmetic")
         return ", ".join(parts)
 
 

@@ -44,6 +44,7 @@ def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
     started = time.perf_counter()
     image = ImageDrawable(scene.width, scene.height)
     image.set_raster(_RASTERS[knobs.raster], knobs.subpixel_bits)
+    image.set_single_precision(knobs.scalar == "float")
     image.fill(scene.background)
     xy, rgb = scene.triangle_arrays()
     # Flat triangles in a scene of flat triangles take the cheaper flat path; mixed scenes interpolate, which
@@ -92,6 +93,7 @@ def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> tuple[F
     resolved = time.perf_counter()
     image = ImageDrawableZBuffer(scene.width, scene.height)
     image.fill(scene.background)
+    image.set_single_precision(knobs.scalar == "float")
     image.set_depth_model(
         DepthMode.WINDOW_Z if knobs.depth == "window_z" else DepthMode.VIEW_Z,
         DepthFormat.UNORM24 if knobs.depth_format == "unorm24" else DepthFormat.FLOAT32,

@@ -34,6 +34,9 @@ COMBINATIONS: tuple[RenderKnobs, ...] = (
     RenderKnobs("lab", 8, "barycentric", depth="window_z"),
     RenderKnobs("lab", 8, "barycentric", depth_format="unorm24"),
     RenderKnobs("halfspace", 8, "barycentric", depth="window_z", depth_format="unorm24"),
+    # Single precision.
+    RenderKnobs("lab", 8, "barycentric", scalar="float"),
+    RenderKnobs("halfspace", 8, "barycentric", scalar="float"),
 )
 # Meshes for the cost curve: UV spheres of about 1k, 10k, 100k and 500k triangles.
 COST_SIZES = {1_000: 32, 10_000: 100, 100_000: 316, 500_000: 707}
@@ -44,6 +47,8 @@ def label(knobs: RenderKnobs) -> str:
     text = f"{raster} {knobs.interpolation}"
     if (knobs.depth, knobs.depth_format) != ("view_z", "float"):
         text += f" {knobs.depth}/{knobs.depth_format}"
+    if knobs.scalar != "double":
+        text += f" {knobs.scalar}"
     return text
 
 

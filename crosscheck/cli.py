@@ -13,7 +13,16 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from cpu_renderer.options import DEPTH_FORMATS, DEPTHS, INTERPOLATIONS, MODES, RASTERS, SUBPIXEL_BITS, RenderKnobs
+from cpu_renderer.options import (
+    DEPTH_FORMATS,
+    DEPTHS,
+    INTERPOLATIONS,
+    MODES,
+    RASTERS,
+    SCALARS,
+    SUBPIXEL_BITS,
+    RenderKnobs,
+)
 from reference.context import PLATFORMS, GLUnavailableError
 from scenes.loader import SceneError, library_paths, load_scene
 from scenes.model import STAGES
@@ -81,6 +90,7 @@ def _add_knobs(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--depth", choices=DEPTHS, help="view_z (the lab) or window_z (GL)")
     parser.add_argument("--depth-format", choices=DEPTH_FORMATS, help="float (the lab) or unorm24 (GL's usual)")
+    parser.add_argument("--scalar", choices=SCALARS, help="set-up and interpolation in double (default) or float")
 
 
 def _knobs(args: argparse.Namespace) -> RenderKnobs:
@@ -91,6 +101,7 @@ def _knobs(args: argparse.Namespace) -> RenderKnobs:
         interpolation=args.interpolation or base.interpolation,
         depth=args.depth or base.depth,
         depth_format=args.depth_format or base.depth_format,
+        scalar=args.scalar or base.scalar,
     )
 
 

@@ -41,6 +41,40 @@ fragment_attributes mix(const fragment_attributes& a, const fragment_attributes&
             (1.0 - t) * a.w + t * b.w};
 }
 
+// (1 - t) a + t b computed in the scalar type S (the `scalar` knob: float or double).
+template <typename S>
+fragment_attributes mix_in(const fragment_attributes& a, const fragment_attributes& b, double t_) {
+    const S t = static_cast<S>(t_), u = S(1) - t;
+    const auto m = [&](double p, double q) {
+        return static_cast<double>(u * static_cast<S>(p) + t * static_cast<S>(q));
+    };
+    return {m(a.r, b.r), m(a.g, b.g), m(a.b, b.b), m(a.z, b.z), m(a.w, b.w)};
+}
+
+// The direct barycentric interpolation at pixel (x, y) in S: the lab's determinant ratios, then (perspective)
+// each weight divided by its vertex's w and renormalised; z kept affine when the depth is GL's window z.
+template <typename S>
+fragment_attributes barycentric_at(S x, S y, const S v[6], S denominator, const fragment_attributes a[3],
+                                   bool perspective, bool affine_z) {
+    const S ax = v[0], ay = v[1], bx = v[2], by = v[3], cx = v[4], cy = v[5];
+    S w[3] = {((x - cx) * (by - cy) - (y - cy) * (bx - cx)) / denominator,
+              ((x - cx) * (cy - ay) - (y - cy) * (cx - ax)) / denominator,
+              ((x - bx) * (ay - by) - (y - by) * (ax - bx)) / denominator};
+    const auto at = [&](const S* weights, double fragment_attributes::*channel) {
+        return static_cast<double>(weights[0] * static_cast<S>(a[0].*channel) +
+                                   weights[1] * static_cast<S>(a[1].*channel) +
+                                   weights[2] * static_cast<S>(a[2].*channel));
+    };
+    const double z_affine = at(w, &fragment_attributes::z);
+    if (perspective) {
+        for (int i = 0; i < 3; ++i) w[i] /= static_cast<S>(a[i].w);
+        const S sum = w[0] + w[1] + w[2];
+        for (S& wi : w) wi /= sum;
+    }
+    return {at(w, &fragment_attributes::r), at(w, &fragment_attributes::g), at(w, &fragment_attributes::b),
+            affine_z ? z_affine : at(w, &fragment_attributes::z), 1.0};
+}
+
 color rounded(const fragment_attributes& a) {
     return {to_channel(a.r), to_channel(a.g), to_channel(a.b)};
 }
@@ -58,7 +92,7 @@ void image_drawable::raster_line(const p2d& u0, const p2d& u1, const fragment_at
         double t = std::isnan(p.alpha) ? 0.0 : std::fmin(1.0, std::fmax(0.0, p.alpha));
         const double t_affine = t;
         if (perspective) t = (t / a1.w) / ((1.0 - t) / a0.w + t / a1.w);
-        fragment_attributes f = mix(a0, a1, t);
+        fragment_attributes f = single_precision_ ? mix_in<float>(a0, a1, t) : mix_in<double>(a0, a1, t);
         if (affine_depth()) f.z = (1.0 - t_affine) * a0.z + t_affine * a1.z;
         write(p.u.x, p.u.y, rounded(f), id, f.z);
     }
@@ -84,35 +118,45 @@ void image_drawable::set_raster(raster_mode mode, int subpixel_bits) {
 
 namespace {
 // Rasterizes one triangle given in GL window coordinates (y up) with its attributes and clip w.
+// The varyings at a covered pixel centre in S: barycentric weights of the centre in the unsnapped float
+// triangle (as llvmpipe sets up its planes), perspective-corrected when asked.
+template <typename S>
+fragment_attributes halfspace_at(S cx, S cy, const S v[6], S area, const fragment_attributes* a[3], const double w[3],
+                                 bool perspective, bool affine_z) {
+    const S x0 = v[0], y0 = v[1], x1 = v[2], y1 = v[3], x2 = v[4], y2 = v[5];
+    S b[3] = {((x1 - cx) * (y2 - cy) - (x2 - cx) * (y1 - cy)) / area,
+              ((x2 - cx) * (y0 - cy) - (x0 - cx) * (y2 - cy)) / area, S(0)};
+    b[2] = S(1) - b[0] - b[1];
+    const auto at = [&](double fragment_attributes::*channel) {
+        return static_cast<double>(b[0] * static_cast<S>(a[0]->*channel) + b[1] * static_cast<S>(a[1]->*channel) +
+                                   b[2] * static_cast<S>(a[2]->*channel));
+    };
+    const double z_affine = at(&fragment_attributes::z);
+    if (perspective) {
+        for (int i = 0; i < 3; ++i) b[i] /= static_cast<S>(w[i]);
+        const S sum = b[0] + b[1] + b[2];
+        for (S& bi : b) bi /= sum;
+    }
+    return {at(&fragment_attributes::r), at(&fragment_attributes::g), at(&fragment_attributes::b),
+            affine_z ? z_affine : at(&fragment_attributes::z), 1.0};
+}
+
+// Rasterizes one triangle given in GL window coordinates (y up) with its attributes and clip w. Coverage comes
+// from the snapped edge functions, the varyings from the unsnapped positions.
 template <typename Write>
 void fill_halfspace(const gl_window_triangle& t, const fragment_attributes* a[3], const double w[3], bool perspective,
                     int width, int height, int subpixel_bits, Write&& write, bool cull_back_faces = false,
-                    bool affine_z = false) {
+                    bool affine_z = false, bool single = false) {
     const halfspace_triangle tri(t, subpixel_bits);
     if (tri.empty() || (cull_back_faces && tri.clockwise())) return;
-    // Coverage comes from the snapped edge functions; the varyings, as llvmpipe sets up their planes, from the
-    // unsnapped window positions: barycentric weights of the pixel centre in the float triangle.
-    const double x0 = t.x[0], y0 = t.y[0], x1 = t.x[1], y1 = t.y[1], x2 = t.x[2], y2 = t.y[2];
-    const double area = (x1 - x0) * (y2 - y0) - (x2 - x0) * (y1 - y0);
+    const double vd[6] = {t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]};
+    const float vf[6] = {t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]};
+    const double area_d = (vd[2] - vd[0]) * (vd[5] - vd[1]) - (vd[4] - vd[0]) * (vd[3] - vd[1]);
+    const float area_f = (vf[2] - vf[0]) * (vf[5] - vf[1]) - (vf[4] - vf[0]) * (vf[3] - vf[1]);
     tri.rasterize(0, width - 1, 0, height - 1, [&](std::int64_t px, std::int64_t py_gl, const __int128*) {
-        const double cx = px + 0.5, cy = py_gl + 0.5;
-        double b[3] = {((x1 - cx) * (y2 - cy) - (x2 - cx) * (y1 - cy)) / area,
-                       ((x2 - cx) * (y0 - cy) - (x0 - cx) * (y2 - cy)) / area, 0.0};
-        b[2] = 1.0 - b[0] - b[1];
-        const double z_affine = b[0] * a[0]->z + b[1] * a[1]->z + b[2] * a[2]->z;
-        if (perspective) {
-            for (int i = 0; i < 3; ++i) b[i] /= w[i];
-            const double sum = b[0] + b[1] + b[2];
-            for (double& bi : b) bi /= sum;
-        }
-        fragment_attributes f{};
-        for (int i = 0; i < 3; ++i) {
-            f.r += b[i] * a[i]->r;
-            f.g += b[i] * a[i]->g;
-            f.b += b[i] * a[i]->b;
-            f.z += b[i] * a[i]->z;
-        }
-        if (affine_z) f.z = z_affine;
+        const fragment_attributes f =
+            single ? halfspace_at<float>(float(px) + 0.5f, float(py_gl) + 0.5f, vf, area_f, a, w, perspective, affine_z)
+                   : halfspace_at<double>(px + 0.5, py_gl + 0.5, vd, area_d, a, w, perspective, affine_z);
         write(static_cast<int>(px), height - 1 - static_cast<int>(py_gl), f);
     });
 }
@@ -136,7 +180,7 @@ void image_drawable::raster_triangle_window(const float x[3], const float y[3], 
         [&](int column, int row, const fragment_attributes& f) {
             write(column, row, flat ? flat_color : rounded(f), id, f.z);
         },
-        false, affine_depth());
+        false, affine_depth(), single_precision_);
 }
 
 void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle_fill fill, std::int32_t id,
@@ -177,7 +221,7 @@ void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle
             [&](int column, int row, const fragment_attributes& f) {
                 write(column, row, flat ? flat_color : rounded(f), id, f.z);
             },
-            cull_back_faces, affine_depth());
+            cull_back_faces, affine_depth(), single_precision_);
     }
 }
 
@@ -210,8 +254,12 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
     // Perspective-correct weights (GL spec 14.6.1): each screen weight divided by its vertex's w, renormalised.
     const bool perspective = fill == triangle_fill::perspective;
     const bool affine_z = affine_depth();  // GL's window z is affine in screen space whatever the colours do
-    const double inv_w[3] = {1.0 / a[0].w, 1.0 / a[1].w, 1.0 / a[2].w};
     if (perspective) fill = triangle_fill::barycentric;
+    // The set-up in the `scalar` knob's type.
+    const double setup_d[6] = {ax, ay, bx, by, cx, cy};
+    const float setup_f[6] = {float(ax), float(ay), float(bx), float(by), float(cx), float(cy)};
+    const float denominator_f =
+        (setup_f[0] - setup_f[4]) * (setup_f[3] - setup_f[5]) - (setup_f[1] - setup_f[5]) * (setup_f[2] - setup_f[4]);
     // A flat triangle still needs its depth interpolated: barycentrically, or incrementally when degenerate.
     const bool flat = fill == triangle_fill::flat;
     if (flat) fill = denominator == 0.0 ? triangle_fill::incremental : triangle_fill::barycentric;
@@ -230,36 +278,27 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
         }
         if (fill == triangle_fill::barycentric) {
             for (int y = y_first; y <= y_last; ++y) {
-                double w0 = det(x - cx, y - cy, bx - cx, by - cy) / denominator;
-                double w1 = det(x - cx, y - cy, cx - ax, cy - ay) / denominator;
-                double w2 = det(x - bx, y - by, ax - bx, ay - by) / denominator;
-                const double z_affine = w0 * a[0].z + w1 * a[1].z + w2 * a[2].z;
-                if (perspective) {
-                    w0 *= inv_w[0];
-                    w1 *= inv_w[1];
-                    w2 *= inv_w[2];
-                    const double sum = w0 + w1 + w2;
-                    w0 /= sum;
-                    w1 /= sum;
-                    w2 /= sum;
-                }
-                const fragment_attributes f{w0 * a[0].r + w1 * a[1].r + w2 * a[2].r,
-                                            w0 * a[0].g + w1 * a[1].g + w2 * a[2].g,
-                                            w0 * a[0].b + w1 * a[1].b + w2 * a[2].b,
-                                            affine_z ? z_affine : w0 * a[0].z + w1 * a[1].z + w2 * a[2].z};
+                const fragment_attributes f =
+                    single_precision_
+                        ? barycentric_at<float>(float(x), float(y), setup_f, static_cast<float>(denominator_f), a,
+                                                perspective, affine_z)
+                        : barycentric_at<double>(double(x), double(y), setup_d, denominator, a, perspective, affine_z);
                 write(x, y, flat ? flat_color : rounded(f), id, f.z);
             }
             continue;
         }
         // Incremental: first along each end's edge (by its alpha), then along the column between the two ends.
+        const auto mix_s = [&](const fragment_attributes& p, const fragment_attributes& q, double t) {
+            return single_precision_ ? mix_in<float>(p, q, t) : mix_in<double>(p, q, t);
+        };
         const auto edge_end = [&](const scanline_data& end) {
-            return stored(mix(a[end.line_index], a[(end.line_index + 1) % 3], end.alpha));
+            return stored(mix_s(a[end.line_index], a[(end.line_index + 1) % 3], end.alpha));
         };
         const fragment_attributes f_low = edge_end(low), f_high = edge_end(high);
         const double span = double(high.u.y) - low.u.y;
         for (int y = y_first; y <= y_last; ++y) {
             const double t = span > 0.0 ? (double(y) - low.u.y) / span : 0.0;
-            const fragment_attributes f = mix(f_low, f_high, t);
+            const fragment_attributes f = mix_s(f_low, f_high, t);
             write(x, y, flat ? flat_color : rounded(f), id, f.z);
         }
     }

@@ -106,6 +106,9 @@ public:
     // tested 0 <= z < zbuffer); `unorm24` compares 24-bit quantized keys (for view z the key quantizes
     // z / (z + far), as the GL reference writes it). The buffer keeps the unquantized value for reports.
     void set_depth_model(depth_mode mode, depth_format format, double far);
+    // The `scalar` knob: triangle set-up and interpolation in float (true) or double (the default).
+    void set_single_precision(bool single) { single_precision_ = single; }
+    bool single_precision() const { return single_precision_; }
     depth_mode depth_model() const { return depth_mode_; }
     bool affine_depth() const { return depth_mode_ == depth_mode::window_z; }
 
@@ -144,6 +147,7 @@ private:
     }
 
     depth_mode depth_mode_ = depth_mode::view_z;
+    bool single_precision_ = false;
     double depth_far_ = 1.0;
     std::vector<std::uint32_t> key_;  // the 24-bit keys, when the format is unorm24 (+inf: 2^24)
 
