@@ -483,16 +483,22 @@ NB_MODULE(_core, m) {
             "view"_a, "width"_a, "height"_a,
             "Window coordinates (x, y) and the view z of a point in the camera's frame.");
 
+    nb::enum_<shading_mode>(m, "ShadingMode", "Where the lab's lighting model is evaluated.")
+        .value("PER_VERTEX", shading_mode::per_vertex, "Gouraud: at the vertices (the lab)")
+        .value("PER_FRAGMENT", shading_mode::per_fragment, "at every fragment, from interpolated normal and position");
+
     nb::class_<render_options>(m, "RenderOptions")
         .def(
             "__init__",
-            [](render_options* self, triangle_fill fill, bool cull, raster_mode raster, int subpixel_bits) {
+            [](render_options* self, triangle_fill fill, bool cull, raster_mode raster, int subpixel_bits,
+               shading_mode shading) {
                 if (subpixel_bits < 0 || subpixel_bits > 16)
                     throw std::invalid_argument("subpixel_bits must be in 0..16, got " + std::to_string(subpixel_bits));
-                new (self) render_options{fill, cull, raster, subpixel_bits};
+                new (self) render_options{fill, cull, raster, subpixel_bits, shading};
             },
             "fill"_a = triangle_fill::barycentric, "cull_back_faces"_a = false, "raster"_a = raster_mode::lab,
-            "subpixel_bits"_a = 8)
+            "subpixel_bits"_a = 8, "shading"_a = shading_mode::per_vertex)
+        .def_ro("shading", &render_options::shading)
         .def_ro("fill", &render_options::fill)
         .def_ro("cull_back_faces", &render_options::cull_back_faces)
         .def_ro("raster", &render_options::raster)

@@ -393,8 +393,20 @@ class Camera:
         Window coordinates (x, y) and the view z of a point in the camera's frame.
         """
 
+class ShadingMode(enum.Enum):
+    """Where the lab's lighting model is evaluated."""
+
+    PER_VERTEX = 0
+    """Gouraud: at the vertices (the lab)"""
+
+    PER_FRAGMENT = 1
+    """at every fragment, from interpolated normal and position"""
+
 class RenderOptions:
-    def __init__(self, fill: TriangleFill = TriangleFill.BARYCENTRIC, cull_back_faces: bool = False, raster: RasterMode = RasterMode.LAB, subpixel_bits: int = 8) -> None: ...
+    def __init__(self, fill: TriangleFill = TriangleFill.BARYCENTRIC, cull_back_faces: bool = False, raster: RasterMode = RasterMode.LAB, subpixel_bits: int = 8, shading: ShadingMode = ShadingMode.PER_VERTEX) -> None: ...
+
+    @property
+    def shading(self) -> ShadingMode: ...
 
     @property
     def fill(self) -> TriangleFill: ...

@@ -11,6 +11,7 @@ INTERPOLATIONS = ("incremental", "barycentric", "perspective")
 DEPTHS = ("view_z", "window_z")
 DEPTH_FORMATS = ("float", "unorm24")
 SCALARS = ("double", "float")
+SHADINGS = ("vertex", "fragment")
 
 
 @dataclass(frozen=True)
@@ -27,6 +28,8 @@ class RenderKnobs:
         mapped to [0, 1] by glDepthRange, interpolated affinely in screen space).
     depth_format: "float" (the lab's float z-buffer) or "unorm24" (GL's 24-bit integer buffer).
     scalar: "double" or "float": the arithmetic of triangle set-up and interpolation.
+    shading: "vertex" (Gouraud, the lab) or "fragment" (the lab's model at every fragment, from the interpolated
+        normal and position).
     """
 
     raster: str = "lab"
@@ -35,6 +38,7 @@ class RenderKnobs:
     depth: str = "view_z"
     depth_format: str = "float"
     scalar: str = "double"
+    shading: str = "vertex"
 
     def __post_init__(self) -> None:
         if self.raster not in RASTERS:
@@ -45,6 +49,8 @@ class RenderKnobs:
             raise ValueError(f"interpolation must be one of {', '.join(INTERPOLATIONS)}, got {self.interpolation!r}")
         if self.depth not in DEPTHS:
             raise ValueError(f"depth must be one of {', '.join(DEPTHS)}, got {self.depth!r}")
+        if self.shading not in SHADINGS:
+            raise ValueError(f"shading must be one of {', '.join(SHADINGS)}, got {self.shading!r}")
         if self.scalar not in SCALARS:
             raise ValueError(f"scalar must be one of {', '.join(SCALARS)}, got {self.scalar!r}")
         if self.depth_format not in DEPTH_FORMATS:
@@ -64,6 +70,8 @@ class RenderKnobs:
             parts.append(f"{self.depth} depth ({self.depth_format})")
         if self.scalar != "double":
             parts.append(f"{self.scalar} arithmetic")
+        if self.shading != "vertex":
+            parts.append("per-fragment shading")
         return ", ".join(parts)
 
 

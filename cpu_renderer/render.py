@@ -18,6 +18,7 @@ from cpu_renderer._core import (
     RasterMode,
     RenderEngine,
     RenderOptions,
+    ShadingMode,
     ShadingParameters,
     TriangleFill,
 )
@@ -78,6 +79,7 @@ def render_options(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> RenderOp
         scene.cull_back_faces,
         _RASTERS[knobs.raster],
         knobs.subpixel_bits,
+        ShadingMode.PER_FRAGMENT if knobs.shading == "fragment" else ShadingMode.PER_VERTEX,
     )
 
 

@@ -37,6 +37,9 @@ COMBINATIONS: tuple[RenderKnobs, ...] = (
     # Single precision.
     RenderKnobs("lab", 8, "barycentric", scalar="float"),
     RenderKnobs("halfspace", 8, "barycentric", scalar="float"),
+    # Lighting per fragment.
+    RenderKnobs("lab", 8, "barycentric", shading="fragment"),
+    RenderKnobs("halfspace", 8, "perspective", shading="fragment"),
 )
 # Meshes for the cost curve: UV spheres of about 1k, 10k, 100k and 500k triangles.
 COST_SIZES = {1_000: 32, 10_000: 100, 100_000: 316, 500_000: 707}
@@ -49,6 +52,8 @@ def label(knobs: RenderKnobs) -> str:
         text += f" {knobs.depth}/{knobs.depth_format}"
     if knobs.scalar != "double":
         text += f" {knobs.scalar}"
+    if knobs.shading != "vertex":
+        text += " per-fragment"
     return text
 
 

@@ -20,6 +20,7 @@ from cpu_renderer.options import (
     MODES,
     RASTERS,
     SCALARS,
+    SHADINGS,
     SUBPIXEL_BITS,
     RenderKnobs,
 )
@@ -91,6 +92,7 @@ def _add_knobs(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--depth", choices=DEPTHS, help="view_z (the lab) or window_z (GL)")
     parser.add_argument("--depth-format", choices=DEPTH_FORMATS, help="float (the lab) or unorm24 (GL's usual)")
     parser.add_argument("--scalar", choices=SCALARS, help="set-up and interpolation in double (default) or float")
+    parser.add_argument("--shading", choices=SHADINGS, help="light per vertex (Gouraud, default) or per fragment")
 
 
 def _knobs(args: argparse.Namespace) -> RenderKnobs:
@@ -102,6 +104,7 @@ def _knobs(args: argparse.Namespace) -> RenderKnobs:
         depth=args.depth or base.depth,
         depth_format=args.depth_format or base.depth_format,
         scalar=args.scalar or base.scalar,
+        shading=args.shading or base.shading,
     )
 
 

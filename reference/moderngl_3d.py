@@ -38,12 +38,15 @@ uniform vec4 shading;        // ka, kd, ks, ns
 uniform vec3 light_position; // in the lab's frame
 uniform vec3 light_color;    // 0..255
 uniform bool use_clip;       // the half-space mode: draw the CPU renderer's own float32 clip coordinates
+uniform bool per_fragment;   // the lighting is evaluated in the fragment shader
 in vec4 in_clip;
 in dvec3 in_position;
 in vec3 in_normal;
 in vec3 in_color;            // 0..255
 out vec3 vs_color;
 out float vs_view_z;
+out vec3 vs_normal;
+out vec3 vs_position;
 
 vec3 safe_normalize(vec3 v) {
     float n = length(v);
@@ -64,7 +67,10 @@ vec3 gouraud(vec3 p, vec3 n, vec3 c) {
 void main() {
     dvec3 p = view_rotation * (in_position - eye);
     vec3 color = in_color;
-    if (lit) color = gouraud(vec3(p), safe_normalize(vec3(view_rotation * dvec3(in_normal))), in_color);
+    vec3 normal = safe_normalize(vec3(view_rotation * dvec3(in_normal)));
+    if (lit && !per_fragment) color = gouraud(vec3(p), normal, in_color);
+    vs_normal = normal;
+    vs_position = vec3(p);
     dvec4 clip = projection * dvec4(p.x, -p.y, -p.z, 1.0);
     if (use_clip) {
         // GL's rasterization of exactly the CPU's vertices, which are not snapped to the lab's pixels then.
@@ -92,10 +98,16 @@ layout({kind}) in;
 layout({strip}, max_vertices = {count}) out;
 in vec3 vs_color[];
 in float vs_view_z[];
+in vec3 vs_normal[];
+in vec3 vs_position[];
 noperspective out vec3 v_color;
 noperspective out float v_view_z;
+noperspective out vec3 v_normal;
+noperspective out vec3 v_position;
 smooth out vec3 s_color;
 smooth out float s_view_z;
+smooth out vec3 s_normal;
+smooth out vec3 s_position;
 flat out int behind_eye;
 void main() {{
     bool behind = false;
@@ -107,6 +119,10 @@ void main() {{
         v_view_z = vs_view_z[i];
         s_color = vs_color[i];
         s_view_z = vs_view_z[i];
+        v_normal = vs_normal[i];
+        v_position = vs_position[i];
+        s_normal = vs_normal[i];
+        s_position = vs_position[i];
         behind_eye = behind ? 1 : 0;
         EmitVertex();
     }}
@@ -118,6 +134,15 @@ GEOMETRY_LINES = GEOMETRY_3D.format(kind="lines", strip="line_strip", count=2)
 
 FRAGMENT_3D = """
 #version 410 core
+uniform bool per_fragment;
+uniform bool orthographic;
+uniform vec4 shading;        // ka, kd, ks, ns
+uniform vec3 light_position; // in the lab's frame
+uniform vec3 light_color;    // 0..255
+noperspective in vec3 v_normal;
+noperspective in vec3 v_position;
+smooth in vec3 s_normal;
+smooth in vec3 s_position;
 uniform int primitive_offset;
 uniform vec2 depth_range;  // near, far
 noperspective in vec3 v_color;
@@ -130,9 +155,34 @@ uniform bool window_depth; // the CPU tests GL's own window z
 layout(location = 0) out vec4 f_color;
 layout(location = 1) out int f_primitive;
 layout(location = 2) out float f_view_z;
+
+vec3 safe_normalize(vec3 v) {
+    float n = length(v);
+    return n > 0.0 ? v / n : vec3(0.0);
+}
+
+// The lab's model (as in the vertex shader), at a fragment.
+vec3 gouraud(vec3 p, vec3 n, vec3 c) {
+    vec3 u_light = safe_normalize(light_position - p);
+    vec3 s = 2.0 * dot(n, u_light) * n - u_light;
+    vec3 t = orthographic ? vec3(0.0, 0.0, -1.0) : safe_normalize(-p);
+    float diffuse = max(0.0, dot(n, u_light));
+    float cosine = max(0.0, dot(s, t));
+    float specular = cosine > 0.0 ? pow(cosine, shading.w) : (shading.w == 0.0 ? 1.0 : 0.0);
+    return clamp(shading.x * c + shading.y * diffuse * c + shading.z * specular * light_color / 255.0, 0.0, 255.0);
+}
+
 void main() {
     bool smooth_varyings = perspective || behind_eye != 0;
     vec3 color = smooth_varyings ? s_color : v_color;
+    if (per_fragment) {
+        // The material colour was passed through; the lab's model is evaluated here, on the CPU's rounding of
+        // the interpolated material (its colour type holds integers).
+        vec3 material = floor(color * 255.0 + 0.5);
+        vec3 n = safe_normalize(smooth_varyings ? s_normal : v_normal);
+        vec3 p = smooth_varyings ? s_position : v_position;
+        color = gouraud(p, n, material) / 255.0;
+    }
     float view_z = smooth_varyings ? s_view_z : v_view_z;
     f_color = vec4(color, 1.0);
     f_primitive = gl_PrimitiveID + primitive_offset + 1;
@@ -267,6 +317,9 @@ def render_3d(
             resources.append(vao)
             program["primitive_offset"].value = offset  # type: ignore[union-attr]
             program["lit"].value = lit  # type: ignore[union-attr]
+            for name in ("per_fragment",):  # lines are unlit
+                if name in program:
+                    program[name].value = lit and knobs.shading == "fragment"  # type: ignore[union-attr]
             program["use_clip"].value = clip is not None  # type: ignore[union-attr]
             vao.render(mode)
 

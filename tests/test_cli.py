@@ -171,7 +171,7 @@ def test_cli_run_gl_exact_mode_records_knobs_and_has_no_coverage_difference(tmp_
     results = json.loads((out / "results.json").read_text())
     assert results["knobs"] == {
         "raster": "halfspace", "subpixel_bits": 8, "interpolation": None, "depth": "view_z", "depth_format": "float",
-        "scalar": "double",
+        "scalar": "double", "shading": "vertex",
     }  # fmt: skip
     assert results["mode"] == "gl-exact"
     for scene in results["scenes"]:

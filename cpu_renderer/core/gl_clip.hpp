@@ -11,7 +11,7 @@ namespace cpu_renderer {
 // A vertex in clip space with its varyings (colour channels, the lab's view z).
 struct clip_space_vertex {
     float pos[4];          // x, y, z, w
-    float attr[4];         // r, g, b in 0..255, view z
+    float attr[10];        // r, g, b in 0..255, depth, then (per-fragment shading) normal and position
     bool original = true;  // false for a vertex the clipper made
 };
 

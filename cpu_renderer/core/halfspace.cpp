@@ -31,8 +31,8 @@ halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel
     }
     // The signed area of llvmpipe's calc_fixed_position; a clockwise triangle has v0 and v1 swapped.
     const auto area = [&]() {
-        return static_cast<__int128>(fx_[0] - fx_[1]) * (fy_[2] - fy_[0]) -
-               static_cast<__int128>(fx_[2] - fx_[0]) * (fy_[0] - fy_[1]);
+        return static_cast<int128>(fx_[0] - fx_[1]) * (fy_[2] - fy_[0]) -
+               static_cast<int128>(fx_[2] - fx_[0]) * (fy_[0] - fy_[1]);
     };
     area_ = area();
     // This area is positive for a clockwise triangle in the bottom-up frame (llvmpipe's "ccw" is y-down).
@@ -50,7 +50,7 @@ halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel
         const int j = (i + 1) % 3;
         dcdx_[i] = fy_[i] - fy_[j];
         dcdy_[i] = fx_[i] - fx_[j];
-        c_[i] = static_cast<__int128>(dcdx_[i]) * fx_[i] - static_cast<__int128>(dcdy_[i]) * fy_[i];
+        c_[i] = static_cast<int128>(dcdx_[i]) * fx_[i] - static_cast<int128>(dcdy_[i]) * fy_[i];
         if (dcdx_[i] < 0 || (dcdx_[i] == 0 && dcdy_[i] > 0)) c_[i] += 1;
     }
     const std::int64_t lo_x = std::min({fx_[0], fx_[1], fx_[2]}), hi_x = std::max({fx_[0], fx_[1], fx_[2]});

@@ -7,6 +7,8 @@
 
 namespace cpu_renderer {
 
+__extension__ typedef __int128 int128;  // exact edge functions whatever the coordinates (GCC and Clang)
+
 // A triangle in GL window coordinates (x right, y up, pixel (i, j) centred at (i + 1/2, j + 1/2)), float32 as
 // GL hands them to the rasterizer.
 struct gl_window_triangle {
@@ -47,9 +49,9 @@ private:
     bool fits_64_ = false;
     std::int64_t fx_[3], fy_[3];  // snapped, oriented vertices
     int order_[3];
-    __int128 area_;
+    int128 area_;
     bool clockwise_ = false;
-    __int128 c_[3];
+    int128 c_[3];
     std::int64_t dcdx_[3], dcdy_[3];
     std::int64_t x_min_, x_max_, y_min_, y_max_;
 };
@@ -69,7 +71,7 @@ void halfspace_triangle::rasterize(std::int64_t x0, std::int64_t x1, std::int64_
     if (fits_64_) {
         walk<std::int64_t>(x0, x1, y0, y1, fragment);
     } else {
-        walk<__int128>(x0, x1, y0, y1, fragment);
+        walk<int128>(x0, x1, y0, y1, fragment);
     }
 }
 
@@ -77,12 +79,12 @@ template <typename Integer, typename Fragment>
 void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1,
                               Fragment& fragment) const {
     Integer step[3], row[3], e[3];
-    __int128 e128[3];
+    int128 e128[3];
     for (int i = 0; i < 3; ++i) {
         step[i] = static_cast<Integer>(dcdx_[i]) << bits_;
         row[i] = static_cast<Integer>(dcdy_[i]) << bits_;
-        e[i] = static_cast<Integer>(c_[i] - static_cast<__int128>(dcdx_[i]) * (x0 << bits_) +
-                                    static_cast<__int128>(dcdy_[i]) * (y0 << bits_));
+        e[i] = static_cast<Integer>(c_[i] - static_cast<int128>(dcdx_[i]) * (x0 << bits_) +
+                                    static_cast<int128>(dcdy_[i]) * (y0 << bits_));
     }
     for (std::int64_t y = y0; y <= y1; ++y) {
         Integer ex[3] = {e[0], e[1], e[2]};

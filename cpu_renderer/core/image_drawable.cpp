@@ -37,8 +37,11 @@ double det(double ax, double ay, double bx, double by) {
 
 // (1 - t) a + t b for every attribute; colours are rounded only where the lab stores a color.
 fragment_attributes mix(const fragment_attributes& a, const fragment_attributes& b, double t) {
-    return {(1.0 - t) * a.r + t * b.r, (1.0 - t) * a.g + t * b.g, (1.0 - t) * a.b + t * b.b, (1.0 - t) * a.z + t * b.z,
-            (1.0 - t) * a.w + t * b.w};
+    fragment_attributes f{(1.0 - t) * a.r + t * b.r, (1.0 - t) * a.g + t * b.g, (1.0 - t) * a.b + t * b.b,
+                          (1.0 - t) * a.z + t * b.z, (1.0 - t) * a.w + t * b.w};
+    add_shading_varyings(f, a, 1.0 - t);
+    add_shading_varyings(f, b, t);
+    return f;
 }
 
 // (1 - t) a + t b computed in the scalar type S (the `scalar` knob: float or double).
@@ -48,7 +51,10 @@ fragment_attributes mix_in(const fragment_attributes& a, const fragment_attribut
     const auto m = [&](double p, double q) {
         return static_cast<double>(u * static_cast<S>(p) + t * static_cast<S>(q));
     };
-    return {m(a.r, b.r), m(a.g, b.g), m(a.b, b.b), m(a.z, b.z), m(a.w, b.w)};
+    fragment_attributes f{m(a.r, b.r), m(a.g, b.g), m(a.b, b.b), m(a.z, b.z), m(a.w, b.w)};
+    add_shading_varyings(f, a, static_cast<double>(u));
+    add_shading_varyings(f, b, static_cast<double>(t));
+    return f;
 }
 
 // The direct barycentric interpolation at pixel (x, y) in S: the lab's determinant ratios, then (perspective)
@@ -71,8 +77,10 @@ fragment_attributes barycentric_at(S x, S y, const S v[6], S denominator, const 
         const S sum = w[0] + w[1] + w[2];
         for (S& wi : w) wi /= sum;
     }
-    return {at(w, &fragment_attributes::r), at(w, &fragment_attributes::g), at(w, &fragment_attributes::b),
-            affine_z ? z_affine : at(w, &fragment_attributes::z), 1.0};
+    fragment_attributes f{at(w, &fragment_attributes::r), at(w, &fragment_attributes::g),
+                          at(w, &fragment_attributes::b), affine_z ? z_affine : at(w, &fragment_attributes::z), 1.0};
+    for (int i = 0; i < 3; ++i) add_shading_varyings(f, a[i], static_cast<double>(w[i]));
+    return f;
 }
 
 color rounded(const fragment_attributes& a) {
@@ -82,7 +90,11 @@ color rounded(const fragment_attributes& a) {
 // The lab's color holds integers: an interpolated colour is rounded where it is stored.
 fragment_attributes stored(const fragment_attributes& a) {
     const color c = rounded(a);
-    return {double(c.r), double(c.g), double(c.b), a.z, a.w};
+    fragment_attributes f = a;
+    f.r = c.r;
+    f.g = c.g;
+    f.b = c.b;
+    return f;
 }
 }  // namespace
 
@@ -94,8 +106,17 @@ void image_drawable::raster_line(const p2d& u0, const p2d& u1, const fragment_at
         if (perspective) t = (t / a1.w) / ((1.0 - t) / a0.w + t / a1.w);
         fragment_attributes f = single_precision_ ? mix_in<float>(a0, a1, t) : mix_in<double>(a0, a1, t);
         if (affine_depth()) f.z = (1.0 - t_affine) * a0.z + t_affine * a1.z;
-        write(p.u.x, p.u.y, rounded(f), id, f.z);
+        write(p.u.x, p.u.y, fragment_color(f), id, f.z);
     }
+}
+
+color image_drawable::fragment_color(const fragment_attributes& f) const {
+    if (!fragment_shading_) return rounded(f);
+    const v3 position{f.p[0], f.p[1], f.p[2]};
+    const v3 normal = v3{f.n[0], f.n[1], f.n[2]}.normalized();
+    const v3 to_camera = orthographic_ ? v3{0.0, 0.0, -1.0} : (-position).normalized();
+    const shaded_color c = shading(position, normal, to_camera, rounded(f), sha_, light_);
+    return {to_channel(c.r), to_channel(c.g), to_channel(c.b)};
 }
 
 void image_drawable::set_depth_model(depth_mode mode, depth_format format, double far) {
@@ -137,8 +158,10 @@ fragment_attributes halfspace_at(S cx, S cy, const S v[6], S area, const fragmen
         const S sum = b[0] + b[1] + b[2];
         for (S& bi : b) bi /= sum;
     }
-    return {at(&fragment_attributes::r), at(&fragment_attributes::g), at(&fragment_attributes::b),
-            affine_z ? z_affine : at(&fragment_attributes::z), 1.0};
+    fragment_attributes f{at(&fragment_attributes::r), at(&fragment_attributes::g), at(&fragment_attributes::b),
+                          affine_z ? z_affine : at(&fragment_attributes::z), 1.0};
+    for (int i = 0; i < 3; ++i) add_shading_varyings(f, *a[i], static_cast<double>(b[i]));
+    return f;
 }
 
 // Rasterizes one triangle given in GL window coordinates (y up) with its attributes and clip w. Coverage comes
@@ -153,7 +176,7 @@ void fill_halfspace(const gl_window_triangle& t, const fragment_attributes* a[3]
     const float vf[6] = {t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]};
     const double area_d = (vd[2] - vd[0]) * (vd[5] - vd[1]) - (vd[4] - vd[0]) * (vd[3] - vd[1]);
     const float area_f = (vf[2] - vf[0]) * (vf[5] - vf[1]) - (vf[4] - vf[0]) * (vf[3] - vf[1]);
-    tri.rasterize(0, width - 1, 0, height - 1, [&](std::int64_t px, std::int64_t py_gl, const __int128*) {
+    tri.rasterize(0, width - 1, 0, height - 1, [&](std::int64_t px, std::int64_t py_gl, const int128*) {
         const fragment_attributes f =
             single ? halfspace_at<float>(float(px) + 0.5f, float(py_gl) + 0.5f, vf, area_f, a, w, perspective, affine_z)
                    : halfspace_at<double>(px + 0.5, py_gl + 0.5, vd, area_d, a, w, perspective, affine_z);
@@ -178,7 +201,7 @@ void image_drawable::raster_triangle_window(const float x[3], const float y[3], 
     fill_halfspace(
         t, pa, w, fill == triangle_fill::perspective, width(), height(), subpixel_bits,
         [&](int column, int row, const fragment_attributes& f) {
-            write(column, row, flat ? flat_color : rounded(f), id, f.z);
+            write(column, row, flat ? flat_color : fragment_color(f), id, f.z);
         },
         false, affine_depth(), single_precision_);
 }
@@ -201,6 +224,10 @@ void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle
         const float* at = polygon[k].attr;
         // GL's window z comes from the position (the viewport maps NDC z to [0, 1]).
         attributes[k] = {at[0], at[1], at[2], affine_depth() ? window[2] : at[3], polygon[k].pos[3]};
+        for (int i = 0; i < 3; ++i) {
+            attributes[k].n[i] = at[4 + i];
+            attributes[k].p[i] = at[7 + i];
+        }
     }
     const bool flat = fill == triangle_fill::flat;
     const color flat_color = rounded(attributes[0]);
@@ -219,7 +246,7 @@ void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle
         fill_halfspace(
             t, pa, w, perspective, width(), height(), subpixel_bits,
             [&](int column, int row, const fragment_attributes& f) {
-                write(column, row, flat ? flat_color : rounded(f), id, f.z);
+                write(column, row, flat ? flat_color : fragment_color(f), id, f.z);
             },
             cull_back_faces, affine_depth(), single_precision_);
     }
@@ -283,7 +310,7 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
                         ? barycentric_at<float>(float(x), float(y), setup_f, static_cast<float>(denominator_f), a,
                                                 perspective, affine_z)
                         : barycentric_at<double>(double(x), double(y), setup_d, denominator, a, perspective, affine_z);
-                write(x, y, flat ? flat_color : rounded(f), id, f.z);
+                write(x, y, flat ? flat_color : fragment_color(f), id, f.z);
             }
             continue;
         }
@@ -299,7 +326,7 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
         for (int y = y_first; y <= y_last; ++y) {
             const double t = span > 0.0 ? (double(y) - low.u.y) / span : 0.0;
             const fragment_attributes f = mix_s(f_low, f_high, t);
-            write(x, y, flat ? flat_color : rounded(f), id, f.z);
+            write(x, y, flat ? flat_color : fragment_color(f), id, f.z);
         }
     }
 }

@@ -12,6 +12,7 @@
 #include "gl_clip.hpp"
 #include "halfspace.hpp"
 #include "image.hpp"
+#include "shading.hpp"
 
 namespace cpu_renderer {
 
@@ -43,11 +44,23 @@ struct fragment_attributes {
     double r = 0.0, g = 0.0, b = 0.0;
     double z = 0.0;
     double w = 1.0;
+    // Per-fragment shading only: the normal and the position in the camera's frame (r, g, b then hold the
+    // material colour).
+    double n[3] = {0.0, 0.0, 0.0};
+    double p[3] = {0.0, 0.0, 0.0};
 
     static fragment_attributes from(const color& c, double z = 0.0) {
         return {double(c.r), double(c.g), double(c.b), z, 1.0};
     }
 };
+
+// out += weight * a for the normal and position (the per-fragment shading varyings).
+inline void add_shading_varyings(fragment_attributes& out, const fragment_attributes& a, double weight) {
+    for (int i = 0; i < 3; ++i) {
+        out.n[i] += weight * a.n[i];
+        out.p[i] += weight * a.p[i];
+    }
+}
 
 class image_drawable : public image {
 public:
@@ -106,6 +119,14 @@ public:
     // tested 0 <= z < zbuffer); `unorm24` compares 24-bit quantized keys (for view z the key quantizes
     // z / (z + far), as the GL reference writes it). The buffer keeps the unquantized value for reports.
     void set_depth_model(depth_mode mode, depth_format format, double far);
+    // The `shading` knob: with parameters set, every fragment is shaded from its interpolated normal and
+    // position (Phong's interpolation with the lab's model); null returns to colours shaded per vertex.
+    void set_fragment_shading(const shading_parameters* sha, const light_parameters& light, bool orthographic) {
+        fragment_shading_ = sha != nullptr;
+        if (sha != nullptr) sha_ = *sha;
+        light_ = light;
+        orthographic_ = orthographic;
+    }
     // The `scalar` knob: triangle set-up and interpolation in float (true) or double (the default).
     void set_single_precision(bool single) { single_precision_ = single; }
     bool single_precision() const { return single_precision_; }
@@ -148,6 +169,17 @@ private:
 
     depth_mode depth_mode_ = depth_mode::view_z;
     bool single_precision_ = false;
+    bool fragment_shading_ = false;
+    shading_parameters sha_{};
+    light_parameters light_{};
+    bool orthographic_ = false;
+
+protected:
+    // The colour written for a fragment: its interpolated colour, or (per-fragment shading) the lab's model
+    // evaluated at its interpolated normal and position.
+    color fragment_color(const fragment_attributes& f) const;
+
+private:
     double depth_far_ = 1.0;
     std::vector<std::uint32_t> key_;  // the 24-bit keys, when the format is unorm24 (+inf: 2^24)
 

@@ -23,7 +23,25 @@ v3 render_engine::project(const v3& x) {
 // at, so the fan's pieces all interpolate the original triangle's one plane. When a vertex lies behind the camera the
 // triangle has no screen-space image to interpolate over; the new vertex then takes the values interpolated in the
 // camera's frame, where the edge is a straight 3D segment.
-void render_engine::clip(std::vector<clip_vertex>& polygon) const {
+namespace {
+// sum_k b_k v[k].attributes for every varying but w (which the caller sets); v[2] is unused when b2 is 0.
+fragment_attributes weighted(const render_engine_clip_vertex* v, double b0, double b1, double b2) {
+    const double b[3] = {b0, b1, b2};
+    fragment_attributes f{0.0, 0.0, 0.0, 0.0, 1.0};
+    for (int k = 0; k < 3; ++k) {
+        if (b[k] == 0.0) continue;
+        const fragment_attributes& a = v[k].attributes;
+        f.r += b[k] * a.r;
+        f.g += b[k] * a.g;
+        f.b += b[k] * a.b;
+        f.z += b[k] * a.z;
+        add_shading_varyings(f, a, b[k]);
+    }
+    return f;
+}
+}  // namespace
+
+void render_engine::clip(std::vector<clip_vertex>& polygon, bool perspective_fill) const {
     // Most triangles lie inside every plane: nothing to do.
     bool inside = true;
     for (const clip_plane& plane : planes_)
@@ -51,11 +69,9 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
         const double b1 = ((x - sx[0]) * (sy[2] - sy[0]) - (sx[2] - sx[0]) * (y - sy[0])) / area;
         const double b2 = ((sx[1] - sx[0]) * (y - sy[0]) - (x - sx[0]) * (sy[1] - sy[0])) / area;
         const double b0 = 1.0 - b1 - b2;
-        const fragment_attributes& a0 = original[0].attributes;
-        const fragment_attributes& a1 = original[1].attributes;
-        const fragment_attributes& a2 = original[2].attributes;
-        *out = {b0 * a0.r + b1 * a1.r + b2 * a2.r, b0 * a0.g + b1 * a1.g + b2 * a2.g, b0 * a0.b + b1 * a1.b + b2 * a2.b,
-                b0 * a0.z + b1 * a1.z + b2 * a2.z};
+        const double w = out->w;
+        *out = weighted(original, b0, b1, b2);
+        out->w = w;
         return true;
     };
     // A triangle crossing the eye plane is interpolated perspective-correctly, that is linearly on its 3D plane:
@@ -78,11 +94,9 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
         const v3 d = x - original[0].view;
         const double b1 = d.cross(edge2).dot(normal) / normal2, b2 = edge1.cross(d).dot(normal) / normal2;
         const double b0 = 1.0 - b1 - b2;
-        const fragment_attributes& a0 = original[0].attributes;
-        const fragment_attributes& a1 = original[1].attributes;
-        const fragment_attributes& a2 = original[2].attributes;
-        *out = {b0 * a0.r + b1 * a1.r + b2 * a2.r, b0 * a0.g + b1 * a1.g + b2 * a2.g, b0 * a0.b + b1 * a1.b + b2 * a2.b,
-                x.z, x.z};
+        *out = weighted(original, b0, b1, b2);
+        out->z = x.z;
+        out->w = x.z;
         *p = x;
     };
     std::vector<clip_vertex> next;
@@ -97,12 +111,13 @@ void render_engine::clip(std::vector<clip_vertex>& polygon) const {
             if ((da >= 0.0) != (db >= 0.0)) {
                 const double t = da / (da - db);
                 const v3 p = a.view + (b.view - a.view) * t;
-                fragment_attributes f{(1 - t) * a.attributes.r + t * b.attributes.r,
-                                      (1 - t) * a.attributes.g + t * b.attributes.g,
-                                      (1 - t) * a.attributes.b + t * b.attributes.b, p.z,
-                                      camera_.projection == projection_kind::perspective ? p.z : 1.0};
+                const clip_vertex ends[2] = {a, b};
+                fragment_attributes f = weighted(ends, 1.0 - t, t, 0.0);
+                f.z = p.z;
+                f.w = camera_.projection == projection_kind::perspective ? p.z : 1.0;
                 v3 q = p;
-                if (!screen_attributes(p, &f)) plane_attributes(&q, &f);
+                // Perspective-correct interpolation is linear on the 3D plane: the point seen through the pixel.
+                if (perspective_fill || !screen_attributes(p, &f)) plane_attributes(&q, &f);
                 if (window_depth_) f.z = camera_.window_z(q, width_, height_);  // exact: a function of the point
                 next.push_back({q, f});
             }
@@ -152,6 +167,8 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
     height_ = im.height();
     planes_ = view_volume(camera_, width_, height_);
     window_depth_ = im.depth_model() == depth_mode::window_z;
+    const bool per_fragment = options_.shading == shading_mode::per_fragment && sha != nullptr;
+    im.set_fragment_shading(per_fragment ? sha : nullptr, light, camera_.projection == projection_kind::orthographic);
 
     // Vertex stage: each vertex moved into the camera's frame and shaded once.
     std::vector<clip_vertex> vertices(arrays.vertex_count);
@@ -165,8 +182,14 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
         fragment_attributes a{double(c[0]), double(c[1]), double(c[2]), depth, w};
         if (sha != nullptr && arrays.normals != nullptr) {
             const v3 n = camera_.direction_to_view(read_v3(arrays.normals + 3 * i)).normalized();
-            const shaded_color s = shading(view, n, camera_.to_camera(view), {c[0], c[1], c[2]}, *sha, light);
-            a = {s.r, s.g, s.b, depth, w};
+            if (per_fragment) {
+                // The material colour stays; the normal and position go to the fragments.
+                a.n[0] = n.x, a.n[1] = n.y, a.n[2] = n.z;
+                a.p[0] = view.x, a.p[1] = view.y, a.p[2] = view.z;
+            } else {
+                const shaded_color s = shading(view, n, camera_.to_camera(view), {c[0], c[1], c[2]}, *sha, light);
+                a.r = s.r, a.g = s.g, a.b = s.b;
+            }
         }
         // Shaded where it is; drawn at its lab pixel (GL's reference snaps gl_Position the same way).
         const bool lab = options_.raster == raster_mode::lab;
@@ -189,13 +212,13 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
             const std::uint8_t* c = arrays.face_colors + 3 * f;
             for (int k = 0; k < 3; ++k) {
                 clip_vertex& v = polygon[static_cast<std::size_t>(k)];
-                v.attributes = {double(c[0]), double(c[1]), double(c[2]), v.attributes.z, v.attributes.w};
-                if (sha != nullptr && arrays.normals != nullptr) {
+                v.attributes.r = c[0], v.attributes.g = c[1], v.attributes.b = c[2];
+                if (sha != nullptr && arrays.normals != nullptr && !per_fragment) {
                     const std::size_t i = static_cast<std::size_t>(face[k]);
                     const v3 n = camera_.direction_to_view(read_v3(arrays.normals + 3 * i)).normalized();
                     const shaded_color s =
                         shading(v.view, n, camera_.to_camera(v.view), {c[0], c[1], c[2]}, *sha, light);
-                    v.attributes = {s.r, s.g, s.b, v.attributes.z, v.attributes.w};
+                    v.attributes.r = s.r, v.attributes.g = s.g, v.attributes.b = s.b;
                 }
             }
         }
@@ -218,7 +241,7 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
         for (const clip_vertex& v : polygon)
             behind_eye = behind_eye || (camera_.projection == projection_kind::perspective && !(v.view.z > 0.0));
         const triangle_fill fill = behind_eye ? triangle_fill::perspective : options_.fill;
-        clip(polygon);
+        clip(polygon, fill == triangle_fill::perspective);
         outline_.clear();
         for (const clip_vertex& v : polygon) outline_.push_back(raster_position(v.view));
         add_outline(outline_);
@@ -258,9 +281,10 @@ void render_engine::render_halfspace(image_drawable_zbuffer& im, const std::vect
     for (int k = 0; k < 3; ++k) {
         const clip_vertex& c = triangle[static_cast<std::size_t>(k)];
         const std::array<float, 4> pos = camera_.clip(c.view, width_, height_);
+        const fragment_attributes& a = c.attributes;
         v[k] = {{pos[0], pos[1], pos[2], pos[3]},
-                {static_cast<float>(c.attributes.r), static_cast<float>(c.attributes.g),
-                 static_cast<float>(c.attributes.b), static_cast<float>(c.attributes.z)}};
+                {float(a.r), float(a.g), float(a.b), float(a.z), float(a.n[0]), float(a.n[1]), float(a.n[2]),
+                 float(a.p[0]), float(a.p[1]), float(a.p[2])}};
         behind_eye = behind_eye || !(pos[3] > 0.0f);
     }
     const triangle_fill fill = behind_eye ? triangle_fill::perspective : options_.fill;
@@ -285,6 +309,7 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
     height_ = im.height();
     planes_ = view_volume(camera_, width_, height_);
     window_depth_ = im.depth_model() == depth_mode::window_z;
+    im.set_fragment_shading(nullptr, light_parameters{}, false);  // lines are unlit
     for (std::size_t i = 0; i < n; ++i) {
         const std::int32_t id = im.take_primitive_id();
         clip_vertex ends[2];

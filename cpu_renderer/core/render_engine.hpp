@@ -15,11 +15,18 @@
 
 namespace cpu_renderer {
 
+// Where the lab's lighting model is evaluated.
+enum class shading_mode {
+    per_vertex,    // Gouraud: at the vertices, colours interpolated (the lab)
+    per_fragment,  // at every fragment, from the interpolated normal and position
+};
+
 struct render_options {
     triangle_fill fill = triangle_fill::barycentric;
     bool cull_back_faces = false;  // off by default, as in the lab; front faces wind counter-clockwise
     raster_mode raster = raster_mode::lab;
     int subpixel_bits = 8;  // the half-space rasterizer's fixed point (llvmpipe's: 8)
+    shading_mode shading = shading_mode::per_vertex;
 };
 
 // Indexed triangles in world coordinates: positions and normals [vertex_count][3], colours
@@ -33,6 +40,12 @@ struct triangle_arrays {
     const std::int32_t* faces = nullptr;
     std::size_t face_count = 0;
     const std::uint8_t* face_colors = nullptr;
+};
+
+// A vertex on its way through clipping: its point in the camera's frame and its varyings.
+struct render_engine_clip_vertex {
+    v3 view;
+    fragment_attributes attributes;
 };
 
 class render_engine {
@@ -65,11 +78,8 @@ public:
     const std::vector<double>& outlines() const { return outlines_; }
 
 private:
-    struct clip_vertex {
-        v3 view;  // in the camera's frame
-        fragment_attributes attributes;
-    };
-    void clip(std::vector<clip_vertex>& polygon) const;
+    using clip_vertex = render_engine_clip_vertex;
+    void clip(std::vector<clip_vertex>& polygon, bool perspective_fill) const;
     void render_halfspace(image_drawable_zbuffer& im, const std::vector<clip_vertex>& triangle, std::int32_t id);
     struct screen_point {
         double x, y;  // the lab's pixel frame: integers are pixel centres
