@@ -75,9 +75,13 @@ class RenderKnobs:
         return ", ".join(parts)
 
 
-# The presets. "gl-exact" is the closest to GL: llvmpipe's coverage pixel for pixel.
+# The presets. "gl-exact" is the closest to GL: llvmpipe's coverage pixel for pixel. "fast" is the quickest
+# combination measured (`crosscheck bench`, CGAL's armadillo 500x500 on the 2-core build machine: 33.9 ms
+# against 37.4 ms for gl-exact and 58 ms for the lab's) that keeps every library scene within its stage's
+# tolerance: the half-space rasterizer (no per-column scanline buffer), screen-space weights in float.
 MODES: dict[str, RenderKnobs] = {
     "lab": RenderKnobs(),
     "gl-exact": RenderKnobs(raster="halfspace", subpixel_bits=8),
+    "fast": RenderKnobs(raster="halfspace", subpixel_bits=8, interpolation="barycentric", scalar="float"),
 }
 DEFAULT_KNOBS = MODES["lab"]

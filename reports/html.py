@@ -76,7 +76,7 @@ def write_report(results: list[dict[str, Any]], out_dir: Path, meta: dict[str, A
                 totals = {c: sum(o["classes"][c] for o in drawn) for c in CLASSES}
                 differing[ref] = {"total": sum(o["differing_pixels"] for o in drawn), **totals}
         default = STAGE_DEFAULTS.get(stage)
-        if knobs.raster == "halfspace" and stage != "lines":
+        if knobs.raster == "halfspace" and knobs.subpixel_bits == 8 and stage != "lines":
             default = HALFSPACE_DEFAULTS.get(stage, HALFSPACE_DEFAULT)
         summary.append(
             {

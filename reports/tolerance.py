@@ -52,9 +52,11 @@ HALFSPACE_DEPTH_TOLERANCE = 3e-5
 
 
 def tolerance_for(scene: Scene, knobs: RenderKnobs | None = None) -> Tolerance:
-    """The scene's own override, else its stage's default; under the half-space rasterizer every stage but
-    lines takes the `coverage` model (keeping a scene's depth override)."""
-    if knobs is not None and knobs.raster == "halfspace" and scene.stage != "lines":
+    """The scene's own override, else its stage's default; under the half-space rasterizer with llvmpipe's 8
+    subpixel bits every stage but lines takes the `coverage` model (keeping a scene's depth override)."""
+    # Only llvmpipe's own fixed point (8 bits) can meet its coverage exactly; other bit depths are judged by the
+    # stage's own model.
+    if knobs is not None and knobs.raster == "halfspace" and knobs.subpixel_bits == 8 and scene.stage != "lines":
         base = HALFSPACE_DEFAULTS.get(scene.stage, HALFSPACE_DEFAULT)
         depth = scene.tolerance.depth if scene.tolerance is not None else None
         return Tolerance(base.model, base.lsb, base.reason, HALFSPACE_DEPTH_TOLERANCE if depth is None else depth)
