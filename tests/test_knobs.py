@@ -65,10 +65,10 @@ def test_knobs_window_z_is_gl_window_depth() -> None:
     scene = load_scene(next(p for p in library_paths(["zbuffer"]) if p.stem == "lab_fig8_three_triangles"))
     import dataclasses
 
-    scene = dataclasses.replace(scene, triangles_3d=scene.triangles_3d[:1],
-                                camera=dataclasses.replace(scene.camera, near=1.0, far=3.0))  # fmt: skip
-    scene = dataclasses.replace(scene, triangles_3d=(dataclasses.replace(
-        scene.triangles_3d[0], vertices=tuple((x, y, 2.0) for x, y, _ in scene.triangles_3d[0].vertices)),))  # fmt: skip
+    first = scene.triangles_3d[0]
+    flat = dataclasses.replace(first, vertices=tuple((x, y, 2.0) for x, y, _ in first.vertices))
+    camera = dataclasses.replace(scene.camera, near=1.0, far=3.0)
+    scene = dataclasses.replace(scene, triangles_3d=(flat,), camera=camera)
     depth = render_scene(scene, knobs).depth
     drawn = np.isfinite(depth)
     assert drawn.sum() > 100 and np.allclose(depth[drawn], 0.75, atol=1e-6)
