@@ -35,15 +35,6 @@ double det(double ax, double ay, double bx, double by) {
     return ax * by - ay * bx;
 }
 
-// (1 - t) a + t b for every attribute; colours are rounded only where the lab stores a color.
-fragment_attributes mix(const fragment_attributes& a, const fragment_attributes& b, double t) {
-    fragment_attributes f{(1.0 - t) * a.r + t * b.r, (1.0 - t) * a.g + t * b.g, (1.0 - t) * a.b + t * b.b,
-                          (1.0 - t) * a.z + t * b.z, (1.0 - t) * a.w + t * b.w};
-    add_shading_varyings(f, a, 1.0 - t);
-    add_shading_varyings(f, b, t);
-    return f;
-}
-
 // (1 - t) a + t b computed in the scalar type S (the `scalar` knob: float or double).
 template <typename S>
 fragment_attributes mix_in(const fragment_attributes& a, const fragment_attributes& b, double t_) {
