@@ -92,14 +92,16 @@ def pareto_front(points: list[tuple[float, float]]) -> list[int]:
     return front
 
 
-def bench_scene(scene: Scene, reference: Any, repeats: int) -> dict[str, Any]:
+def bench_scene(
+    scene: Scene, reference: Any, repeats: int, combinations: tuple[RenderKnobs, ...] = COMBINATIONS
+) -> dict[str, Any]:
     """Every combination on one scene: CPU time, distance to GL, and GL's time under each combination. The CPU
     runs are timed together, then the GL ones: llvmpipe's rasterizer threads stay busy a while after a draw
     and would otherwise slow the CPU renderer's next run on a small machine."""
-    cpu_runs = [time_frames(partial(render_scene, scene, knobs), repeats) for knobs in COMBINATIONS]
-    gl_runs = [time_frames(partial(reference.render, scene, knobs), repeats) for knobs in COMBINATIONS]
+    cpu_runs = [time_frames(partial(render_scene, scene, knobs), repeats) for knobs in combinations]
+    gl_runs = [time_frames(partial(reference.render, scene, knobs), repeats) for knobs in combinations]
     rows = []
-    for knobs, (cpu_time, cpu), (gl_time, gl) in zip(COMBINATIONS, cpu_runs, gl_runs, strict=True):
+    for knobs, (cpu_time, cpu), (gl_time, gl) in zip(combinations, cpu_runs, gl_runs, strict=True):
         result = compare(cpu, gl, "moderngl", scene, tolerance_for(scene, knobs), Primitives.from_scene(scene, knobs))
         rows.append(
             {
@@ -158,13 +160,15 @@ def cost_curve(reference: Any, sizes: tuple[int, ...], repeats: int) -> list[dic
     return points
 
 
-def stage_summary(scenes: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]]]:
+def stage_summary(
+    scenes: list[dict[str, Any]], combinations: tuple[RenderKnobs, ...] = COMBINATIONS
+) -> dict[str, list[dict[str, Any]]]:
     """Per stage and combination: total CPU and GL time per frame over the stage's scenes, and the distance."""
     out: dict[str, list[dict[str, Any]]] = {}
     for stage in dict.fromkeys(s["stage"] for s in scenes):
         rows = []
         members = [s for s in scenes if s["stage"] == stage]
-        for i, knobs in enumerate(COMBINATIONS):
+        for i, knobs in enumerate(combinations):
             picked = [s["rows"][i] for s in members]
             rows.append(
                 {
@@ -186,7 +190,29 @@ def stage_summary(scenes: list[dict[str, Any]]) -> dict[str, list[dict[str, Any]
     return out
 
 
+def cgal_points(scenes: list[dict[str, Any]], paths: list[Path]) -> list[dict[str, Any]]:
+    """The library's CGAL meshes on the cost chart: their triangle count and their times (lab, half-space 8 bits
+    and GL), from the scene rows already measured."""
+    from scenes.geometry import scene_geometry
+
+    points = []
+    for result, path in zip(scenes, paths, strict=True):
+        scene = load_scene(path)
+        if not any(m.source.startswith("cgal:") for m in scene.meshes):
+            continue
+        triangles = scene_geometry(scene).triangle_count
+        for row in result["rows"]:
+            if row["label"] in ("lab barycentric", "halfspace/8 barycentric"):
+                points.append({"triangles": triangles, "renderer": f"cpu {row['label']}", "mesh": scene.id,
+                               **row["cpu"]})  # fmt: skip
+                if row["label"] == "halfspace/8 barycentric":
+                    points.append({"triangles": triangles, "renderer": "moderngl (llvmpipe)", "mesh": scene.id,
+                                   **row["moderngl"]})  # fmt: skip
+    return points
+
+
 def run_bench(paths: list[Path], platform: str, repeats: int, sizes: tuple[int, ...],
+              combinations: tuple[RenderKnobs, ...] = COMBINATIONS,
               on_scene: Callable[[str], None] | None = None) -> dict[str, Any]:  # fmt: skip
     from reference.moderngl_renderer import ModernGLRenderer
 
@@ -197,15 +223,16 @@ def run_bench(paths: list[Path], platform: str, repeats: int, sizes: tuple[int, 
             scene = load_scene(path)
             if on_scene:
                 on_scene(scene.id)
-            scenes.append(bench_scene(scene, reference, repeats))
+            scenes.append(bench_scene(scene, reference, repeats, combinations))
         curve = cost_curve(reference, sizes, repeats) if sizes else []
         return {
             "gl": reference.info.as_dict(),
             "repeats": repeats,
-            "combinations": [replace(k).as_dict() | {"label": label(k)} for k in COMBINATIONS],
+            "combinations": [replace(k).as_dict() | {"label": label(k)} for k in combinations],
             "scenes": scenes,
-            "stages": stage_summary(scenes),
+            "stages": stage_summary(scenes, combinations),
             "cost_curve": curve,
+            "cgal_points": cgal_points(scenes, paths),
         }
     finally:
         reference.release()

@@ -73,16 +73,18 @@ def _parser() -> argparse.ArgumentParser:
         "--sizes", type=int, nargs="*", default=[1_000, 10_000, 100_000, 500_000],
         help="triangle counts of the cost curve (1000 10000 100000 500000; none to skip)",
     )  # fmt: skip
+    _add_knobs(bench, default_mode=None)
 
     scenes = sub.add_parser("scenes", help="list the built-in scene library")
     scenes.add_argument("--stage", action="append", default=[], choices=STAGES)
     return parser
 
 
-def _add_knobs(parser: argparse.ArgumentParser) -> None:
+def _add_knobs(parser: argparse.ArgumentParser, default_mode: str | None = "lab") -> None:
     parser.add_argument(
-        "--mode", choices=tuple(MODES), default="lab",
-        help="a preset of the knobs: lab (the lab's choices, default) or gl-exact (llvmpipe's coverage exactly)",
+        "--mode", choices=tuple(MODES), default=default_mode,
+        help="a preset of the knobs: lab (the lab's choices, default), fast, or gl-exact (llvmpipe's coverage)"
+        + ("" if default_mode else "; bench: only that preset"),
     )  # fmt: skip
     parser.add_argument("--raster", choices=RASTERS, help="lab (Bresenham + column scanline) or halfspace")
     parser.add_argument("--subpixel-bits", type=int, choices=SUBPIXEL_BITS, help="half-space fixed point")
@@ -96,7 +98,7 @@ def _add_knobs(parser: argparse.ArgumentParser) -> None:
 
 
 def _knobs(args: argparse.Namespace) -> RenderKnobs:
-    base = MODES[args.mode]
+    base = MODES[args.mode or "lab"]
     return RenderKnobs(
         raster=args.raster or base.raster,
         subpixel_bits=args.subpixel_bits if args.subpixel_bits is not None else base.subpixel_bits,
@@ -239,12 +241,13 @@ def command_bench(args: argparse.Namespace) -> int:
             raise UsageError(f"--sizes: {size} is not one of {', '.join(map(str, COST_SIZES))}")
     os.environ["PYOPENGL_PLATFORM"] = args.platform
     paths = list(_scene_paths(args.stage, args.scene))
+    combinations = _bench_combinations(args)
     started = time.perf_counter()
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   console=console, transient=True) as progress:  # fmt: skip
         task = progress.add_task("benchmarking", total=len(paths))
         bench = run_bench(
-            paths, args.platform, args.repeats, tuple(args.sizes),
+            paths, args.platform, args.repeats, tuple(args.sizes), combinations,
             on_scene=lambda name: progress.update(task, advance=1, description=name),
         )  # fmt: skip
     page = write_trade_page(bench, args.out.resolve())
@@ -260,6 +263,24 @@ def command_bench(args: argparse.Namespace) -> int:
     Console().print(table)
     console.print(f"trade page: {page}  ({time.perf_counter() - started:.1f} s)")
     return EXIT_PASS
+
+
+def _bench_combinations(args: argparse.Namespace) -> tuple[RenderKnobs, ...]:
+    """Every combination, or the preset given, or those matching every knob given."""
+    from crosscheck.bench import COMBINATIONS
+
+    if args.mode is not None:
+        return (_knobs(args),)
+    wanted = {
+        name: getattr(args, name)
+        for name in ("raster", "subpixel_bits", "interpolation", "depth", "depth_format", "scalar", "shading")
+        if getattr(args, name) is not None
+    }
+    chosen = tuple(k for k in COMBINATIONS if all(getattr(k, n) == v for n, v in wanted.items()))
+    if not chosen:
+        # A combination the table does not hold: measure it alone.
+        return (_knobs(args),)
+    return chosen
 
 
 def command_scenes(args: argparse.Namespace) -> int:

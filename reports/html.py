@@ -107,6 +107,7 @@ def write_report(results: list[dict[str, Any]], out_dir: Path, meta: dict[str, A
         generated=generated,
         run_seconds=meta.get("run_seconds", 0.0),
         gl=gl,
+        trade=(out_dir / "trade.html").exists(),
         **common,
     )
     (out_dir / "index.html").write_text(index, encoding="utf-8")

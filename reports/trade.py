@@ -51,18 +51,25 @@ def trade_chart(stage: str, rows: list[dict[str, Any]]) -> str:
     return _svg(figure)
 
 
-def cost_chart(points: list[dict[str, Any]]) -> str:
+def cost_chart(points: list[dict[str, Any]], cgal: list[dict[str, Any]] | None = None) -> str:
     figure, axes = plt.subplots(figsize=(6.4, 4.0))
+    colours = {}
     for renderer in dict.fromkeys(p["renderer"] for p in points):
         mine = sorted((p for p in points if p["renderer"] == renderer), key=lambda p: p["triangles"])
-        axes.plot([p["triangles"] for p in mine], [1000 * p["median_s"] for p in mine], marker="o", label=renderer)
+        (line,) = axes.plot([p["triangles"] for p in mine], [1000 * p["median_s"] for p in mine], marker="o",
+                            label=f"{renderer} (spheres)")  # fmt: skip
+        colours[renderer] = line.get_color()
+    for renderer in dict.fromkeys(p["renderer"] for p in cgal or []):
+        mine = [p for p in cgal or [] if p["renderer"] == renderer]
+        axes.scatter([p["triangles"] for p in mine], [1000 * p["median_s"] for p in mine], marker="*", s=70,
+                     color=colours.get(renderer), label=f"{renderer} (CGAL meshes)")  # fmt: skip
     axes.set_xscale("log")
     axes.set_yscale("log")
     axes.set_xlabel("triangles (lit sphere, 500x500)")
     axes.set_ylabel("time per frame (ms, median)")
     axes.set_title("cost against mesh size")
     axes.grid(True, which="both", alpha=0.25)
-    axes.legend(fontsize=8)
+    axes.legend(fontsize=7)
     return _svg(figure)
 
 
@@ -78,7 +85,7 @@ def write_trade_page(bench: dict[str, Any], out_dir: Path) -> Path:
         .render(
             bench=bench,
             charts=charts,
-            cost=cost_chart(bench["cost_curve"]) if bench["cost_curve"] else None,
+            cost=cost_chart(bench["cost_curve"], bench.get("cgal_points")) if bench["cost_curve"] else None,
             headline=headline,
             gl_line=_gl_line(bench["gl"]),
         )

@@ -50,3 +50,16 @@ def test_bench_writes_bench_json_and_the_trade_page(tmp_path: Path) -> None:
 def test_bench_rejects_bad_sizes(capsys: pytest.CaptureFixture[str]) -> None:
     assert main(["bench", "--sizes", "1234", "--stage", "triangles"]) == 2
     assert "--sizes: 1234 is not one of" in capsys.readouterr().err
+
+
+@pytest.mark.gl
+def test_bench_takes_the_knobs_to_narrow_the_combinations(tmp_path: Path) -> None:
+    scene = ROOT / "scenes/triangles/lab_flat.toml"
+    base = ["bench", "--scene", str(scene), "--repeats", "1", "--sizes", "--platform", PLATFORM]
+    assert main([*base, "--mode", "gl-exact", "--out", str(tmp_path / "a")]) == 0
+    rows = json.loads((tmp_path / "a" / "bench.json").read_text())["scenes"][0]["rows"]
+    assert [r["knobs"]["raster"] for r in rows] == ["halfspace"] and rows[0]["passed"]
+    assert main([*base, "--raster", "halfspace", "--interpolation", "perspective", "--out", str(tmp_path / "b")]) == 0
+    rows = json.loads((tmp_path / "b" / "bench.json").read_text())["scenes"][0]["rows"]
+    assert [r["label"] for r in rows] == ["halfspace/4 perspective", "halfspace/8 perspective",
+                                          "halfspace/16 perspective", "halfspace/8 perspective per-fragment"]  # fmt: skip
