@@ -61,5 +61,5 @@ def test_bench_takes_the_knobs_to_narrow_the_combinations(tmp_path: Path) -> Non
     assert [r["knobs"]["raster"] for r in rows] == ["halfspace"] and rows[0]["passed"]
     assert main([*base, "--raster", "halfspace", "--interpolation", "perspective", "--out", str(tmp_path / "b")]) == 0
     rows = json.loads((tmp_path / "b" / "bench.json").read_text())["scenes"][0]["rows"]
-    assert [r["label"] for r in rows] == ["halfspace/4 perspective", "halfspace/8 perspective",
-                                          "halfspace/16 perspective", "halfspace/8 perspective per-fragment"]  # fmt: skip
+    expected = ["halfspace/4 perspective", "halfspace/8 perspective", "halfspace/16 perspective"]
+    assert [r["label"] for r in rows] == [*expected, "halfspace/8 perspective per-fragment"]
