@@ -22,13 +22,14 @@ from reports.tolerance import tolerance_for
 from scenes.loader import load_scene
 from scenes.model import CameraSpec, Lighting, MeshInstance, Scene
 
-# Every valid combination: the lab's rasterizer with its three interpolations; the half-space one (which has
-# no Bresenham edges to interpolate along, so no incremental) at each fixed point, in screen space and
-# perspective-correct.
+# The combinations measured: each rasterizer with its interpolations and fixed points, then one knob at a time
+# from the lab's choices and from the closest to GL (the full product is every combination, all valid, but
+# 2 x 3 x 3 x 2 x 2 x 2 x 2 of them would take the bench an hour here).
 COMBINATIONS: tuple[RenderKnobs, ...] = (
     RenderKnobs("lab", 8, "incremental"),
     RenderKnobs("lab", 8, "barycentric"),
     RenderKnobs("lab", 8, "perspective"),
+    RenderKnobs("halfspace", 8, "incremental"),
     *(RenderKnobs("halfspace", bits, interp) for bits in (4, 8, 16) for interp in ("barycentric", "perspective")),
     # The depth model, from the lab's choice and from the closest to GL.
     RenderKnobs("lab", 8, "barycentric", depth="window_z"),

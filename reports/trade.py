@@ -65,7 +65,7 @@ def cost_chart(points: list[dict[str, Any]], cgal: list[dict[str, Any]] | None =
                      color=colours.get(renderer), label=f"{renderer} (CGAL meshes)")  # fmt: skip
     axes.set_xscale("log")
     axes.set_yscale("log")
-    axes.set_xlabel("triangles (lit sphere, 500x500)")
+    axes.set_xlabel("triangles (lit spheres and CGAL meshes, 500x500)")
     axes.set_ylabel("time per frame (ms, median)")
     axes.set_title("cost against mesh size")
     axes.grid(True, which="both", alpha=0.25)

@@ -22,8 +22,7 @@ def test_bench_pareto_front_keeps_only_undominated_points() -> None:
 
 def test_bench_combinations_are_valid_and_distinct() -> None:
     labels = [label(k) for k in COMBINATIONS]
-    assert len(set(labels)) == len(labels) == 16
-    assert not any(k.raster == "halfspace" and k.interpolation == "incremental" for k in COMBINATIONS)
+    assert len(set(labels)) == len(labels) == 17
 
 
 @pytest.mark.gl

@@ -30,6 +30,7 @@ VARIANTS = {
     "float": RenderKnobs(scalar="float"),
     "fragment": RenderKnobs(shading="fragment"),
     "halfspace-4": RenderKnobs(raster="halfspace", subpixel_bits=4),
+    "halfspace-incremental": RenderKnobs(raster="halfspace", interpolation="incremental"),
     "gl-exact-everything": RenderKnobs("halfspace", 8, "perspective", "window_z", "unorm24", "float", "fragment"),
 }
 SCENES = [p for p in library_paths() if f"{p.parent.name}/{p.stem}" in {

@@ -157,17 +157,64 @@ fragment_attributes halfspace_at(S cx, S cy, const S v[6], S area, const fragmen
 
 // Rasterizes one triangle given in GL window coordinates (y up) with its attributes and clip w. Coverage comes
 // from the snapped edge functions, the varyings from the unsnapped positions.
+// The lab's incremental interpolation on the half-space rasterizer's coverage: in each pixel column, the values
+// where the column's centre line crosses the triangle's lowest and highest edges (interpolated along those
+// edges, colours stored as the lab's integer colour), then linearly along the column.
+struct column_ends {
+    bool valid = false;
+    double y_low = 0.0, y_high = 0.0;
+    fragment_attributes low, high;
+};
+
+template <typename S>
+std::vector<column_ends> incremental_columns(const gl_window_triangle& t, const fragment_attributes* a[3],
+                                             std::int64_t x0, std::int64_t x1) {
+    std::vector<column_ends> columns(static_cast<std::size_t>(x1 - x0 + 1));
+    for (std::int64_t px = x0; px <= x1; ++px) {
+        const double cx = px + 0.5;
+        column_ends& c = columns[static_cast<std::size_t>(px - x0)];
+        for (int e = 0; e < 3; ++e) {
+            const int i = e, j = (e + 1) % 3;
+            const double xa = t.x[i], xb = t.x[j];
+            if (xa == xb || cx < std::min(xa, xb) || cx > std::max(xa, xb)) continue;
+            const double s = (cx - xa) / (xb - xa);
+            const double y = t.y[i] + s * (t.y[j] - t.y[i]);
+            const fragment_attributes f = stored(mix_in<S>(*a[i], *a[j], s));
+            if (!c.valid || y < c.y_low) c.y_low = y, c.low = f;
+            if (!c.valid || y > c.y_high) c.y_high = y, c.high = f;
+            c.valid = true;
+        }
+    }
+    return columns;
+}
+
 template <typename Write>
 void fill_halfspace(const gl_window_triangle& t, const fragment_attributes* a[3], const double w[3], bool perspective,
                     int width, int height, int subpixel_bits, Write&& write, bool cull_back_faces = false,
-                    bool affine_z = false, bool single = false) {
+                    bool affine_z = false, bool single = false, bool incremental = false) {
     const halfspace_triangle tri(t, subpixel_bits);
     if (tri.empty() || (cull_back_faces && tri.clockwise())) return;
+    const std::int64_t cx0 = std::max<std::int64_t>(0, tri.x_min()),
+                       cx1 = std::min<std::int64_t>(width - 1, tri.x_max());
+    std::vector<column_ends> columns;
+    if (incremental && cx0 <= cx1)
+        columns = single ? incremental_columns<float>(t, a, cx0, cx1) : incremental_columns<double>(t, a, cx0, cx1);
     const double vd[6] = {t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]};
     const float vf[6] = {t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]};
     const double area_d = (vd[2] - vd[0]) * (vd[5] - vd[1]) - (vd[4] - vd[0]) * (vd[3] - vd[1]);
     const float area_f = (vf[2] - vf[0]) * (vf[5] - vf[1]) - (vf[4] - vf[0]) * (vf[3] - vf[1]);
     tri.rasterize(0, width - 1, 0, height - 1, [&](std::int64_t px, std::int64_t py_gl, const int128*) {
+        if (!columns.empty()) {
+            const column_ends& c = columns[static_cast<std::size_t>(px - cx0)];
+            if (c.valid) {
+                const double span = c.y_high - c.y_low;
+                const double s = span > 0.0 ? (py_gl + 0.5 - c.y_low) / span : 0.0;
+                const fragment_attributes f =
+                    single ? mix_in<float>(c.low, c.high, s) : mix_in<double>(c.low, c.high, s);
+                write(static_cast<int>(px), height - 1 - static_cast<int>(py_gl), f);
+                return;
+            }
+        }
         const fragment_attributes f =
             single ? halfspace_at<float>(float(px) + 0.5f, float(py_gl) + 0.5f, vf, area_f, a, w, perspective, affine_z)
                    : halfspace_at<double>(px + 0.5, py_gl + 0.5, vd, area_d, a, w, perspective, affine_z);
@@ -194,7 +241,7 @@ void image_drawable::raster_triangle_window(const float x[3], const float y[3], 
         [&](int column, int row, const fragment_attributes& f) {
             write(column, row, flat ? flat_color : fragment_color(f), id, f.z);
         },
-        false, affine_depth(), single_precision_);
+        false, affine_depth(), single_precision_, fill == triangle_fill::incremental);
 }
 
 void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle_fill fill, std::int32_t id,
@@ -239,7 +286,7 @@ void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle
             [&](int column, int row, const fragment_attributes& f) {
                 write(column, row, flat ? flat_color : fragment_color(f), id, f.z);
             },
-            cull_back_faces, affine_depth(), single_precision_);
+            cull_back_faces, affine_depth(), single_precision_, fill == triangle_fill::incremental);
     }
 }
 

@@ -90,8 +90,9 @@ public:
                      std::int32_t id, bool perspective = false);
     void raster_triangle(const p2d u[3], const fragment_attributes a[3], triangle_fill fill, std::int32_t id);
     // The half-space rasterizer on window coordinates (ours: x right, y down, pixel (i, j) covering
-    // [i, i+1) x [j, j+1)), float32 as GL receives them. The lab's incremental interpolation walks Bresenham
-    // edges, which this rasterizer has not: it interpolates barycentrically instead.
+    // [i, i+1) x [j, j+1)), float32 as GL receives them. The lab's incremental interpolation takes, in each
+    // column, the values where the column's centre line crosses the triangle's edges (colours rounded there as
+    // the lab stores them), then interpolates along the column.
     void raster_triangle_window(const float x[3], const float y[3], const fragment_attributes a[3], triangle_fill fill,
                                 std::int32_t id, int subpixel_bits);
     // GL's path from clip space: Mesa's clipper (x, y at the viewport, z at +-w), the viewport transform, then
