@@ -4,7 +4,8 @@ PY := .venv/bin/python
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 PLATFORM ?= egl
 
-.PHONY: setup build report test test-egl test-osmesa bench stubs lint clean
+.PHONY: setup build report test test-egl test-osmesa bench stubs lint fuzz clean
+FUZZ_SECONDS ?= 60
 
 setup:
 	bash scripts/setup.sh
@@ -18,6 +19,7 @@ report: setup
 
 test: setup
 	$(MAKE) --no-print-directory lint test-egl test-osmesa
+	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=30
 
 # The whole suite on EGL, then everything that draws with OpenGL again on OSMesa.
 test-egl:
@@ -33,6 +35,10 @@ bench: setup
 
 stubs: build
 	$(PY) -m nanobind.stubgen -q -m cpu_renderer._core -o cpu_renderer/_core.pyi
+
+# atheris on the OFF parser, the PPM reader and the scene loader, each for FUZZ_SECONDS (see fuzz/README.md).
+fuzz:
+	FUZZ_SECONDS=$(FUZZ_SECONDS) PY=$(PY) bash fuzz/run.sh
 
 lint:  # ruff, mypy strict, clang-format: part of `make test`
 	$(PY) -m ruff check . && $(PY) -m ruff format --check . && $(PY) -m mypy

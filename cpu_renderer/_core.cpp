@@ -266,6 +266,14 @@ NB_MODULE(_core, m) {
              nb::call_guard<nb::gil_scoped_release>())
         .def_static("import_ppm", &image::import_ppm, "path"_a, "Reads a P3 or P6 PPM file.",
                     nb::call_guard<nb::gil_scoped_release>())
+        .def_static(
+            "parse_ppm",
+            [](const nb::bytes& data, const std::string& name) {
+                const std::string text(data.c_str(), data.size());
+                nb::gil_scoped_release release;
+                return image::parse_ppm(text, name);
+            },
+            "data"_a, "source_name"_a = "<bytes>", "Parses P3 or P6 PPM data; errors name the source and line.")
         .def_prop_ro(
             "pixels",
             [](image& im) {
@@ -510,6 +518,14 @@ NB_MODULE(_core, m) {
              "Reads ASCII OFF; errors name the file and line.")
         .def_static("parse_off", &mesh::parse_off, "text"_a, "source_name"_a = "<string>",
                     nb::call_guard<nb::gil_scoped_release>())
+        .def_static(
+            "parse_off",
+            [](const nb::bytes& data, const std::string& name) {
+                const std::string text(data.c_str(), data.size());
+                nb::gil_scoped_release release;
+                return mesh::parse_off(text, name);
+            },
+            "data"_a, "source_name"_a = "<bytes>", "The same parser on raw bytes.")
         .def_static(
             "from_arrays",
             [](const positions_in& vertices, const faces_in& faces) {

@@ -196,6 +196,10 @@ class Image:
     def import_ppm(path: str) -> Image:
         """Reads a P3 or P6 PPM file."""
 
+    @staticmethod
+    def parse_ppm(data: bytes, source_name: str = '<bytes>') -> Image:
+        """Parses P3 or P6 PPM data; errors name the source and line."""
+
     @property
     def pixels(self) -> Annotated[NDArray[numpy.uint8], dict(shape=(None, None, 3), order='C')]:
         """The colour buffer as a writable uint8 [H, W, 3] view (no copy)."""
@@ -428,8 +432,14 @@ class Mesh:
     def load_off(self, path: str) -> None:
         """Reads ASCII OFF; errors name the file and line."""
 
+    @overload
     @staticmethod
     def parse_off(text: str, source_name: str = '<string>') -> Mesh: ...
+
+    @overload
+    @staticmethod
+    def parse_off(data: bytes, source_name: str = '<bytes>') -> Mesh:
+        """The same parser on raw bytes."""
 
     @staticmethod
     def from_arrays(vertices: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)]) -> Mesh:

@@ -143,3 +143,12 @@ def test_image_v3_vector_operations() -> None:
     assert (zero.x, zero.y, zero.z) == (0.0, 0.0, 0.0)
     c = cr.V3(1, 0, 0).cross(cr.V3(0, 1, 0))
     assert (c.x, c.y, c.z) == (0.0, 0.0, 1.0)
+
+
+def test_image_ppm_error_messages_stay_text_whatever_the_bytes() -> None:
+    from cpu_renderer import Image
+
+    with pytest.raises(ValueError, match=r"x.ppm:1: expected the PPM magic .* got '\\x89PNG'"):
+        Image.parse_ppm(b"\x89PNG\r\n\x1a\n", "x.ppm")
+    with pytest.raises(ValueError, match=r"x.ppm:2: expected width .*got '\\xc3\('"):
+        Image.parse_ppm(b"P3\n\xc3\x28 2\n255\n", "x.ppm")

@@ -116,3 +116,11 @@ def test_mesh_lab_main_scene_equals_the_class_by_class_main(tmp_path: Path) -> N
     frame = render_scene(lab_main_scene(off, size=120))
     assert (im.primitive_ids >= 0).sum() > 1000
     assert np.abs(im.pixels.astype(int) - frame.color).max() <= 1  # the same model, rotations in double
+
+
+def test_mesh_off_error_messages_stay_text_whatever_the_bytes() -> None:
+    # Found by fuzzing: a token of non-UTF-8 bytes made the message itself undecodable.
+    with pytest.raises(ValueError, match=r"t.off:3: z: expected a number, got '\\xd1\\xdf'"):
+        Mesh.parse_off(b"OFF\n1 0 0\n0 0 \xd1\xdf\n", "t.off")
+    with pytest.raises(ValueError, match=r"t.off:1: bad header: expected 'OFF'.*got '\\xff\\xfeOFF'"):
+        Mesh.parse_off(b"\xff\xfeOFF\n", "t.off")

@@ -103,10 +103,11 @@ public:
         if (t.empty()) fail(std::string("unexpected end of file, expected ") + what);
         if (t.size() > 9 || t.find_first_not_of("0123456789") != std::string::npos)
             fail(std::string("expected ") + what + " (an integer in " + std::to_string(lo) + ".." + std::to_string(hi) +
-                 "), got '" + t.substr(0, 20) + "'");
+                 "), got '" + printable(t) + "'");
         const long v = std::stol(t);
         if (v < lo || v > hi)
-            fail(std::string(what) + " " + t + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+            fail(std::string(what) + " " + printable(t) + " is outside " + std::to_string(lo) + ".." +
+                 std::to_string(hi));
         return static_cast<int>(v);
     }
 
@@ -132,7 +133,7 @@ image image::parse_ppm(const std::string& contents, const std::string& source_na
     ppm_reader reader(contents, source_name);
     const std::string magic = reader.token();
     if (magic != "P3" && magic != "P6")
-        reader.fail("expected the PPM magic 'P3' (ASCII) or 'P6' (binary), got '" + magic.substr(0, 8) + "'");
+        reader.fail("expected the PPM magic 'P3' (ASCII) or 'P6' (binary), got '" + printable(magic, 8) + "'");
     const int width = reader.integer("width", 1, max_image_side);
     const int height = reader.integer("height", 1, max_image_side);
     const int maxval = reader.integer("maxval", 1, 255);
@@ -158,6 +159,23 @@ image image::parse_ppm(const std::string& contents, const std::string& source_na
         for (std::size_t i = 0; i < count; ++i) im.pixels_[i] = scale(reader.integer("a channel value", 0, maxval));
     }
     return im;
+}
+
+std::string printable(const std::string& token, std::size_t max) {
+    static const char hex[] = "0123456789abcdef";
+    std::string out;
+    for (std::size_t i = 0; i < token.size() && i < max; ++i) {
+        const unsigned char c = static_cast<unsigned char>(token[i]);
+        if (c >= 0x20 && c < 0x7f && c != '\\') {
+            out += static_cast<char>(c);
+        } else {
+            out += "\\x";
+            out += hex[c >> 4];
+            out += hex[c & 15];
+        }
+    }
+    if (token.size() > max) out += "...";
+    return out;
 }
 
 }  // namespace cpu_renderer

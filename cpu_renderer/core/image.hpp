@@ -60,6 +60,10 @@ private:
     std::vector<std::uint8_t> pixels_;
 };
 
+// A token of an input file as shown in an error message: printable ASCII kept, any other byte as \xNN (the
+// message must be valid text whatever the file holds), at most `max` characters then "...".
+std::string printable(const std::string& token, std::size_t max = 24);
+
 // Throws std::invalid_argument unless 1 <= width, height <= max_image_side.
 void check_image_size(int width, int height);
 

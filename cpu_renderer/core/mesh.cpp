@@ -56,8 +56,9 @@ public:
         char* end = nullptr;
         errno = 0;
         const double v = std::strtod(t.c_str(), &end);
-        if (end == t.c_str() || *end != '\0') fail(std::string(what) + ": expected a number, got '" + t + "'");
-        if (!std::isfinite(v) || errno == ERANGE) fail(std::string(what) + " is not finite: '" + t + "'");
+        if (end == t.c_str() || *end != '\0')
+            fail(std::string(what) + ": expected a number, got '" + printable(t) + "'");
+        if (!std::isfinite(v) || errno == ERANGE) fail(std::string(what) + " is not finite: '" + printable(t) + "'");
         return v;
     }
 
@@ -67,7 +68,7 @@ public:
         errno = 0;
         const long long v = std::strtoll(t.c_str(), &end, 10);
         if (end == t.c_str() || *end != '\0' || errno == ERANGE)
-            fail(std::string(what) + ": expected an integer, got '" + t + "'");
+            fail(std::string(what) + ": expected an integer, got '" + printable(t) + "'");
         return v;
     }
 
@@ -107,10 +108,7 @@ mesh mesh::parse_off(const std::string& contents, const std::string& name) {
     const bool has_color = keyword == "COFF" || keyword == "CNOFF";
     const bool has_normal = keyword == "NOFF" || keyword == "CNOFF";
     if (keyword != "OFF" && !has_color && !has_normal) {
-        std::string shown = keyword.substr(0, 16);
-        for (char& c : shown)
-            if (static_cast<unsigned char>(c) < 32 || static_cast<unsigned char>(c) > 126) c = '?';
-        in.fail("bad header: expected 'OFF' (or COFF, NOFF, CNOFF), got '" + shown + "'");
+        in.fail("bad header: expected 'OFF' (or COFF, NOFF, CNOFF), got '" + printable(keyword, 16) + "'");
     }
     // The counts follow on the header line or on the next line.
     std::vector<std::string> count_tokens(in.tokens().begin() + 1, in.tokens().end());
@@ -128,7 +126,7 @@ mesh mesh::parse_off(const std::string& contents, const std::string& name) {
         if (end == count_tokens[k].c_str() || *end != '\0' || errno == ERANGE || counts[k] < 0 ||
             counts[k] > std::numeric_limits<std::int32_t>::max())
             in.fail(std::string(k == 0 ? "vertex" : "face") + " count: expected an integer in 0..2147483647, got '" +
-                    count_tokens[k] + "'");
+                    printable(count_tokens[k]) + "'");
     }
     const long long vertex_count = counts[0], face_count = counts[1];
 
