@@ -81,10 +81,12 @@ void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0,
     Integer step[3], row[3], e[3];
     int128 e128[3];
     for (int i = 0; i < 3; ++i) {
-        step[i] = static_cast<Integer>(dcdx_[i]) << bits_;
-        row[i] = static_cast<Integer>(dcdy_[i]) << bits_;
-        e[i] = static_cast<Integer>(c_[i] - static_cast<int128>(dcdx_[i]) * (x0 << bits_) +
-                                    static_cast<int128>(dcdy_[i]) * (y0 << bits_));
+        // Multiplications by 2^bits, not shifts: the values may be negative.
+        const std::int64_t one = std::int64_t{1} << bits_;
+        step[i] = static_cast<Integer>(dcdx_[i]) * one;
+        row[i] = static_cast<Integer>(dcdy_[i]) * one;
+        e[i] = static_cast<Integer>(c_[i] - static_cast<int128>(dcdx_[i]) * (x0 * one) +
+                                    static_cast<int128>(dcdy_[i]) * (y0 * one));
     }
     for (std::int64_t y = y0; y <= y1; ++y) {
         Integer ex[3] = {e[0], e[1], e[2]};
