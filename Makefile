@@ -4,7 +4,7 @@ PY := .venv/bin/python
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 PLATFORM ?= egl
 
-.PHONY: setup build report test test-egl test-osmesa bench stubs lint fuzz clean
+.PHONY: setup build report test test-egl test-osmesa bench stubs lint fuzz sanitize clean
 FUZZ_SECONDS ?= 60
 
 setup:
@@ -20,6 +20,7 @@ report: setup
 test: setup
 	$(MAKE) --no-print-directory lint test-egl test-osmesa
 	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=30
+	$(MAKE) --no-print-directory sanitize
 
 # The whole suite on EGL, then everything that draws with OpenGL again on OSMesa.
 test-egl:
@@ -35,6 +36,10 @@ bench: setup
 
 stubs: build
 	$(PY) -m nanobind.stubgen -q -m cpu_renderer._core -o cpu_renderer/_core.pyi
+
+# The whole suite against an ASan + UBSan build of the extension (scripts/sanitize.sh): part of `make test`.
+sanitize: setup
+	bash scripts/sanitize.sh -n $(JOBS)
 
 # atheris on the OFF parser, the PPM reader and the scene loader, each for FUZZ_SECONDS (see fuzz/README.md).
 fuzz:

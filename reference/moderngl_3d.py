@@ -109,9 +109,26 @@ smooth out float s_view_z;
 smooth out vec3 s_normal;
 smooth out vec3 s_position;
 flat out int behind_eye;
+// The original primitive, for noperspective values computed in the fragment shader: Mesa's clipper computes
+// them at new vertices with a screen-space parameter that is 0/0 (NaN) when two ends share x/w.
+flat out vec2 corner_window[3];
+flat out vec3 corner_color[3];
+flat out float corner_view_z[3];
+flat out vec3 corner_normal[3];
+flat out vec3 corner_position[3];
+uniform vec2 viewport_size;
 void main() {{
     bool behind = false;
     for (int i = 0; i < {count}; ++i) behind = behind || gl_in[i].gl_Position.w <= 0.0;
+    for (int i = 0; i < 3; ++i) {{
+        int k = min(i, {count} - 1);
+        vec4 clip = gl_in[k].gl_Position;
+        corner_window[i] = (clip.xy / clip.w * 0.5 + 0.5) * viewport_size;
+        corner_color[i] = vs_color[k];
+        corner_view_z[i] = vs_view_z[k];
+        corner_normal[i] = vs_normal[k];
+        corner_position[i] = vs_position[k];
+    }}
     for (int i = 0; i < {count}; ++i) {{
         gl_Position = gl_in[i].gl_Position;
         gl_PrimitiveID = gl_PrimitiveIDIn;
@@ -150,6 +167,12 @@ noperspective in float v_view_z;
 smooth in vec3 s_color;
 smooth in float s_view_z;
 flat in int behind_eye;
+flat in vec2 corner_window[3];
+flat in vec3 corner_color[3];
+flat in float corner_view_z[3];
+flat in vec3 corner_normal[3];
+flat in vec3 corner_position[3];
+uniform bool is_triangle;
 uniform bool perspective;  // the CPU interpolates perspective-correctly: GL's smooth varyings
 uniform bool window_depth; // the CPU tests GL's own window z
 layout(location = 0) out vec4 f_color;
@@ -172,18 +195,38 @@ vec3 gouraud(vec3 p, vec3 n, vec3 c) {
     return clamp(shading.x * c + shading.y * diffuse * c + shading.z * specular * light_color / 255.0, 0.0, 255.0);
 }
 
+// Screen-space barycentric weights of this fragment's centre in the original triangle: the noperspective
+// interpolation, independent of how the clipper cut the triangle.
+vec3 screen_weights() {
+    vec2 a = corner_window[0], b = corner_window[1], c = corner_window[2], p = gl_FragCoord.xy;
+    float area = (b.x - a.x) * (c.y - a.y) - (c.x - a.x) * (b.y - a.y);
+    float w1 = ((p.x - a.x) * (c.y - a.y) - (c.x - a.x) * (p.y - a.y)) / area;
+    float w2 = ((b.x - a.x) * (p.y - a.y) - (p.x - a.x) * (b.y - a.y)) / area;
+    return vec3(1.0 - w1 - w2, w1, w2);
+}
+
 void main() {
     bool smooth_varyings = perspective || behind_eye != 0;
     vec3 color = smooth_varyings ? s_color : v_color;
+    float noperspective_z = v_view_z;
+    vec3 noperspective_normal = v_normal;
+    vec3 noperspective_position = v_position;
+    if (is_triangle && !smooth_varyings) {
+        vec3 w = screen_weights();
+        color = w.x * corner_color[0] + w.y * corner_color[1] + w.z * corner_color[2];
+        noperspective_z = w.x * corner_view_z[0] + w.y * corner_view_z[1] + w.z * corner_view_z[2];
+        noperspective_normal = w.x * corner_normal[0] + w.y * corner_normal[1] + w.z * corner_normal[2];
+        noperspective_position = w.x * corner_position[0] + w.y * corner_position[1] + w.z * corner_position[2];
+    }
     if (per_fragment) {
         // The material colour was passed through; the lab's model is evaluated here, on the CPU's rounding of
         // the interpolated material (its colour type holds integers).
         vec3 material = floor(color * 255.0 + 0.5);
-        vec3 n = safe_normalize(smooth_varyings ? s_normal : v_normal);
-        vec3 p = smooth_varyings ? s_position : v_position;
+        vec3 n = safe_normalize(smooth_varyings ? s_normal : noperspective_normal);
+        vec3 p = smooth_varyings ? s_position : noperspective_position;
         color = gouraud(p, n, material) / 255.0;
     }
-    float view_z = smooth_varyings ? s_view_z : v_view_z;
+    float view_z = smooth_varyings ? s_view_z : noperspective_z;
     f_color = vec4(color, 1.0);
     f_primitive = gl_PrimitiveID + primitive_offset + 1;
     if (window_depth) {
@@ -321,6 +364,7 @@ def render_3d(
                 if name in program:
                     program[name].value = lit and knobs.shading == "fragment"  # type: ignore[union-attr]
             program["use_clip"].value = clip is not None  # type: ignore[union-attr]
+            program["is_triangle"].value = mode == moderngl.TRIANGLES  # type: ignore[union-attr]
             vao.render(mode)
 
         draw(
@@ -391,6 +435,7 @@ def set_uniforms(
         "eye": tuple(eye),
         "projection": tuple(projection_matrix(scene.camera, scene.width, scene.height).T.reshape(-1)),
         "viewport": (float(scene.width), float(scene.height)),
+        "viewport_size": (float(scene.width), float(scene.height)),
         "orthographic": scene.camera.projection == "orthographic",
         "depth_range": (scene.camera.near, scene.camera.far),
         "perspective": knobs.interpolation_for(scene.interpolation) == "perspective",

@@ -23,6 +23,7 @@ tar --exclude=./.venv --exclude=./.venv-asan --exclude=./build --exclude=./.cach
 cp "$tree"/wheel/cpu_renderer/_core*.so "$tree/cpu_renderer/"
 rm -rf "$tree/wheel"
 export CROSSCHECK_CGAL_MESHES="$REPO/.cache/cgal/meshes"
+export PYTHONPATH="$tree"  # external candidate programs the tests start import the sanitized package too
 export LD_PRELOAD="$(gcc -print-file-name=libasan.so) $(gcc -print-file-name=libubsan.so)"
 # Reports go to files: a halted test process cannot hand pytest what it wrote to its captured stderr.
 export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:halt_on_error=1:log_path=$tree/asan"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import numpy as np
 import pytest
@@ -81,3 +82,22 @@ def test_projection_clipping_changes_which_pixels_are_drawn_never_their_values()
     # Equal up to rounding: the values at each new vertex are computed at its integer pixel.
     assert np.abs(full_rgb[both].astype(int) - cut_rgb[both]).max() <= 1
     assert np.abs(full_z[both] - cut_z[both]).max() <= 1e-5 * full_z[both].max()
+
+
+@pytest.mark.gl
+def test_projection_clipping_where_two_ends_share_x_over_w(moderngl_renderer: Any) -> None:
+    # Found by the property tests: clipped at the viewport's right and bottom, an edge whose ends have equal
+    # x/w made Mesa's noperspective varyings 0/0 (NaN), so GL's depth test dropped nearly all the triangle.
+    # The reference now interpolates noperspective values from the original triangle, and so does the CPU.
+    from cpu_renderer.options import MODES
+    from cpu_renderer.render import render_scene
+    from scenes.model import CameraSpec, Scene, Triangle3D
+
+    triangle = Triangle3D(((1.0, 0.0, 1.0), (0.0, 0.0, 2.0), (0.0, 1.0, 1.0)), ((0, 0, 0),) * 3, True)
+    scene = Scene(name="x/w", stage="projection", size=(40, 40), triangles_3d=(triangle,),
+                  camera=CameraSpec(fov_y=60.0, near=0.5))  # fmt: skip
+    for knobs in (MODES["lab"], MODES["gl-exact"]):
+        cpu, gl = render_scene(scene, knobs), moderngl_renderer.render(scene, knobs)
+        assert (gl.primitive_id == 0).sum() > 350 and np.isfinite(gl.depth[gl.primitive_id == 0]).all()
+        assert (cpu.primitive_id == 0).sum() > 350
+    assert np.array_equal(cpu.primitive_id, gl.primitive_id)  # gl-exact

@@ -23,14 +23,18 @@ clip_space_vertex interpolate(float t, const clip_space_vertex& out, const clip_
     for (int i = 0; i < 4; ++i) dst.pos[i] = linterp(t, out.pos[i], in.pos[i]);
     float t_attr = t;
     if (noperspective) {
-        // The screen-space parameter, from x (or y when x is equal) divided by w.
+        // The screen-space parameter along the edge, from x or y divided by w. Mesa takes x whenever the clip
+        // x differ, and divides 0 by 0 when x/w happen to be equal (NaN varyings; the GL reference therefore
+        // interpolates noperspective values itself): the axis where the projected ends are further apart is
+        // taken here, and the 3D parameter when they project to one point.
+        float best = 0.0f;
         for (int k = 0; k < 2; ++k) {
-            if (in.pos[k] != out.pos[k]) {
-                const float in_coord = in.pos[k] / in.pos[3];
-                const float out_coord = out.pos[k] / out.pos[3];
-                const float dst_coord = dst.pos[k] / dst.pos[3];
-                t_attr = (dst_coord - out_coord) / (in_coord - out_coord);
-                break;
+            const float in_coord = in.pos[k] / in.pos[3];
+            const float out_coord = out.pos[k] / out.pos[3];
+            const float span = in_coord - out_coord;
+            if (std::fabs(span) > best) {
+                best = std::fabs(span);
+                t_attr = (dst.pos[k] / dst.pos[3] - out_coord) / span;
             }
         }
     }

@@ -29,7 +29,8 @@ struct viewport_transform {
 // The clipper's output: a convex polygon, emitted as triangles (poly[i-1], poly[i], poly[0]) for i = 2..n-1
 // (the provoking vertex last, GL's default). Empty when the triangle lies outside. `noperspective`
 // interpolates the varyings in screen space at new vertices (GL's noperspective qualifier), else with the
-// clip-space parameter (smooth).
+// clip-space parameter (smooth). Positions follow Mesa exactly; the screen-space parameter of noperspective
+// varyings avoids Mesa's 0/0 (see interpolate()).
 std::vector<clip_space_vertex> clip_triangle_like_mesa(const clip_space_vertex v[3], bool noperspective);
 
 // The clip mask of one vertex: bit i set when it is outside Mesa's plane i: x <= w, -w <= x, y <= w,
