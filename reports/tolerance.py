@@ -26,6 +26,9 @@ STAGE_DEFAULTS: dict[str, Tolerance] = {
     "projection": Tolerance("edge", 1, "as zbuffer; GL's float32 transform may floor a vertex differently"),
     "shading": Tolerance("edge", 1, "Gouraud colours in GLSL float32 vs C++ double: 1 LSB of rounding"),
     "mesh": Tolerance("edge", 1, "as shading; many small triangles make most differences edge pixels"),
+    # Each extreme decides its outcome in its description; where it is GL's, the 3D stages' model applies: edge
+    # pixels excused (the lab's Bresenham edges), colours within 1 LSB, lines at 2 as for the lines stage.
+    "extremes": Tolerance("edge", 2, "as the 3D stages; lines' alpha as the lines stage (the outcome: GL's)"),
 }
 
 # Depth: both sides interpolate the lab's view z in screen space between the same snapped vertices; GL does

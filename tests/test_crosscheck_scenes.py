@@ -39,7 +39,9 @@ def test_crosscheck_against_pyrender(path: Any, pyrender_renderer: Any) -> None:
         result = compare(*silhouettes(cpu, reference), "pyrender", scene, SILHOUETTE_TOLERANCE, None, math.inf)
         # Depth in the same units: the true depth against the lab's screen-space view z agree to a few percent
         # on the median pixel (the lab's error grows with a triangle's depth range; see SILHOUETTE_TOLERANCE).
-        assert result.depth is not None and result.depth.compared > 0.5 * (cpu.primitive_id >= 0).sum()
+        assert result.depth is not None
+        if scene.stage != "extremes":  # where GL draws what the lab draws, both depths are there to compare
+            assert result.depth.compared > 0.5 * (cpu.primitive_id >= 0).sum()
         if scene.stage in ("shading", "mesh"):  # fine triangles: small depth range each
             assert float(np.nanmedian(result.depth.error_map)) < PYRENDER_MEDIAN_DEPTH_ERROR
     else:
