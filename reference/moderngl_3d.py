@@ -117,9 +117,12 @@ flat out float corner_view_z[3];
 flat out vec3 corner_normal[3];
 flat out vec3 corner_position[3];
 uniform vec2 viewport_size;
+uniform float eye_margin;
 void main() {{
     bool behind = false;
-    for (int i = 0; i < {count}; ++i) behind = behind || gl_in[i].gl_Position.w <= 0.0;
+    // Nearer the eye plane than 1/1000 of the near distance counts as behind it (as the CPU renderer counts it):
+    // such a vertex projects to no usable window position.
+    for (int i = 0; i < {count}; ++i) behind = behind || gl_in[i].gl_Position.w <= eye_margin;
     for (int i = 0; i < 3; ++i) {{
         int k = min(i, {count} - 1);
         vec4 clip = gl_in[k].gl_Position;
@@ -436,6 +439,7 @@ def set_uniforms(
         "projection": tuple(projection_matrix(scene.camera, scene.width, scene.height).T.reshape(-1)),
         "viewport": (float(scene.width), float(scene.height)),
         "viewport_size": (float(scene.width), float(scene.height)),
+        "eye_margin": 1e-3 * scene.camera.near,
         "orthographic": scene.camera.projection == "orthographic",
         "depth_range": (scene.camera.near, scene.camera.far),
         "perspective": knobs.interpolation_for(scene.interpolation) == "perspective",

@@ -2,10 +2,12 @@
 order does not matter, lines are symmetric, and clipping never changes what is drawn inside the image.
 
 The half-space rasterizer clips as GL (Mesa) does, in float32 at the viewport: a vertex the clipper makes lies
-on the original edge only to float precision, so where clipping happens its coverage may move by a pixel along
-the clipped edges, exactly as llvmpipe's does. There the properties hold up to those pixels."""
+on the original edge only to float precision, so where clipping happens the pixel centres lying exactly on an
+edge (fill-rule ties) may go either way, exactly as llvmpipe's do. There the properties hold but for those."""
 
 from __future__ import annotations
+
+import math
 
 import numpy as np
 from hypothesis import given, settings
@@ -25,11 +27,25 @@ def inside(tri: tuple, side: int) -> bool:
     return all(0 <= x < side and 0 <= y < side for x, y in tri)
 
 
-def agree(a: np.ndarray, b: np.ndarray, exact: bool) -> bool:
-    """Equal, or (GL's float clipping) different on at most a few pixels next to the drawn region's edge."""
-    if exact:
+def agree(a: np.ndarray, b: np.ndarray, exact: bool, tri: tuple | None = None, shift: int = 0) -> bool:
+    """Equal; or (GL's float clipping) different only on pixel centres lying on one of the triangle's edge
+    lines, whose fill-rule tie the clipper's float rounding may break either way."""
+    if exact or tri is None:
         return bool(np.array_equal(a, b))
-    return int((a ^ b).sum()) <= 3
+    ys, xs = np.nonzero(a ^ b)
+    # The clipper's float32 (24-bit mantissa) puts a new vertex within a few ulps of the edge: about 1e-6 of the
+    # largest coordinate, plus a little for the snapping of what is near the image.
+    tolerance = 1e-6 * max(abs(v) for p in tri for v in p) + 1e-3
+    for x, y in zip(xs, ys, strict=True):
+        px, py = x - shift, y - shift  # the lab's pixel centres are integer points
+        on_edge = False
+        for (x0, y0), (x1, y1) in ((tri[0], tri[1]), (tri[1], tri[2]), (tri[2], tri[0])):
+            length = math.hypot(x1 - x0, y1 - y0)
+            if length and abs((x1 - x0) * (py - y0) - (y1 - y0) * (px - x0)) / length < tolerance:
+                on_edge = True
+        if not on_edge:
+            return False
+    return True
 
 
 def covered(tri: tuple, raster: cr.RasterMode, side: int = SIDE) -> np.ndarray:
@@ -47,9 +63,9 @@ def test_raster_triangle_never_writes_outside_and_ignores_vertex_order(tri: tupl
     exact = raster == cr.RasterMode.LAB or inside(tri, SIDE)
     big = covered(tuple((x + 5, y + 5) for x, y in tri), raster, SIDE + 10)
     inner = covered(tri, raster)
-    assert agree(big[5:-5, 5:-5], inner, exact)  # the same pixels, wherever the image's border lies
+    assert agree(big[5:-5, 5:-5], inner, exact, tri)  # the same pixels, wherever the image's border lies
     for order in ((1, 2, 0), (2, 0, 1), (0, 2, 1), (2, 1, 0), (1, 0, 2)):
-        assert agree(covered(tuple(tri[i] for i in order), raster), inner, exact), order
+        assert agree(covered(tuple(tri[i] for i in order), raster), inner, exact, tri), order
 
 
 @settings(max_examples=100, deadline=None)
@@ -58,7 +74,7 @@ def test_raster_far_vertices_do_not_change_the_pixels_inside(tri: tuple, raster:
     # A vertex up to a million pixels away: the part inside the image is drawn as in a larger image.
     drawn = covered(tri, raster)
     wider = covered(tuple((x + 20, y + 20) for x, y in tri), raster, SIDE + 40)[20:-20, 20:-20]
-    assert agree(drawn, wider, raster == cr.RasterMode.LAB)
+    assert agree(drawn, wider, raster == cr.RasterMode.LAB, tri)
 
 
 @settings(max_examples=150, deadline=None)

@@ -49,7 +49,7 @@ void render_engine::clip(std::vector<clip_vertex>& polygon, bool perspective_fil
     if (inside) return;
     const clip_vertex original[3] = {polygon[0], polygon[1], polygon[2]};
     bool in_front = true;
-    for (const clip_vertex& v : original) in_front = in_front && v.view.z > 0.0;
+    for (const clip_vertex& v : original) in_front = in_front && v.view.z > eye_margin();
     in_front = in_front || camera_.projection == projection_kind::orthographic;
     double sx[3] = {}, sy[3] = {}, area = 0.0;
     if (in_front) {
@@ -239,7 +239,8 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
         // interpolated perspective-correctly, as GL's smooth varyings (the reference does the same).
         bool behind_eye = false;
         for (const clip_vertex& v : polygon)
-            behind_eye = behind_eye || (camera_.projection == projection_kind::perspective && !(v.view.z > 0.0));
+            behind_eye =
+                behind_eye || (camera_.projection == projection_kind::perspective && !(v.view.z > eye_margin()));
         const triangle_fill fill = behind_eye ? triangle_fill::perspective : options_.fill;
         clip(polygon, fill == triangle_fill::perspective);
         outline_.clear();
@@ -285,7 +286,7 @@ void render_engine::render_halfspace(image_drawable_zbuffer& im, const std::vect
         v[k] = {{pos[0], pos[1], pos[2], pos[3]},
                 {float(a.r), float(a.g), float(a.b), float(a.z), float(a.n[0]), float(a.n[1]), float(a.n[2]),
                  float(a.p[0]), float(a.p[1]), float(a.p[2])}};
-        behind_eye = behind_eye || !(pos[3] > 0.0f);
+        behind_eye = behind_eye || !(pos[3] > static_cast<float>(eye_margin()));
     }
     const triangle_fill fill = behind_eye ? triangle_fill::perspective : options_.fill;
     std::vector<float> window;
@@ -339,8 +340,8 @@ void render_engine::render_lines(image_drawable_zbuffer& im, const double* posit
         }
         // As for triangles: a clipped end takes the values of the screen-space interpolation along the whole
         // segment at its projection, when both ends are in front of the camera.
-        const bool in_front =
-            camera_.projection == projection_kind::orthographic || (ends[0].view.z > 0.0 && ends[1].view.z > 0.0);
+        const bool in_front = camera_.projection == projection_kind::orthographic ||
+                              (ends[0].view.z > eye_margin() && ends[1].view.z > eye_margin());
         const auto at = [&](double t) {
             const v3 p = ends[0].view + (ends[1].view - ends[0].view) * t;
             double s = t;

@@ -81,6 +81,10 @@ private:
     using clip_vertex = render_engine_clip_vertex;
     void clip(std::vector<clip_vertex>& polygon, bool perspective_fill) const;
     void render_halfspace(image_drawable_zbuffer& im, const std::vector<clip_vertex>& triangle, std::int32_t id);
+    // A vertex nearer the eye plane than this (in view z) has no usable screen-space image: it projects more than
+    // a thousand times further than a vertex on the near plane, up to infinity. Its triangle is interpolated
+    // perspective-correctly, as one with a vertex behind the camera (the GL reference applies the same margin).
+    double eye_margin() const { return 1e-3 * camera_.near; }
     struct screen_point {
         double x, y;  // the lab's pixel frame: integers are pixel centres
     };
