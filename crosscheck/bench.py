@@ -214,7 +214,7 @@ def cgal_points(scenes: list[dict[str, Any]], paths: list[Path]) -> list[dict[st
 
 def run_bench(paths: list[Path], platform: str, repeats: int, sizes: tuple[int, ...],
               combinations: tuple[RenderKnobs, ...] = COMBINATIONS,
-              on_scene: Callable[[str], None] | None = None) -> dict[str, Any]:  # fmt: skip
+              on_scene: Callable[[str], None] | None = None, depth: bool = True) -> dict[str, Any]:  # fmt: skip
     from reference.moderngl_renderer import ModernGLRenderer
 
     reference = ModernGLRenderer(platform)
@@ -234,6 +234,66 @@ def run_bench(paths: list[Path], platform: str, repeats: int, sizes: tuple[int, 
             "stages": stage_summary(scenes, combinations),
             "cost_curve": curve,
             "cgal_points": cgal_points(scenes, paths),
+            "depth_precision": depth_precision(reference) if depth else [],
         }
     finally:
         reference.release()
+
+
+# The depth-precision study: two parallel squares filling the view, DEPTH_SEPARATION apart, at each distance,
+# near = 0.01; the share of pixels where the nearer one wins, drawn in either order, per depth setting.
+DEPTH_DISTANCES = (1.0, 3.0, 10.0, 30.0, 100.0, 300.0, 1000.0)
+DEPTH_SEPARATION = 0.01
+DEPTH_SETTINGS: tuple[RenderKnobs, ...] = tuple(
+    RenderKnobs(depth=depth, depth_format=fmt, scalar=scalar)
+    for depth in ("view_z", "window_z")
+    for fmt in ("float", "unorm24")
+    for scalar in ("double", "float")
+)
+
+
+def _square_pair(distance: float, near_first: bool) -> Scene:
+    from scenes.model import Triangle3D
+
+    def square(z: float, colour: tuple[int, int, int]) -> tuple[Triangle3D, Triangle3D]:
+        # Slightly tilted so that depth varies across the image, as on real surfaces.
+        h = 2.0 * z
+        a, b, c, d = (-h, -h, z), (h, -h, z * 1.001), (h, h, z * 1.002), (-h, h, z * 1.001)
+        return (Triangle3D((a, b, c), (colour,) * 3, True), Triangle3D((a, c, d), (colour,) * 3, True))
+
+    near_pair = square(distance, (220, 60, 60))
+    far_pair = square(distance + DEPTH_SEPARATION, (60, 60, 220))
+    triangles = (*near_pair, *far_pair) if near_first else (*far_pair, *near_pair)
+    return Scene(
+        name=f"depth {distance}", stage="extremes", size=(64, 64), triangles_3d=triangles,
+        camera=CameraSpec(fov_y=60.0, near=0.01, far=2.0 * distance + 1.0),
+    )  # fmt: skip
+
+
+def depth_precision(reference: Any) -> list[dict[str, Any]]:
+    """Per setting and distance, the share of pixels where the nearer square wins (CPU), and GL's with its
+    closest setting (the reference writes view z to its 24-bit buffer, or keeps its own window z)."""
+    rows = []
+    for knobs in DEPTH_SETTINGS:
+        for distance in DEPTH_DISTANCES:
+            shares = []
+            gl_shares = []
+            for near_first in (True, False):
+                scene = _square_pair(distance, near_first)
+                near_ids = (0, 1) if near_first else (2, 3)
+                cpu = render_scene(scene, knobs).primitive_id
+                assert cpu is not None  # the CPU renderer always reports its primitives
+                shares.append(float(np.isin(cpu, near_ids).mean()))
+                if knobs.scalar == "double":
+                    gl = reference.render(scene, knobs).primitive_id
+                    gl_shares.append(float(np.isin(gl, near_ids).mean()))
+            rows.append(
+                {
+                    "setting": f"{knobs.depth}/{knobs.depth_format}/{knobs.scalar}",
+                    "knobs": knobs.as_dict(),
+                    "distance": distance,
+                    "cpu_correct": min(shares),
+                    "gl_correct": min(gl_shares) if gl_shares else None,
+                }
+            )
+    return rows

@@ -73,6 +73,26 @@ def cost_chart(points: list[dict[str, Any]], cgal: list[dict[str, Any]] | None =
     return _svg(figure)
 
 
+def depth_chart(rows: list[dict[str, Any]]) -> str:
+    """Share of correctly ordered pixels against distance, one line per depth setting, GL dashed."""
+    figure, axes = plt.subplots(figsize=(6.4, 4.0))
+    for setting in dict.fromkeys(r["setting"] for r in rows):
+        mine = sorted((r for r in rows if r["setting"] == setting), key=lambda r: r["distance"])
+        (line,) = axes.plot([r["distance"] for r in mine], [100 * r["cpu_correct"] for r in mine], marker="o",
+                            markersize=3, label=f"cpu {setting}")  # fmt: skip
+        if mine[0]["gl_correct"] is not None:
+            axes.plot([r["distance"] for r in mine], [100 * r["gl_correct"] for r in mine], linestyle="--",
+                      color=line.get_color(), linewidth=1, label=f"moderngl, {setting.rsplit('/', 1)[0]}")  # fmt: skip
+    axes.set_xscale("log")
+    axes.set_ylim(-5, 105)
+    axes.set_xlabel("distance (near = 0.01; the squares 0.01 apart)")
+    axes.set_ylabel("pixels where the nearer square wins (%)")
+    axes.set_title("depth precision: z-fighting")
+    axes.grid(True, which="both", alpha=0.25)
+    axes.legend(fontsize=6, ncol=2)
+    return _svg(figure)
+
+
 def write_trade_page(bench: dict[str, Any], out_dir: Path) -> Path:
     """Write DIR/bench.json and DIR/trade.html."""
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -87,6 +107,7 @@ def write_trade_page(bench: dict[str, Any], out_dir: Path) -> Path:
             charts=charts,
             cost=cost_chart(bench["cost_curve"], bench.get("cgal_points")) if bench["cost_curve"] else None,
             headline=headline,
+            depth=depth_chart(bench["depth_precision"]) if bench.get("depth_precision") else None,
             gl_line=_gl_line(bench["gl"]),
         )
     )

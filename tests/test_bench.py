@@ -62,3 +62,17 @@ def test_bench_takes_the_knobs_to_narrow_the_combinations(tmp_path: Path) -> Non
     rows = json.loads((tmp_path / "b" / "bench.json").read_text())["scenes"][0]["rows"]
     expected = ["halfspace/4 perspective", "halfspace/8 perspective", "halfspace/16 perspective"]
     assert [r["label"] for r in rows] == [*expected, "halfspace/8 perspective per-fragment"]
+
+
+@pytest.mark.gl
+def test_bench_depth_precision_shows_view_z_holding_and_window_z_fighting(moderngl_renderer: object) -> None:
+    from crosscheck.bench import depth_precision
+
+    rows = {(r["setting"], r["distance"]): r for r in depth_precision(moderngl_renderer)}
+    # The lab's view z is linear in depth: squares 0.01 apart stay ordered even 1000 away (near = 0.01).
+    assert rows[("view_z/float/double", 1000.0)]["cpu_correct"] == 1.0
+    assert rows[("view_z/unorm24/double", 1000.0)]["gl_correct"] == 1.0
+    # GL's window z is hyperbolic: with near = 0.01 it orders them at 1 and loses them by 1000.
+    assert rows[("window_z/float/double", 1.0)]["cpu_correct"] == 1.0
+    assert rows[("window_z/float/double", 1000.0)]["cpu_correct"] < 0.5
+    assert rows[("window_z/unorm24/double", 1000.0)]["gl_correct"] < 0.5
