@@ -59,13 +59,13 @@ def test_extremes_api_non_finite_and_out_of_range_name_the_vertex_and_face() -> 
 
 
 def test_extremes_api_bad_camera_and_shading_values() -> None:
-    with pytest.raises(ValueError, match="camera.fov_y must be in"):
+    with pytest.raises(ValueError, match=r"camera\.fov_y must be in"):
         cr.Camera(fov_y=180.0)
-    with pytest.raises(ValueError, match="camera.far must be finite and greater than near"):
+    with pytest.raises(ValueError, match=r"camera\.far must be finite and greater than near"):
         cr.Camera(near=1.0, far=float("nan"))
     with pytest.raises(ValueError, match="shading parameters must be finite"):
         cr.ShadingParameters(0.2, float("inf"), 0.0, 1.0)
-    with pytest.raises(ValueError, match="subpixel_bits must be in 0..16"):
+    with pytest.raises(ValueError, match=r"subpixel_bits must be in 0\.\.16"):
         cr.RenderOptions(subpixel_bits=40)
 
 
