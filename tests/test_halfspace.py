@@ -122,7 +122,7 @@ def _gl_coverage(ctx: Any, program: Any, fbo: Any, window: np.ndarray) -> np.nda
     return np.asarray(ids[::-1] > 0)
 
 
-TRIANGLE_SCENES = library_paths(["triangles", "interpolation", "zbuffer", "projection", "shading", "mesh"])
+TRIANGLE_SCENES = library_paths(["triangles", "interpolation", "zbuffer", "projection", "shading", "mesh", "extremes"])
 
 
 @pytest.mark.gl
@@ -134,6 +134,8 @@ def test_halfspace_gl_exact_library_has_no_coverage_difference(path: Any, modern
     result = compare(cpu, gl, "moderngl", scene, tolerance_for(scene, knobs))
     assert result.passed, result.verdict_reason
     assert result.tolerance.model == "coverage"
+    if scene.stage == "extremes":
+        assert result.classes["coverage"] == 0
     # Lines stay the lab's Bresenham segments; every triangle pixel shows the same primitive on both sides.
-    if not scene.lines_3d:
+    if not scene.lines_3d and scene.stage != "extremes":
         assert result.classes["coverage"] == result.classes["edge"] == result.classes["depth_order"] == 0

@@ -88,6 +88,13 @@ Edit = Callable[[str], str]
         (VALID, lambda t: t.replace("[-1, -1, 0]", "[-1, -1, nan]"), r"vertices\[0\]\[2\]: expected a finite"),
         (VALID, lambda t: t.replace("[-1, -1, 0]", '[-1, -1, "z"]'), r"vertices\[0\]\[2\]: expected a number"),
         (VALID, lambda t: t.replace("[-1, -1, 0]", "[-1, -1, 1e30]"), r"vertices\[0\]\[2\]: expected a finite"),
+        (
+            VALID,
+            lambda t: t.replace(
+                "color = [10, 20, 30]", "color = [10, 20, 30]\nnormals = [[0, 0, nan], [0, 0, 1], [0, 0, 1]]"
+            ),
+            r"triangles\[0\].normals\[0\]\[2\]: expected a finite",
+        ),
         (VALID, lambda t: t + "[light]\nposition = [0, 0, 0]\n", r"shading: \[shading\] and \[light\] go together"),
         (VALID, lambda t: t.replace("[scene]", "[scene]\ncull_back_faces = 1"), r"cull_back_faces: expected true"),
         (MESH, lambda t: t.replace("tetra.off", "missing.off"), r"meshes\[0\].file: no such mesh file"),
