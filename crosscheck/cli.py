@@ -219,12 +219,20 @@ def command_render(args: argparse.Namespace) -> int:
     elif args.renderer == "moderngl":
         from reference.moderngl_renderer import ModernGLRenderer
 
-        frame = ModernGLRenderer(args.platform).render(scene, _knobs(args))
+        gl = ModernGLRenderer(args.platform)
+        try:
+            frame = gl.render(scene, _knobs(args))
+        finally:
+            gl.release()
     else:
         os.environ["PYOPENGL_PLATFORM"] = args.platform
         from reference.pyrender_renderer import PyrenderRenderer
 
-        frame = PyrenderRenderer(args.platform).render(scene)
+        second = PyrenderRenderer(args.platform)
+        try:
+            frame = second.render(scene)
+        finally:
+            second.release()
     save_image(frame.color, args.output)
     console.print(f"{scene.id}: {args.renderer} → {args.output}")
     return EXIT_PASS

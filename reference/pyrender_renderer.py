@@ -217,9 +217,25 @@ class PyrenderRenderer:
         )
 
     def release(self) -> None:
-        if self._renderer is not None:
+        if self._renderer is None:
+            return
+        platform = getattr(self._renderer, "_platform", None)
+        display = getattr(platform, "_egl_display", None)
+        if display is not None:
+            # pyrender's own delete() ends with eglTerminate on the default display, which moderngl's EGL
+            # contexts share: every GL context of the process made after it fails. Free its GL objects and
+            # destroy its context only.
+            from OpenGL.EGL import EGL_NO_CONTEXT, EGL_NO_SURFACE, eglDestroyContext, eglMakeCurrent
+
+            platform.make_current()
+            self._renderer._renderer.delete()
+            eglMakeCurrent(display, EGL_NO_SURFACE, EGL_NO_SURFACE, EGL_NO_CONTEXT)
+            eglDestroyContext(display, platform._egl_context)
+            platform._egl_context = None
+            platform._egl_display = None  # so that the renderer's __del__ terminates nothing either
+        else:
             self._renderer.delete()
-            self._renderer = None
+        self._renderer = None
 
 
 _MESH_CODE = 2**24 - 2  # the segmentation code of the mesh node (the largest that fits in RGB)

@@ -43,7 +43,7 @@ def test_bench_writes_bench_json_and_the_trade_page(tmp_path: Path) -> None:
         "cpu lab barycentric", "cpu halfspace/8 barycentric", "moderngl (llvmpipe)"
     }  # fmt: skip
     page = (tmp_path / "trade.html").read_text()
-    assert page.count("<svg") == 2 and "Pareto" in page  # the zbuffer chart and the cost curve, inlined
+    assert page.count("<svg") == 3 and "Pareto" in page  # the zbuffer chart, the cost curve, depth precision
 
 
 def test_bench_rejects_bad_sizes(capsys: pytest.CaptureFixture[str]) -> None:
