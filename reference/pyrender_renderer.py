@@ -8,6 +8,7 @@ nearer the orthographic camera than the one drawn before it, which reproduces th
 
 from __future__ import annotations
 
+import contextlib
 import os
 import sys
 import time
@@ -216,10 +217,15 @@ class PyrenderRenderer:
             timings={"render": draw_time},
         )
 
+    def __del__(self) -> None:
+        # A renderer dropped without release() (a run's worker) must not let pyrender's __del__ end the display.
+        with contextlib.suppress(Exception):  # at interpreter shutdown the modules may be gone already
+            self.release()
+
     def release(self) -> None:
         if self._renderer is None:
             return
-        platform = getattr(self._renderer, "_platform", None)
+        platform: Any = getattr(self._renderer, "_platform", None)
         display = getattr(platform, "_egl_display", None)
         if display is not None:
             # pyrender's own delete() ends with eglTerminate on the default display, which moderngl's EGL
