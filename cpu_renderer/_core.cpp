@@ -6,6 +6,7 @@
 #include <nanobind/stl/array.h>
 #include <nanobind/stl/optional.h>
 #include <nanobind/stl/pair.h>
+#include <nanobind/stl/shared_ptr.h>
 #include <nanobind/stl/string.h>
 #include <nanobind/stl/tuple.h>
 #include <nanobind/stl/vector.h>
@@ -19,9 +20,11 @@
 #include <stdexcept>
 #include <string>
 #include <tuple>
+#include <type_traits>
 
 #include "core/algorithm.hpp"
 #include "core/color.hpp"
+#include "core/fragment_program.hpp"
 #include "core/image.hpp"
 #include "core/image_drawable.hpp"
 #include "core/math.hpp"
@@ -29,6 +32,7 @@
 #include "core/projection.hpp"
 #include "core/render_engine.hpp"
 #include "core/shading.hpp"
+#include "core/texture.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;
@@ -64,6 +68,8 @@ using positions_in = nb::ndarray<const double, nb::shape<-1, 3>, nb::c_contig, n
 using colors_in = nb::ndarray<const std::uint8_t, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 using faces_in = nb::ndarray<const std::int32_t, nb::shape<-1, 3>, nb::c_contig, nb::device::cpu>;
 using segments_in = nb::ndarray<const double, nb::shape<-1, 2, 3>, nb::c_contig, nb::device::cpu>;
+using uvs_in = nb::ndarray<const double, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
+using texels_in = nb::ndarray<const std::uint8_t, nb::shape<-1, -1, 3>, nb::c_contig, nb::device::cpu>;
 using segment_colors_in = nb::ndarray<const std::uint8_t, nb::shape<-1, 2, 3>, nb::c_contig, nb::device::cpu>;
 
 v3 to_v3(const std::array<double, 3>& p) {
@@ -281,6 +287,85 @@ NB_MODULE(_core, m) {
             },
             nb::rv_policy::reference_internal, "The colour buffer as a writable uint8 [H, W, 3] view (no copy).");
 
+    m.def(
+        "interpolate",
+        [](const std::string& name, const rgb& c0, const rgb& c1, double alpha, int bands, double silhouette) {
+            program_settings settings;
+            settings.kind = interpolator_from_name(name);
+            settings.bands = bands;
+            settings.silhouette = silhouette;
+            check_program_settings(settings);
+            const color a = to_color(c0), b = to_color(c1);
+            color out;
+            with_program(settings, [&](const auto& p) {
+                using P = std::decay_t<decltype(p)>;
+                if constexpr (std::is_same_v<P, function_pointer_interpolation> ||
+                              std::is_same_v<P, std_function_interpolation>)
+                    out = p.fragment(a, 1.0);
+                else
+                    out = p(a, b, alpha);
+            });
+            return to_tuple(out);
+        },
+        "name"_a, "c0"_a, "c1"_a, "alpha"_a, "bands"_a = 4, "silhouette"_a = 0.0,
+        "The variant's lab signature: color operator()(c0, c1, alpha).");
+    m.def(
+        "cartoon_color",
+        [](const rgb& c, int bands, double silhouette, double facing) {
+            program_settings settings;
+            settings.bands = bands;
+            settings.silhouette = silhouette;
+            check_program_settings(settings);
+            return to_tuple(cartoon_color(to_color(c), bands, silhouette, facing));
+        },
+        "color"_a, "bands"_a = 4, "silhouette"_a = 0.0, "facing"_a = 1.0,
+        "The cartoon's fragment colour: intensity max(r, g, b) quantised into `bands` (each band at its brightest),\n"
+        "a quarter of the colour where <n, to camera> = facing < silhouette.");
+    m.def(
+        "posterize_color",
+        [](const rgb& c, int bands) {
+            program_settings settings;
+            settings.bands = bands;
+            check_program_settings(settings);
+            return to_tuple(posterize_color(to_color(c), bands));
+        },
+        "color"_a, "bands"_a = 4, "Each channel quantised to `bands` levels 0 .. 255.");
+
+    nb::enum_<texture_filter>(m, "TextureFilter", "GL_NEAREST or GL_LINEAR (no mipmaps).")
+        .value("NEAREST", texture_filter::nearest)
+        .value("LINEAR", texture_filter::linear);
+    nb::enum_<texture_wrap>(m, "TextureWrap", "GL_REPEAT or GL_CLAMP_TO_EDGE.")
+        .value("REPEAT", texture_wrap::repeat)
+        .value("CLAMP_TO_EDGE", texture_wrap::clamp_to_edge);
+    nb::enum_<texture_arithmetic>(m, "TextureArithmetic",
+                                  "GL's formulas in double (EXACT) or llvmpipe's 8-bit fixed-point sampler (LLVMPIPE).")
+        .value("EXACT", texture_arithmetic::exact)
+        .value("LLVMPIPE", texture_arithmetic::llvmpipe);
+    nb::class_<texture>(m, "Texture", "An RGB texture: v = 0 at the image's bottom row, as GL uploads it.")
+        .def(
+            "__init__",
+            [](texture* self, const texels_in& pixels, texture_filter filter, texture_wrap wrap) {
+                const int h = static_cast<int>(pixels.shape(0)), w = static_cast<int>(pixels.shape(1));
+                if (pixels.shape(0) == 0 || pixels.shape(1) == 0 || pixels.shape(0) > std::size_t(max_image_side) ||
+                    pixels.shape(1) > std::size_t(max_image_side))
+                    throw std::invalid_argument("texture: size " + std::to_string(pixels.shape(1)) + "x" +
+                                                std::to_string(pixels.shape(0)) + " outside 1.." +
+                                                std::to_string(max_image_side));
+                image source(w, h);
+                std::copy(pixels.data(), pixels.data() + 3 * std::size_t(w) * h, source.data());
+                new (self) texture(source, filter, wrap);
+            },
+            "pixels"_a.noconvert(), "filter"_a = texture_filter::nearest, "wrap"_a = texture_wrap::repeat,
+            "A copy of pixels uint8 [H, W, 3] (row 0 at the top of the image).")
+        .def_prop_ro("width", &texture::width)
+        .def_prop_ro("height", &texture::height)
+        .def(
+            "sample",
+            [](const texture& t, double u, double v, texture_arithmetic arithmetic) {
+                return to_tuple(t.sample(u, v, arithmetic));
+            },
+            "u"_a, "v"_a, "arithmetic"_a = texture_arithmetic::exact, "The filtered texel at (u, v).");
+
     nb::class_<image_drawable, image>(m, "ImageDrawable",
                                       "An image the lab's lines and triangles are drawn into (lab 2.2.6).")
         .def(nb::init<int, int>(), "width"_a, "height"_a)
@@ -363,6 +448,38 @@ NB_MODULE(_core, m) {
         .def("set_raster", &image_drawable::set_raster, "mode"_a, "subpixel_bits"_a = 8,
              "The rasterizer of triangle() and triangles(): the lab's, or the half-space one with vertices in\n"
              "fixed point of subpixel_bits fractional bits (llvmpipe uses 8).")
+        .def(
+            "set_interpolator",
+            [](image_drawable& im, const std::string& name, int bands, double silhouette, const std::string& dispatch) {
+                program_settings settings;
+                settings.kind = interpolator_from_name(name);
+                settings.bands = bands;
+                settings.silhouette = silhouette;
+                if (dispatch == "inlined")
+                    settings.dispatch = program_dispatch::inlined;
+                else if (dispatch == "function_pointer")
+                    settings.dispatch = program_dispatch::function_pointer;
+                else if (dispatch == "std_function")
+                    settings.dispatch = program_dispatch::std_function;
+                else
+                    throw std::invalid_argument("unknown dispatch '" + dispatch +
+                                                "'; expected inlined, function_pointer or std_function");
+                im.set_program(settings);
+            },
+            "name"_a, "bands"_a = 4, "silhouette"_a = 0.0, "dispatch"_a = "inlined",
+            "The programmable interpolation of every later primitive (lab part 6): linear, step, cartoon or\n"
+            "posterize, compiled into the rasterizer as a template ('inlined'), or reached through a function\n"
+            "pointer or std::function per call (to measure what the template buys).")
+        .def_prop_ro("interpolator",
+                     [](const image_drawable& im) { return std::string(interpolator_name(im.program().kind)); })
+        .def(
+            "set_texture",
+            [](image_drawable& im, std::shared_ptr<texture> tex, texture_arithmetic arithmetic) {
+                im.set_texture(std::move(tex), arithmetic);
+            },
+            "texture"_a.none(), "arithmetic"_a = texture_arithmetic::exact,
+            "The texture later fragments are modulated by (texel x colour / 255), sampled at their interpolated\n"
+            "(u, v); None for none.")
         .def("set_single_precision", &image_drawable::set_single_precision, "single"_a,
              "The scalar knob: triangle set-up and interpolation in float (True) or double (False, the default).")
         .def_prop_ro("single_precision", &image_drawable::single_precision)
@@ -592,7 +709,7 @@ NB_MODULE(_core, m) {
             [](render_engine& engine, image_drawable_zbuffer& im, const positions_in& positions,
                const colors_in& colors, const faces_in& faces, std::optional<positions_in> normals,
                std::optional<colors_in> face_colors, std::optional<shading_parameters> sha,
-               std::optional<light_parameters> light) {
+               std::optional<light_parameters> light, std::optional<uvs_in> uvs) {
                 if (colors.shape(0) != positions.shape(0))
                     throw std::invalid_argument("colors: expected one colour per vertex (" +
                                                 std::to_string(positions.shape(0)) + "), got " +
@@ -606,6 +723,10 @@ NB_MODULE(_core, m) {
                                                 std::to_string(faces.shape(0)) + "), got " +
                                                 std::to_string(face_colors->shape(0)));
                 if (sha && !normals) throw std::invalid_argument("shading needs normals");
+                if (uvs && uvs->shape(0) != positions.shape(0))
+                    throw std::invalid_argument("uvs: expected one (u, v) per vertex (" +
+                                                std::to_string(positions.shape(0)) + "), got " +
+                                                std::to_string(uvs->shape(0)));
                 triangle_arrays arrays;
                 arrays.positions = positions.data();
                 arrays.normals = normals ? normals->data() : nullptr;
@@ -614,6 +735,7 @@ NB_MODULE(_core, m) {
                 arrays.faces = faces.data();
                 arrays.face_count = faces.shape(0);
                 arrays.face_colors = face_colors ? face_colors->data() : nullptr;
+                arrays.uvs = uvs ? uvs->data() : nullptr;
                 const light_parameters l = light.value_or(light_parameters{});
                 const shading_parameters* s = sha ? &*sha : nullptr;
                 nb::gil_scoped_release release;
@@ -621,9 +743,10 @@ NB_MODULE(_core, m) {
             },
             "image"_a, "positions"_a.noconvert(), "colors"_a.noconvert(), "faces"_a.noconvert(),
             "normals"_a.noconvert() = nb::none(), "face_colors"_a.noconvert() = nb::none(), "shading"_a = nb::none(),
-            "light"_a = nb::none(),
+            "light"_a = nb::none(), "uvs"_a.noconvert() = nb::none(),
             "Draws indexed triangles: positions float64 [V, 3] (world), colors uint8 [V, 3], faces int32 [F, 3];\n"
-            "lit when `shading` is given (then `normals` float64 [V, 3] is required).")
+            "lit when `shading` is given (then `normals` float64 [V, 3] is required); `uvs` float64 [V, 2] are the\n"
+            "texture coordinates the image's texture is sampled at.")
         .def(
             "render_lines",
             [](render_engine& engine, image_drawable_zbuffer& im, const segments_in& positions,

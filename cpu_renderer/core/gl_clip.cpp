@@ -38,7 +38,7 @@ clip_space_vertex interpolate(float t, const clip_space_vertex& out, const clip_
             }
         }
     }
-    for (int i = 0; i < 10; ++i) dst.attr[i] = linterp(t_attr, out.attr[i], in.attr[i]);
+    for (int i = 0; i < clip_space_vertex::attribute_count; ++i) dst.attr[i] = linterp(t_attr, out.attr[i], in.attr[i]);
     return dst;
 }
 }  // namespace

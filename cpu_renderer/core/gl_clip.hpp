@@ -10,8 +10,10 @@ namespace cpu_renderer {
 
 // A vertex in clip space with its varyings (colour channels, the lab's view z).
 struct clip_space_vertex {
-    float pos[4];          // x, y, z, w
-    float attr[10];        // r, g, b in 0..255, depth, then (per-fragment shading) normal and position
+    float pos[4];  // x, y, z, w
+    static constexpr int attribute_count = 13;
+    // r, g, b in 0..255, depth, then (per-fragment shading) normal and position, texture (u, v), rim
+    float attr[attribute_count];
     bool original = true;  // false for a vertex the clipper made
 };
 

@@ -14,6 +14,11 @@ void image_drawable::line(const p2d& u0, const p2d& u1, const color& c) {
     line(u0, u1, c, c);
 }
 
+void image_drawable::set_program(const program_settings& settings) {
+    check_program_settings(settings);
+    program_ = settings;
+}
+
 void image_drawable::line(const p2d& u0, const p2d& u1, const color& c0, const color& c1) {
     raster_line(u0, u1, fragment_attributes::from(c0), fragment_attributes::from(c1), take_primitive_id());
 }
@@ -35,14 +40,18 @@ double det(double ax, double ay, double bx, double by) {
     return ax * by - ay * bx;
 }
 
-// (1 - t) a + t b computed in the scalar type S (the `scalar` knob: float or double).
-template <typename S>
-fragment_attributes mix_in(const fragment_attributes& a, const fragment_attributes& b, double t_) {
+// (1 - t) a + t b computed in the scalar type S (the `scalar` knob: float or double); the colour channels as
+// the programmable interpolation P blends them.
+template <typename S, typename P>
+fragment_attributes mix_in(const fragment_attributes& a, const fragment_attributes& b, double t_, const P& program) {
     const S t = static_cast<S>(t_), u = S(1) - t;
     const auto m = [&](double p, double q) {
         return static_cast<double>(u * static_cast<S>(p) + t * static_cast<S>(q));
     };
-    fragment_attributes f{m(a.r, b.r), m(a.g, b.g), m(a.b, b.b), m(a.z, b.z), m(a.w, b.w)};
+    const auto c = [&](double p, double q) {
+        return static_cast<double>(program.template blend<S>(static_cast<S>(p), static_cast<S>(q), t));
+    };
+    fragment_attributes f{c(a.r, b.r), c(a.g, b.g), c(a.b, b.b), m(a.z, b.z), m(a.w, b.w)};
     add_shading_varyings(f, a, static_cast<double>(u));
     add_shading_varyings(f, b, static_cast<double>(t));
     return f;
@@ -91,23 +100,39 @@ fragment_attributes stored(const fragment_attributes& a) {
 
 void image_drawable::raster_line(const p2d& u0, const p2d& u1, const fragment_attributes& a0,
                                  const fragment_attributes& a1, std::int32_t id, bool perspective) {
+    with_program(program_, [&](const auto& program) { raster_line_with(program, u0, u1, a0, a1, id, perspective); });
+}
+
+template <typename P>
+void image_drawable::raster_line_with(const P& program, const p2d& u0, const p2d& u1, const fragment_attributes& a0,
+                                      const fragment_attributes& a1, std::int32_t id, bool perspective) {
     for (const pixel_interp& p : algorithm::bresenham(u0, u1, window())) {
         double t = std::isnan(p.alpha) ? 0.0 : std::fmin(1.0, std::fmax(0.0, p.alpha));
         const double t_affine = t;
         if (perspective) t = (t / a1.w) / ((1.0 - t) / a0.w + t / a1.w);
-        fragment_attributes f = single_precision_ ? mix_in<float>(a0, a1, t) : mix_in<double>(a0, a1, t);
+        fragment_attributes f =
+            single_precision_ ? mix_in<float>(a0, a1, t, program) : mix_in<double>(a0, a1, t, program);
         if (affine_depth()) f.z = (1.0 - t_affine) * a0.z + t_affine * a1.z;
-        write(p.u.x, p.u.y, fragment_color(f), id, f.z);
+        write(p.u.x, p.u.y, program.fragment(fragment_color(f), 1.0 - f.rim), id, f.z);
     }
 }
 
 color image_drawable::fragment_color(const fragment_attributes& f) const {
-    if (!fragment_shading_) return rounded(f);
-    const v3 position{f.p[0], f.p[1], f.p[2]};
-    const v3 normal = v3{f.n[0], f.n[1], f.n[2]}.normalized();
-    const v3 to_camera = orthographic_ ? v3{0.0, 0.0, -1.0} : (-position).normalized();
-    const shaded_color c = shading(position, normal, to_camera, rounded(f), sha_, light_);
-    return {to_channel(c.r), to_channel(c.g), to_channel(c.b)};
+    color c = rounded(f);
+    if (fragment_shading_) {
+        const v3 position{f.p[0], f.p[1], f.p[2]};
+        const v3 normal = v3{f.n[0], f.n[1], f.n[2]}.normalized();
+        const v3 to_camera = orthographic_ ? v3{0.0, 0.0, -1.0} : (-position).normalized();
+        const shaded_color s = shading(position, normal, to_camera, c, sha_, light_);
+        c = {to_channel(s.r), to_channel(s.g), to_channel(s.b)};
+    }
+    if (texture_ != nullptr) {
+        // GL_MODULATE on 8-bit values: texel * colour / 255, rounded.
+        const color t = texture_->sample(f.uv[0], f.uv[1], texture_arithmetic_);
+        const auto modulate = [](int texel, int channel) { return to_channel(texel * channel / 255.0); };
+        c = {modulate(t.r, c.r), modulate(t.g, c.g), modulate(t.b, c.b)};
+    }
+    return c;
 }
 
 void image_drawable::set_depth_model(depth_mode mode, depth_format format, double far) {
@@ -166,9 +191,9 @@ struct column_ends {
     fragment_attributes low, high;
 };
 
-template <typename S>
+template <typename S, typename P>
 std::vector<column_ends> incremental_columns(const gl_window_triangle& t, const fragment_attributes* a[3],
-                                             std::int64_t x0, std::int64_t x1) {
+                                             std::int64_t x0, std::int64_t x1, const P& program) {
     std::vector<column_ends> columns(static_cast<std::size_t>(x1 - x0 + 1));
     for (std::int64_t px = x0; px <= x1; ++px) {
         const double cx = px + 0.5;
@@ -179,7 +204,7 @@ std::vector<column_ends> incremental_columns(const gl_window_triangle& t, const 
             if (xa == xb || cx < std::min(xa, xb) || cx > std::max(xa, xb)) continue;
             const double s = (cx - xa) / (xb - xa);
             const double y = t.y[i] + s * (t.y[j] - t.y[i]);
-            const fragment_attributes f = stored(mix_in<S>(*a[i], *a[j], s));
+            const fragment_attributes f = stored(mix_in<S>(*a[i], *a[j], s, program));
             if (!c.valid || y < c.y_low) c.y_low = y, c.low = f;
             if (!c.valid || y > c.y_high) c.y_high = y, c.high = f;
             c.valid = true;
@@ -188,17 +213,19 @@ std::vector<column_ends> incremental_columns(const gl_window_triangle& t, const 
     return columns;
 }
 
-template <typename Write>
-void fill_halfspace(const gl_window_triangle& t, const fragment_attributes* a[3], const double w[3], bool perspective,
-                    int width, int height, int subpixel_bits, Write&& write, bool cull_back_faces = false,
-                    bool affine_z = false, bool single = false, bool incremental = false) {
+template <typename P, typename Write>
+void fill_halfspace(const P& program, const gl_window_triangle& t, const fragment_attributes* a[3], const double w[3],
+                    bool perspective, int width, int height, int subpixel_bits, Write&& write,
+                    bool cull_back_faces = false, bool affine_z = false, bool single = false,
+                    bool incremental = false) {
     const halfspace_triangle tri(t, subpixel_bits);
     if (tri.empty() || (cull_back_faces && tri.clockwise())) return;
     const std::int64_t cx0 = std::max<std::int64_t>(0, tri.x_min()),
                        cx1 = std::min<std::int64_t>(width - 1, tri.x_max());
     std::vector<column_ends> columns;
     if (incremental && cx0 <= cx1)
-        columns = single ? incremental_columns<float>(t, a, cx0, cx1) : incremental_columns<double>(t, a, cx0, cx1);
+        columns = single ? incremental_columns<float>(t, a, cx0, cx1, program)
+                         : incremental_columns<double>(t, a, cx0, cx1, program);
     const double vd[6] = {t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]};
     const float vf[6] = {t.x[0], t.y[0], t.x[1], t.y[1], t.x[2], t.y[2]};
     const double area_d = (vd[2] - vd[0]) * (vd[5] - vd[1]) - (vd[4] - vd[0]) * (vd[3] - vd[1]);
@@ -210,7 +237,7 @@ void fill_halfspace(const gl_window_triangle& t, const fragment_attributes* a[3]
                 const double span = c.y_high - c.y_low;
                 const double s = span > 0.0 ? (py_gl + 0.5 - c.y_low) / span : 0.0;
                 const fragment_attributes f =
-                    single ? mix_in<float>(c.low, c.high, s) : mix_in<double>(c.low, c.high, s);
+                    single ? mix_in<float>(c.low, c.high, s, program) : mix_in<double>(c.low, c.high, s, program);
                 write(static_cast<int>(px), height - 1 - static_cast<int>(py_gl), f);
                 return;
             }
@@ -225,6 +252,15 @@ void fill_halfspace(const gl_window_triangle& t, const fragment_attributes* a[3]
 
 void image_drawable::raster_triangle_window(const float x[3], const float y[3], const fragment_attributes a[3],
                                             triangle_fill fill, std::int32_t id, int subpixel_bits) {
+    with_program(program_,
+                 [&](const auto& program) { raster_triangle_window_with(program, x, y, a, fill, id, subpixel_bits); });
+}
+
+template <typename P>
+void image_drawable::raster_triangle_window_with(const P& program, const float x[3], const float y[3],
+                                                 const fragment_attributes a[3], triangle_fill fill, std::int32_t id,
+                                                 int subpixel_bits) {
+    fill = program_fill(fill, P::successive_only);
     // GL's window frame is bottom-up: y_gl = H - y.
     gl_window_triangle t{};
     const fragment_attributes* pa[3] = {&a[0], &a[1], &a[2]};
@@ -237,15 +273,25 @@ void image_drawable::raster_triangle_window(const float x[3], const float y[3], 
     const bool flat = fill == triangle_fill::flat;
     const color flat_color = rounded(a[0]);
     fill_halfspace(
-        t, pa, w, fill == triangle_fill::perspective, width(), height(), subpixel_bits,
+        program, t, pa, w, fill == triangle_fill::perspective, width(), height(), subpixel_bits,
         [&](int column, int row, const fragment_attributes& f) {
-            write(column, row, flat ? flat_color : fragment_color(f), id, f.z);
+            write(column, row, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z);
         },
         false, affine_depth(), single_precision_, fill == triangle_fill::incremental);
 }
 
 void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle_fill fill, std::int32_t id,
                                           int subpixel_bits, bool cull_back_faces, std::vector<float>* clipped) {
+    with_program(program_, [&](const auto& program) {
+        raster_triangle_clip_with(program, v, fill, id, subpixel_bits, cull_back_faces, clipped);
+    });
+}
+
+template <typename P>
+void image_drawable::raster_triangle_clip_with(const P& program, const clip_space_vertex v[3], triangle_fill fill,
+                                               std::int32_t id, int subpixel_bits, bool cull_back_faces,
+                                               std::vector<float>* clipped) {
+    fill = program_fill(fill, P::successive_only);
     const bool perspective = fill == triangle_fill::perspective;
     const std::vector<clip_space_vertex> polygon = clip_triangle_like_mesa(v, !perspective);
     if (clipped != nullptr) clipped->clear();
@@ -266,6 +312,9 @@ void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle
             attributes[k].n[i] = at[4 + i];
             attributes[k].p[i] = at[7 + i];
         }
+        attributes[k].uv[0] = at[10];
+        attributes[k].uv[1] = at[11];
+        attributes[k].rim = at[12];
     }
     const bool flat = fill == triangle_fill::flat;
     const color flat_color = rounded(attributes[0]);
@@ -282,9 +331,9 @@ void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle
             w[j] = attributes[k[j]].w;
         }
         fill_halfspace(
-            t, pa, w, perspective, width(), height(), subpixel_bits,
+            program, t, pa, w, perspective, width(), height(), subpixel_bits,
             [&](int column, int row, const fragment_attributes& f) {
-                write(column, row, flat ? flat_color : fragment_color(f), id, f.z);
+                write(column, row, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z);
             },
             cull_back_faces, affine_depth(), single_precision_, fill == triangle_fill::incremental);
     }
@@ -292,6 +341,13 @@ void image_drawable::raster_triangle_clip(const clip_space_vertex v[3], triangle
 
 void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a[3], triangle_fill fill,
                                      std::int32_t id) {
+    with_program(program_, [&](const auto& program) { raster_triangle_with(program, u, a, fill, id); });
+}
+
+template <typename P>
+void image_drawable::raster_triangle_with(const P& program, const p2d u[3], const fragment_attributes a[3],
+                                          triangle_fill fill, std::int32_t id) {
+    fill = program_fill(fill, P::successive_only);
     if (raster_ == raster_mode::halfspace) {
         // GL's path for the 2D stages, as the reference's vertex shader feeds it: the lab's pixel (x, y) is the
         // window position (x + 1/2, H - y - 1/2), handed over in clip space as window / viewport * 2 - 1.
@@ -303,7 +359,7 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
                     {static_cast<float>(a[k].r), static_cast<float>(a[k].g), static_cast<float>(a[k].b),
                      static_cast<float>(a[k].z)}};
         }
-        raster_triangle_clip(v, fill, id, subpixel_bits_);
+        raster_triangle_clip_with(program, v, fill, id, subpixel_bits_, false, nullptr);
         return;
     }
     const int x_first = std::max({0, std::min({u[0].x, u[1].x, u[2].x})});
@@ -338,7 +394,8 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
         const int x = x_first + static_cast<int>(k);
         const int y_first = std::max(0, low.u.y), y_last = std::min(height() - 1, high.u.y);
         if (depth_only_flat) {  // the 2D flat fill: nothing to interpolate
-            for (int y = y_first; y <= y_last; ++y) write(x, y, flat_color, id, 0.0);
+            const color c = program.fragment(flat_color, 1.0);
+            for (int y = y_first; y <= y_last; ++y) write(x, y, c, id, 0.0);
             continue;
         }
         if (fill == triangle_fill::barycentric) {
@@ -348,13 +405,13 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
                         ? barycentric_at<float>(float(x), float(y), setup_f, static_cast<float>(denominator_f), a,
                                                 perspective, affine_z)
                         : barycentric_at<double>(double(x), double(y), setup_d, denominator, a, perspective, affine_z);
-                write(x, y, flat ? flat_color : fragment_color(f), id, f.z);
+                write(x, y, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z);
             }
             continue;
         }
         // Incremental: first along each end's edge (by its alpha), then along the column between the two ends.
         const auto mix_s = [&](const fragment_attributes& p, const fragment_attributes& q, double t) {
-            return single_precision_ ? mix_in<float>(p, q, t) : mix_in<double>(p, q, t);
+            return single_precision_ ? mix_in<float>(p, q, t, program) : mix_in<double>(p, q, t, program);
         };
         const auto edge_end = [&](const scanline_data& end) {
             return stored(mix_s(a[end.line_index], a[(end.line_index + 1) % 3], end.alpha));
@@ -364,10 +421,39 @@ void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a
         for (int y = y_first; y <= y_last; ++y) {
             const double t = span > 0.0 ? (double(y) - low.u.y) / span : 0.0;
             const fragment_attributes f = mix_s(f_low, f_high, t);
-            write(x, y, flat ? flat_color : fragment_color(f), id, f.z);
+            write(x, y, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z);
         }
     }
 }
+
+template <typename INTERP_COLOR>
+void image_drawable::line(const p2d& u0, const p2d& u1, const color& c0, const color& c1,
+                          const INTERP_COLOR& interpolation) {
+    raster_line_with(interpolation, u0, u1, fragment_attributes::from(c0), fragment_attributes::from(c1),
+                     take_primitive_id(), false);
+}
+
+template <typename INTERP_COLOR>
+void image_drawable::triangle(const p2d& u0, const p2d& u1, const p2d& u2, const color& c0, const color& c1,
+                              const color& c2, const INTERP_COLOR& interpolation, triangle_fill fill) {
+    const p2d u[3] = {u0, u1, u2};
+    const fragment_attributes a[3] = {fragment_attributes::from(c0), fragment_attributes::from(c1),
+                                      fragment_attributes::from(c2)};
+    raster_triangle_with(interpolation, u, a, fill, take_primitive_id());
+}
+
+// The fixed set of programmable interpolations the template entry points are compiled for.
+#define CPU_RENDERER_INSTANTIATE(P)                                                                           \
+    template void image_drawable::line<P>(const p2d&, const p2d&, const color&, const color&, const P&);      \
+    template void image_drawable::triangle<P>(const p2d&, const p2d&, const p2d&, const color&, const color&, \
+                                              const color&, const P&, triangle_fill);
+CPU_RENDERER_INSTANTIATE(linear_interpolation)
+CPU_RENDERER_INSTANTIATE(step_interpolation)
+CPU_RENDERER_INSTANTIATE(cartoon_interpolation)
+CPU_RENDERER_INSTANTIATE(posterize_interpolation)
+CPU_RENDERER_INSTANTIATE(function_pointer_interpolation)
+CPU_RENDERER_INSTANTIATE(std_function_interpolation)
+#undef CPU_RENDERER_INSTANTIATE
 
 void image_drawable::lines(const std::int32_t* xy, const std::uint8_t* rgb, std::size_t n) {
     for (std::size_t i = 0; i < n; ++i, xy += 4, rgb += 6)

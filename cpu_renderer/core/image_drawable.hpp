@@ -6,13 +6,16 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <memory>
 #include <vector>
 
 #include "algorithm.hpp"
+#include "fragment_program.hpp"
 #include "gl_clip.hpp"
 #include "halfspace.hpp"
 #include "image.hpp"
 #include "shading.hpp"
+#include "texture.hpp"
 
 namespace cpu_renderer {
 
@@ -48,18 +51,25 @@ struct fragment_attributes {
     // material colour).
     double n[3] = {0.0, 0.0, 0.0};
     double p[3] = {0.0, 0.0, 0.0};
+    // Texture coordinates, and 1 - <n, to camera> (the cartoon's silhouette; 0 where there are no normals).
+    double uv[2] = {0.0, 0.0};
+    double rim = 0.0;
 
     static fragment_attributes from(const color& c, double z = 0.0) {
         return {double(c.r), double(c.g), double(c.b), z, 1.0};
     }
 };
 
-// out += weight * a for the normal and position (the per-fragment shading varyings).
+// out += weight * a for the varyings beyond colour and depth: the normal and position (per-fragment shading),
+// the texture coordinates and the rim term.
 inline void add_shading_varyings(fragment_attributes& out, const fragment_attributes& a, double weight) {
     for (int i = 0; i < 3; ++i) {
         out.n[i] += weight * a.n[i];
         out.p[i] += weight * a.p[i];
     }
+    out.uv[0] += weight * a.uv[0];
+    out.uv[1] += weight * a.uv[1];
+    out.rim += weight * a.rim;
 }
 
 class image_drawable : public image {
@@ -77,6 +87,15 @@ public:
     // coordinates (its determinant is 0), so it falls back to the incremental method.
     void triangle(const p2d& u0, const p2d& u1, const p2d& u2, const color& c0, const color& c1, const color& c2,
                   triangle_fill fill = triangle_fill::barycentric);
+
+    // Lab part 6: the interpolation as a template parameter, one of fragment_program.hpp's variants (the set is
+    // instantiated in image_drawable.cpp), e.g. im.line<step_interpolation>(u0, u1, c0, c1). Triangles take the
+    // lab's incremental fill (its successive interpolations), or barycentric where the variant allows.
+    template <typename INTERP_COLOR>
+    void line(const p2d& u0, const p2d& u1, const color& c0, const color& c1, const INTERP_COLOR& interpolation);
+    template <typename INTERP_COLOR>
+    void triangle(const p2d& u0, const p2d& u1, const p2d& u2, const color& c0, const color& c1, const color& c2,
+                  const INTERP_COLOR& interpolation, triangle_fill fill = triangle_fill::incremental);
 
     // Batches for the renderer: xy holds n segments as (x0, y0, x1, y1), rgb n colour pairs.
     void lines(const std::int32_t* xy, const std::uint8_t* rgb, std::size_t n);
@@ -128,6 +147,15 @@ public:
         light_ = light;
         orthographic_ = orthographic;
     }
+    // The programmable interpolation (lab part 6) every later primitive is drawn with; checked.
+    void set_program(const program_settings& settings);
+    const program_settings& program() const { return program_; }
+    // The texture every later fragment is modulated by (GL_MODULATE: texel x interpolated colour / 255), sampled
+    // at the interpolated (u, v); null for none.
+    void set_texture(std::shared_ptr<const texture> tex, texture_arithmetic arithmetic) {
+        texture_ = std::move(tex);
+        texture_arithmetic_ = arithmetic;
+    }
     // The `scalar` knob: triangle set-up and interpolation in float (true) or double (the default).
     void set_single_precision(bool single) { single_precision_ = single; }
     bool single_precision() const { return single_precision_; }
@@ -177,10 +205,34 @@ private:
 
 protected:
     // The colour written for a fragment: its interpolated colour, or (per-fragment shading) the lab's model
-    // evaluated at its interpolated normal and position.
+    // evaluated at its interpolated normal and position; then modulated by the texture.
     color fragment_color(const fragment_attributes& f) const;
 
+    // The rasterizers with the programmable interpolation P compiled in (the public entry points choose P once
+    // per primitive).
+    template <typename P>
+    void raster_line_with(const P& program, const p2d& u0, const p2d& u1, const fragment_attributes& a0,
+                          const fragment_attributes& a1, std::int32_t id, bool perspective);
+    template <typename P>
+    void raster_triangle_with(const P& program, const p2d u[3], const fragment_attributes a[3], triangle_fill fill,
+                              std::int32_t id);
+    template <typename P>
+    void raster_triangle_window_with(const P& program, const float x[3], const float y[3],
+                                     const fragment_attributes a[3], triangle_fill fill, std::int32_t id,
+                                     int subpixel_bits);
+    template <typename P>
+    void raster_triangle_clip_with(const P& program, const clip_space_vertex v[3], triangle_fill fill, std::int32_t id,
+                                   int subpixel_bits, bool cull_back_faces, std::vector<float>* clipped);
+    // The fill a program draws with: its successive interpolations need the incremental fill.
+    triangle_fill program_fill(triangle_fill fill, bool successive_only) const {
+        const bool successive = successive_only || program_.kind == interpolator_kind::step;
+        return successive && fill != triangle_fill::flat ? triangle_fill::incremental : fill;
+    }
+
 private:
+    program_settings program_{};
+    std::shared_ptr<const texture> texture_;
+    texture_arithmetic texture_arithmetic_ = texture_arithmetic::exact;
     double depth_far_ = 1.0;
     std::vector<std::uint32_t> key_;  // the 24-bit keys, when the format is unorm24 (+inf: 2^24)
 

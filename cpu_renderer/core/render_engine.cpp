@@ -180,8 +180,16 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
         const double w = camera_.projection == projection_kind::perspective ? view.z : 1.0;
         const double depth = window_depth_ ? camera_.window_z(view, width_, height_) : view.z;
         fragment_attributes a{double(c[0]), double(c[1]), double(c[2]), depth, w};
+        if (arrays.uvs != nullptr) {
+            a.uv[0] = arrays.uvs[2 * i];
+            a.uv[1] = arrays.uvs[2 * i + 1];
+            if (!std::isfinite(a.uv[0]) || !std::isfinite(a.uv[1]))
+                throw std::invalid_argument("vertex " + std::to_string(i) + ": texture coordinates must be finite");
+        }
         if (sha != nullptr && arrays.normals != nullptr) {
             const v3 n = camera_.direction_to_view(read_v3(arrays.normals + 3 * i)).normalized();
+            // The cartoon's silhouette term: how far the surface turns away from the camera.
+            a.rim = 1.0 - n.dot(camera_.to_camera(view));
             if (per_fragment) {
                 // The material colour stays; the normal and position go to the fragments.
                 a.n[0] = n.x, a.n[1] = n.y, a.n[2] = n.z;
@@ -285,7 +293,7 @@ void render_engine::render_halfspace(image_drawable_zbuffer& im, const std::vect
         const fragment_attributes& a = c.attributes;
         v[k] = {{pos[0], pos[1], pos[2], pos[3]},
                 {float(a.r), float(a.g), float(a.b), float(a.z), float(a.n[0]), float(a.n[1]), float(a.n[2]),
-                 float(a.p[0]), float(a.p[1]), float(a.p[2])}};
+                 float(a.p[0]), float(a.p[1]), float(a.p[2]), float(a.uv[0]), float(a.uv[1]), float(a.rim)}};
         behind_eye = behind_eye || !(pos[3] > static_cast<float>(eye_margin()));
     }
     const triangle_fill fill = behind_eye ? triangle_fill::perspective : options_.fill;

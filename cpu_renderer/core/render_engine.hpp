@@ -40,6 +40,7 @@ struct triangle_arrays {
     const std::int32_t* faces = nullptr;
     std::size_t face_count = 0;
     const std::uint8_t* face_colors = nullptr;
+    const double* uvs = nullptr;  // [vertex_count][2] texture coordinates, or null
 };
 
 // A vertex on its way through clipping: its point in the camera's frame and its varyings.
