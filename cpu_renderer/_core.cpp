@@ -470,6 +470,15 @@ NB_MODULE(_core, m) {
             "The programmable interpolation of every later primitive (lab part 6): linear, step, cartoon or\n"
             "posterize, compiled into the rasterizer as a template ('inlined'), or reached through a function\n"
             "pointer or std::function per call (to measure what the template buys).")
+        .def_prop_ro(
+            "texcoords",
+            [](image_drawable& im) -> std::optional<nb::ndarray<nb::numpy, const double, nb::shape<-1, -1, 2>>> {
+                if (im.texcoords() == nullptr) return std::nullopt;
+                return nb::ndarray<nb::numpy, const double, nb::shape<-1, -1, 2>>(
+                    im.texcoords(), {std::size_t(im.height()), std::size_t(im.width()), 2}, nb::handle());
+            },
+            nb::rv_policy::reference_internal,
+            "With a texture, the (u, v) each pixel sampled, float64 [H, W, 2] (NaN where none); else None.")
         .def_prop_ro("interpolator",
                      [](const image_drawable& im) { return std::string(interpolator_name(im.program().kind)); })
         .def(

@@ -204,6 +204,56 @@ class Image:
     def pixels(self) -> Annotated[NDArray[numpy.uint8], dict(shape=(None, None, 3), order='C')]:
         """The colour buffer as a writable uint8 [H, W, 3] view (no copy)."""
 
+def interpolate(name: str, c0: Sequence[int], c1: Sequence[int], alpha: float, bands: int = 4, silhouette: float = 0.0) -> tuple[int, int, int]:
+    """The variant's lab signature: color operator()(c0, c1, alpha)."""
+
+def cartoon_color(color: Sequence[int], bands: int = 4, silhouette: float = 0.0, facing: float = 1.0) -> tuple[int, int, int]:
+    """
+    The cartoon's fragment colour: intensity max(r, g, b) quantised into `bands` (each band at its brightest),
+    a quarter of the colour where <n, to camera> = facing < silhouette.
+    """
+
+def posterize_color(color: Sequence[int], bands: int = 4) -> tuple[int, int, int]:
+    """Each channel quantised to `bands` levels 0 .. 255."""
+
+class TextureFilter(enum.Enum):
+    """GL_NEAREST or GL_LINEAR (no mipmaps)."""
+
+    NEAREST = 0
+
+    LINEAR = 1
+
+class TextureWrap(enum.Enum):
+    """GL_REPEAT or GL_CLAMP_TO_EDGE."""
+
+    REPEAT = 0
+
+    CLAMP_TO_EDGE = 1
+
+class TextureArithmetic(enum.Enum):
+    """
+    GL's formulas in double (EXACT) or llvmpipe's 8-bit fixed-point sampler (LLVMPIPE).
+    """
+
+    EXACT = 0
+
+    LLVMPIPE = 1
+
+class Texture:
+    """An RGB texture: v = 0 at the image's bottom row, as GL uploads it."""
+
+    def __init__(self, pixels: Annotated[NDArray[numpy.uint8], dict(shape=(None, None, 3), order='C', device='cpu', writable=False)], filter: TextureFilter = TextureFilter.NEAREST, wrap: TextureWrap = TextureWrap.REPEAT) -> None:
+        """A copy of pixels uint8 [H, W, 3] (row 0 at the top of the image)."""
+
+    @property
+    def width(self) -> int: ...
+
+    @property
+    def height(self) -> int: ...
+
+    def sample(self, u: float, v: float, arithmetic: TextureArithmetic = TextureArithmetic.EXACT) -> tuple[int, int, int]:
+        """The filtered texel at (u, v)."""
+
 class ImageDrawable(Image):
     """An image the lab's lines and triangles are drawn into (lab 2.2.6)."""
 
@@ -255,6 +305,28 @@ class ImageDrawable(Image):
         """
         The rasterizer of triangle() and triangles(): the lab's, or the half-space one with vertices in
         fixed point of subpixel_bits fractional bits (llvmpipe uses 8).
+        """
+
+    def set_interpolator(self, name: str, bands: int = 4, silhouette: float = 0.0, dispatch: str = 'inlined') -> None:
+        """
+        The programmable interpolation of every later primitive (lab part 6): linear, step, cartoon or
+        posterize, compiled into the rasterizer as a template ('inlined'), or reached through a function
+        pointer or std::function per call (to measure what the template buys).
+        """
+
+    @property
+    def texcoords(self) -> Annotated[NDArray[numpy.float64], dict(shape=(None, None, 2), writable=False)] | None:
+        """
+        With a texture, the (u, v) each pixel sampled, float64 [H, W, 2] (NaN where none); else None.
+        """
+
+    @property
+    def interpolator(self) -> str: ...
+
+    def set_texture(self, texture: Texture | None, arithmetic: TextureArithmetic = TextureArithmetic.EXACT) -> None:
+        """
+        The texture later fragments are modulated by (texel x colour / 255), sampled at their interpolated
+        (u, v); None for none.
         """
 
     def set_single_precision(self, single: bool) -> None:
@@ -485,10 +557,11 @@ class RenderEngine:
     def project(x: Sequence[float]) -> list[float]:
         """The lab's question 7: (x/z, y/z, z) for z > 0."""
 
-    def render_triangles(self, image: ImageDrawableZBuffer, positions: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], colors: Annotated[NDArray[numpy.uint8], dict(shape=(None, 3), order='C', device='cpu', writable=False)], faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], normals: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)] | None = None, face_colors: Annotated[NDArray[numpy.uint8], dict(shape=(None, 3), order='C', device='cpu', writable=False)] | None = None, shading: ShadingParameters | None = None, light: LightParameters | None = None) -> None:
+    def render_triangles(self, image: ImageDrawableZBuffer, positions: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)], colors: Annotated[NDArray[numpy.uint8], dict(shape=(None, 3), order='C', device='cpu', writable=False)], faces: Annotated[NDArray[numpy.int32], dict(shape=(None, 3), order='C', device='cpu', writable=False)], normals: Annotated[NDArray[numpy.float64], dict(shape=(None, 3), order='C', device='cpu', writable=False)] | None = None, face_colors: Annotated[NDArray[numpy.uint8], dict(shape=(None, 3), order='C', device='cpu', writable=False)] | None = None, shading: ShadingParameters | None = None, light: LightParameters | None = None, uvs: Annotated[NDArray[numpy.float64], dict(shape=(None, 2), order='C', device='cpu', writable=False)] | None = None) -> None:
         """
         Draws indexed triangles: positions float64 [V, 3] (world), colors uint8 [V, 3], faces int32 [F, 3];
-        lit when `shading` is given (then `normals` float64 [V, 3] is required).
+        lit when `shading` is given (then `normals` float64 [V, 3] is required); `uvs` float64 [V, 2] are the
+        texture coordinates the image's texture is sampled at.
         """
 
     def render_lines(self, image: ImageDrawableZBuffer, positions: Annotated[NDArray[numpy.float64], dict(shape=(None, 2, 3), order='C', device='cpu', writable=False)], colors: Annotated[NDArray[numpy.uint8], dict(shape=(None, 2, 3), order='C', device='cpu', writable=False)]) -> None:

@@ -18,12 +18,15 @@ class Frame:
     primitive_id: int32 [H, W], the index of the primitive that wrote each pixel, -1 where empty; None when
         the renderer cannot report it (an external candidate program).
     timings: seconds per named step (e.g. "raster").
+    texcoords: float64 [H, W, 2], the (u, v) each pixel sampled, NaN where none; only from the CPU renderer,
+        for textured scenes (the comparison tells texel boundaries by them).
     """
 
     color: npt.NDArray[np.uint8]
     depth: npt.NDArray[np.float32] | None = None
     primitive_id: npt.NDArray[np.int32] | None = None
     timings: dict[str, float] = field(default_factory=dict)
+    texcoords: npt.NDArray[np.float64] | None = None
 
     def __post_init__(self) -> None:
         if self.color.dtype != np.uint8 or self.color.ndim != 3 or self.color.shape[2] != 3:

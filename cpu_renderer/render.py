@@ -20,6 +20,10 @@ from cpu_renderer._core import (
     RenderOptions,
     ShadingMode,
     ShadingParameters,
+    Texture,
+    TextureArithmetic,
+    TextureFilter,
+    TextureWrap,
     TriangleFill,
 )
 from cpu_renderer.frame import Frame
@@ -44,9 +48,12 @@ def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
         return render_scene_3d(scene, knobs)[0]
     started = time.perf_counter()
     image = ImageDrawable(scene.width, scene.height)
-    image.set_raster(_RASTERS[knobs.raster], knobs.subpixel_bits)
+    # The lab's step is defined by the lab's walk of its raster (Bresenham edges, columns): always drawn by it.
+    raster = "lab" if scene.interpolator == "step" else knobs.raster
+    image.set_raster(_RASTERS[raster], knobs.subpixel_bits)
     image.set_single_precision(knobs.scalar == "float")
     image.fill(scene.background)
+    set_program(image, scene)
     xy, rgb = scene.triangle_arrays()
     # Flat triangles in a scene of flat triangles take the cheaper flat path; mixed scenes interpolate, which
     # gives a flat triangle its one colour exactly.
@@ -61,6 +68,26 @@ def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
         color=image.pixels,
         primitive_id=image.primitive_ids,
         timings={"render": elapsed},
+    )
+
+
+def set_program(image: ImageDrawable, scene: Scene, dispatch: str = "inlined") -> None:
+    """The scene's programmable interpolation (linear by default), compiled into the rasterizer."""
+    program = scene.programmable
+    if program is not None:
+        image.set_interpolator(program.interpolator, program.bands, program.silhouette, dispatch)
+
+
+def scene_texture(scene: Scene) -> Texture | None:
+    """The scene's texture as the C++ core samples it."""
+    if scene.texture is None:
+        return None
+    from scenes.textures import texture_pixels
+
+    return Texture(
+        np.ascontiguousarray(texture_pixels(scene.texture)),
+        TextureFilter.LINEAR if scene.texture.filter == "linear" else TextureFilter.NEAREST,
+        TextureWrap.CLAMP_TO_EDGE if scene.texture.wrap == "clamp" else TextureWrap.REPEAT,
     )
 
 
@@ -96,6 +123,12 @@ def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> tuple[F
     image = ImageDrawableZBuffer(scene.width, scene.height)
     image.fill(scene.background)
     image.set_single_precision(knobs.scalar == "float")
+    set_program(image, scene)
+    # The half-space (gl-exact) mode samples as llvmpipe does, in 8-bit fixed point; the lab's mode by GL's formulas.
+    image.set_texture(
+        scene_texture(scene),
+        TextureArithmetic.LLVMPIPE if knobs.raster == "halfspace" else TextureArithmetic.EXACT,
+    )
     image.set_depth_model(
         DepthMode.WINDOW_Z if knobs.depth == "window_z" else DepthMode.VIEW_Z,
         DepthFormat.UNORM24 if knobs.depth_format == "unorm24" else DepthFormat.FLOAT32,
@@ -104,7 +137,7 @@ def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> tuple[F
     engine = RenderEngine(make_camera(scene.camera), render_options(scene, knobs))
     lighting = scene.lighting
     if lighting is None:
-        engine.render_triangles(image, geometry.positions, geometry.colors, geometry.faces)
+        engine.render_triangles(image, geometry.positions, geometry.colors, geometry.faces, uvs=geometry.uvs)
     else:
         engine.render_triangles(
             image,
@@ -114,6 +147,7 @@ def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> tuple[F
             normals=geometry.normals,
             shading=ShadingParameters(lighting.ambient, lighting.diffuse, lighting.specular, lighting.exponent),
             light=LightParameters(lighting.light_position, lighting.light_color),
+            uvs=geometry.uvs,
         )
     engine.render_lines(image, geometry.line_positions, geometry.line_colors)
     finished = time.perf_counter()
@@ -122,6 +156,7 @@ def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> tuple[F
         depth=image.depth,
         primitive_id=image.primitive_ids,
         timings={"render": finished - resolved, "scene_geometry": resolved - started},
+        texcoords=image.texcoords,
     )
     return frame, engine.outlines
 
@@ -133,4 +168,5 @@ def frame_copy(frame: Frame) -> Frame:
         depth=None if frame.depth is None else np.array(frame.depth),
         primitive_id=None if frame.primitive_id is None else np.array(frame.primitive_id),
         timings=dict(frame.timings),
+        texcoords=None if frame.texcoords is None else np.array(frame.texcoords),
     )

@@ -18,7 +18,7 @@ from cpu_renderer.render import render_scene
 from reference.context import GLUnavailableError
 from reports.compare import SILHOUETTE_TOLERANCE, Primitives, compare, silhouettes
 from reports.images import class_mask, depth_error_image, heat_map, ssim_image
-from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, tolerance_for
+from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
 from scenes.loader import load_scene
 from scenes.model import Scene
 
@@ -50,6 +50,10 @@ class _Worker:
                 from reference.moderngl_renderer import ModernGLRenderer
 
                 self.renderers[name] = ModernGLRenderer(self.options.platform)
+            elif name == "oracle":
+                from reference.oracle import OracleRenderer
+
+                self.renderers[name] = OracleRenderer()
             elif name == "pyrender":
                 from reference.pyrender_renderer import PyrenderRenderer
 
@@ -127,7 +131,11 @@ def process_scene(path: Path) -> dict[str, Any]:
     result["images"]["candidate"] = write(candidate_name, candidate.color)
     primitives = Primitives.from_scene(scene, options.knobs)
 
-    for name in options.references:
+    # Variants GL cannot draw (the lab's step) are judged against the numpy oracle, exactly; GL says why not.
+    references = options.references
+    if scene.interpolator == "step" and "oracle" not in references:
+        references = (*references, "oracle")
+    for name in references:
         renderer = _worker.reference(name)
         supports: Callable[[Scene], tuple[bool, str]] | None = getattr(renderer, "supports", None)
         if supports is not None:
@@ -140,6 +148,8 @@ def process_scene(path: Path) -> dict[str, Any]:
         if geometry_only:
             shapes = silhouettes(candidate, reference)
             comparison = compare(*shapes, name, scene, SILHOUETTE_TOLERANCE, primitives, math.inf)
+        elif name == "oracle":
+            comparison = compare(candidate, reference, name, scene, ORACLE_TOLERANCE, primitives)
         else:
             comparison = compare(candidate, reference, name, scene, tolerance, primitives)
         outcome = comparison.metrics()

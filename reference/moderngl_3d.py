@@ -43,7 +43,10 @@ in vec4 in_clip;
 in dvec3 in_position;
 in vec3 in_normal;
 in vec3 in_color;            // 0..255
+in vec2 in_uv;
 out vec3 vs_color;
+out vec2 vs_uv;
+out float vs_rim;
 out float vs_view_z;
 out vec3 vs_normal;
 out vec3 vs_position;
@@ -69,6 +72,10 @@ void main() {
     vec3 color = in_color;
     vec3 normal = safe_normalize(vec3(view_rotation * dvec3(in_normal)));
     if (lit && !per_fragment) color = gouraud(vec3(p), normal, in_color);
+    // The cartoon's silhouette term, 1 - <n, to camera>, where the geometry is lit (has normals).
+    vec3 to_camera = orthographic ? vec3(0.0, 0.0, -1.0) : safe_normalize(-vec3(p));
+    vs_rim = lit ? 1.0 - dot(normal, to_camera) : 0.0;
+    vs_uv = in_uv;
     vs_normal = normal;
     vs_position = vec3(p);
     dvec4 clip = projection * dvec4(p.x, -p.y, -p.z, 1.0);
@@ -100,6 +107,14 @@ in vec3 vs_color[];
 in float vs_view_z[];
 in vec3 vs_normal[];
 in vec3 vs_position[];
+in vec2 vs_uv[];
+in float vs_rim[];
+noperspective out vec2 v_uv;
+noperspective out float v_rim;
+smooth out vec2 s_uv;
+smooth out float s_rim;
+flat out vec2 corner_uv[3];
+flat out float corner_rim[3];
 noperspective out vec3 v_color;
 noperspective out float v_view_z;
 noperspective out vec3 v_normal;
@@ -131,6 +146,8 @@ void main() {{
         corner_view_z[i] = vs_view_z[k];
         corner_normal[i] = vs_normal[k];
         corner_position[i] = vs_position[k];
+        corner_uv[i] = vs_uv[k];
+        corner_rim[i] = vs_rim[k];
     }}
     for (int i = 0; i < {count}; ++i) {{
         gl_Position = gl_in[i].gl_Position;
@@ -143,6 +160,10 @@ void main() {{
         v_position = vs_position[i];
         s_normal = vs_normal[i];
         s_position = vs_position[i];
+        v_uv = vs_uv[i];
+        s_uv = vs_uv[i];
+        v_rim = vs_rim[i];
+        s_rim = vs_rim[i];
         behind_eye = behind ? 1 : 0;
         EmitVertex();
     }}
@@ -170,6 +191,17 @@ noperspective in float v_view_z;
 smooth in vec3 s_color;
 smooth in float s_view_z;
 flat in int behind_eye;
+noperspective in vec2 v_uv;
+noperspective in float v_rim;
+smooth in vec2 s_uv;
+smooth in float s_rim;
+flat in vec2 corner_uv[3];
+flat in float corner_rim[3];
+uniform bool textured;
+uniform sampler2D tex;
+uniform int interpolator;  // 0 linear, 2 cartoon, 3 posterize (the CPU's interpolator_kind)
+uniform int bands;
+uniform float silhouette;
 flat in vec2 corner_window[3];
 flat in vec3 corner_color[3];
 flat in float corner_view_z[3];
@@ -221,6 +253,13 @@ void main() {
         noperspective_normal = w.x * corner_normal[0] + w.y * corner_normal[1] + w.z * corner_normal[2];
         noperspective_position = w.x * corner_position[0] + w.y * corner_position[1] + w.z * corner_position[2];
     }
+    vec2 uv = smooth_varyings ? s_uv : v_uv;
+    float rim = smooth_varyings ? s_rim : v_rim;
+    if (is_triangle && !smooth_varyings) {
+        vec3 w = screen_weights();
+        uv = w.x * corner_uv[0] + w.y * corner_uv[1] + w.z * corner_uv[2];
+        rim = w.x * corner_rim[0] + w.y * corner_rim[1] + w.z * corner_rim[2];
+    }
     if (per_fragment) {
         // The material colour was passed through; the lab's model is evaluated here, on the CPU's rounding of
         // the interpolated material (its colour type holds integers).
@@ -230,6 +269,24 @@ void main() {
         color = gouraud(p, n, material) / 255.0;
     }
     float view_z = smooth_varyings ? s_view_z : noperspective_z;
+    if (textured) color = texture(tex, uv).rgb * color;  // GL_MODULATE
+    if (interpolator >= 2) {
+        // The CPU's integer arithmetic on the colour it stores (cartoon_color, posterize_color).
+        ivec3 c = ivec3(floor(color * 255.0 + 0.5));
+        if (interpolator == 2 && silhouette > 0.0 && 1.0 - rim < silhouette) {
+            c = c / 4;
+        } else if (interpolator == 2) {
+            int intensity = max(c.r, max(c.g, c.b));
+            if (intensity > 0) {
+                int band = min(bands - 1, intensity * bands / 256);
+                int level = 255 * (band + 1) / bands;
+                c = ivec3(floor(vec3(c) * float(level) / float(intensity) + 0.5));
+            }
+        } else {
+            c = 255 * (c * bands / 256) / (bands - 1);
+        }
+        color = vec3(c) / 255.0;
+    }
     f_color = vec4(color, 1.0);
     f_primitive = gl_PrimitiveID + primitive_offset + 1;
     if (window_depth) {
@@ -306,7 +363,7 @@ def render_3d(
     depth_rb = ctx.renderbuffer((width, height), components=1, dtype="f4")
     depth_buffer = ctx.depth_renderbuffer((width, height))
     fbo = ctx.framebuffer(color_attachments=[color_rb, primitive_rb, depth_rb], depth_attachment=depth_buffer)
-    resources: list[moderngl.Buffer | moderngl.VertexArray] = []
+    resources: list[moderngl.Buffer | moderngl.VertexArray | moderngl.Texture] = []
     try:
         background = tuple(c / 255.0 for c in scene.background)
         for attachment, (red, green, blue) in ((color_rb, background), (primitive_rb, (0.0, 0.0, 0.0))):
@@ -328,6 +385,10 @@ def render_3d(
         else:
             ctx.disable(moderngl.CULL_FACE)
         eye, rows = camera_basis(scene.camera)
+        texture = _texture(ctx, scene)
+        if texture is not None:
+            resources.append(texture)
+            texture.use(0)
         for program in programs:
             set_uniforms(program, scene, eye, rows, knobs)
 
@@ -341,13 +402,23 @@ def render_3d(
             offset: int,
             lit: bool,
             clip: npt.NDArray[np.float32] | None = None,
+            uvs: npt.NDArray[np.float64] | None = None,
         ) -> None:
             if len(positions) == 0:
                 return
-            record = np.dtype([("clip", "<f4", 4), ("position", "<f8", 3), ("normal", "<f4", 3), ("color", "<f4", 3)])
+            record = np.dtype(
+                [
+                    ("clip", "<f4", 4),
+                    ("position", "<f8", 3),
+                    ("normal", "<f4", 3),
+                    ("color", "<f4", 3),
+                    ("uv", "<f4", 2),
+                ]
+            )
             data = np.empty(len(positions), record)
             data["position"], data["normal"], data["color"] = positions, normals, colors
             data["clip"] = clip if clip is not None else 0.0
+            data["uv"] = uvs if uvs is not None else 0.0
             vbo = ctx.buffer(data.tobytes())
             resources.append(vbo)
             ibo = None
@@ -356,7 +427,7 @@ def render_3d(
                 resources.append(ibo)
             vao = ctx.vertex_array(
                 program,
-                [(vbo, "4f4 3f8 3f4 3f4", "in_clip", "in_position", "in_normal", "in_color")],
+                [(vbo, "4f4 3f8 3f4 3f4 2f4", "in_clip", "in_position", "in_normal", "in_color", "in_uv")],
                 index_buffer=ibo,
                 index_element_size=4,
             )
@@ -368,6 +439,8 @@ def render_3d(
                     program[name].value = lit and knobs.shading == "fragment"  # type: ignore[union-attr]
             program["use_clip"].value = clip is not None  # type: ignore[union-attr]
             program["is_triangle"].value = mode == moderngl.TRIANGLES  # type: ignore[union-attr]
+            if "textured" in program:
+                program["textured"].value = texture is not None and mode == moderngl.TRIANGLES  # type: ignore[union-attr]
             vao.render(mode)
 
         draw(
@@ -380,6 +453,7 @@ def render_3d(
             0,
             scene.lighting is not None,
             _cpu_clip_coordinates(scene, knobs, geometry.positions) if knobs.raster == "halfspace" else None,
+            geometry.uvs,
         )
         lines = geometry.line_positions.reshape(-1, 3)
         draw(
@@ -413,6 +487,22 @@ def render_3d(
     )
 
 
+def _texture(ctx: moderngl.Context, scene: Scene) -> moderngl.Texture | None:
+    """The scene's texture as GL samples it: the image's bottom row first (v = 0), no mipmaps, the scene's filter
+    and wrap (clamp: GL_CLAMP_TO_EDGE)."""
+    if scene.texture is None:
+        return None
+    from scenes.textures import texture_pixels
+
+    pixels = texture_pixels(scene.texture)
+    height, width = pixels.shape[:2]
+    texture = ctx.texture((width, height), 3, np.ascontiguousarray(pixels[::-1]).tobytes(), alignment=1)
+    gl_filter = moderngl.LINEAR if scene.texture.filter == "linear" else moderngl.NEAREST
+    texture.filter = (gl_filter, gl_filter)
+    texture.repeat_x = texture.repeat_y = scene.texture.wrap == "repeat"
+    return texture
+
+
 def _cpu_clip_coordinates(
     scene: Scene, knobs: RenderKnobs, positions: npt.NDArray[np.float64]
 ) -> npt.NDArray[np.float32]:
@@ -444,6 +534,10 @@ def set_uniforms(
         "depth_range": (scene.camera.near, scene.camera.far),
         "perspective": knobs.interpolation_for(scene.interpolation) == "perspective",
         "window_depth": knobs.depth == "window_z",
+        "tex": 0,
+        "interpolator": {"linear": 0, "step": 1, "cartoon": 2, "posterize": 3}[scene.interpolator],
+        "bands": scene.programmable.bands if scene.programmable is not None else 4,
+        "silhouette": scene.programmable.silhouette if scene.programmable is not None else 0.0,
     }
     lighting = scene.lighting
     if lighting is not None:

@@ -64,6 +64,16 @@ class ModernGLRenderer:
             )
         return self._programs[qualifier]
 
+    @staticmethod
+    def supports(scene: Scene) -> tuple[bool, str]:
+        if scene.interpolator == "step":
+            return False, (
+                "the lab's step (alpha > 0.5 ? c1 : c0) follows the order the CPU walks the primitive (its edges, "
+                "then each column): no fragment shader sees that order, so GL has no equivalent; judged against "
+                "the numpy oracle instead"
+            )
+        return True, ""
+
     def render(self, scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
         """GL's image of the scene; `knobs` says which CPU model it is compared with (the half-space mode hands
         GL the CPU renderer's clip coordinates instead of snapping vertices to the lab's pixels)."""

@@ -62,6 +62,11 @@ class PyrenderRenderer:
 
     @staticmethod
     def supports(scene: Scene) -> tuple[bool, str]:
+        if scene.interpolator != "linear":
+            return False, (
+                f"pyrender has no programmable fragment stage: it cannot draw the {scene.interpolator} "
+                "interpolation (moderngl draws it in GLSL where it is a function of the interpolated colour)"
+            )
         return True, ""
 
     @staticmethod
@@ -141,6 +146,24 @@ class PyrenderRenderer:
             timings={"render": draw_time},
         )
 
+    def _texture(self, scene: Scene) -> Any:
+        """The scene's texture for pyrender's unlit (FLAT) material: texel x vertex colour, as GL_MODULATE. Its
+        min and mag filters are set, so the mipmaps pyrender always builds are not sampled; uploaded as RGBA
+        (pyrender leaves GL_UNPACK_ALIGNMENT at 4, which skews RGB rows of other widths); pyrender flips rows
+        on upload, so v = 0 is the image's bottom as on the other sides."""
+        if scene.texture is None:
+            return None
+        from scenes.textures import texture_pixels
+
+        pr = self._pyrender
+        gltf = pr.constants.GLTF
+        pixels = texture_pixels(scene.texture)
+        rgba = np.concatenate([pixels, np.full((*pixels.shape[:2], 1), 255, np.uint8)], axis=2)
+        gl_filter = gltf.LINEAR if scene.texture.filter == "linear" else gltf.NEAREST
+        wrap = gltf.REPEAT if scene.texture.wrap == "repeat" else gltf.CLAMP_TO_EDGE
+        sampler = pr.Sampler(magFilter=gl_filter, minFilter=gl_filter, wrapS=wrap, wrapT=wrap)
+        return pr.Texture(source=rgba, source_channels="RGBA", sampler=sampler)
+
     def _render_3d(self, scene: Scene) -> Frame:
         """The scene's world-space geometry under pyrender's own camera: an IntrinsicsCamera with the lab's focal
         length and principal point (perspective) or an OrthographicCamera, posed as the lab's camera."""
@@ -152,7 +175,10 @@ class PyrenderRenderer:
         geometry = scene_geometry(scene)
         started = time.perf_counter()
         world = pr.Scene(bg_color=[c / 255.0 for c in scene.background] + [1.0], ambient_light=[0.3, 0.3, 0.3])
-        material = pr.MetallicRoughnessMaterial(baseColorFactor=[1.0, 1.0, 1.0, 1.0], doubleSided=True)
+        material = pr.MetallicRoughnessMaterial(
+            baseColorFactor=[1.0, 1.0, 1.0, 1.0], doubleSided=True, baseColorTexture=self._texture(scene)
+        )
+        uvs = None if geometry.uvs is None else geometry.uvs.astype(np.float32)
         seg_map: dict[Any, list[int]] = {}
         explicit = len(scene.triangles_3d)
 
@@ -164,6 +190,7 @@ class PyrenderRenderer:
             primitive = pr.Primitive(
                 positions=positions.astype(np.float32),
                 color_0=rgba,
+                texcoord_0=uvs if mode == pr.constants.GLTF.TRIANGLES else None,
                 indices=faces.astype(np.int32),
                 mode=mode,
                 material=material,

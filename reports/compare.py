@@ -377,6 +377,29 @@ def _deviation_ok(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int) 
     return ok
 
 
+# A nearest texel is floor(u * size): where the CPU's coordinate lies this close to a texel boundary (in texels),
+# GL's float32 coordinate may fall on the other side. Measured on the library: every texel that differs lies
+# within 1.5e-14 texel of a boundary in the lab's mode (exact ties: a boundary through a pixel centre) and within
+# 4.6e-5 in gl-exact mode (the CPU's coordinate cast to float32 against llvmpipe's float32 plane, 1600 texels
+# along a grazing floor). 1e-4 covers that with a factor of two.
+TEXEL_TIE_DISTANCE = 1e-4
+
+
+def texel_ties(candidate: Frame, scene: Scene) -> npt.NDArray[np.bool_] | None:
+    """Pixels whose nearest texel lies within TEXEL_TIE_DISTANCE of a texel boundary, from the (u, v) the CPU
+    renderer sampled; None without them (an external candidate, a bilinear or untextured scene)."""
+    if scene.texture is None or scene.texture.filter != "nearest" or candidate.texcoords is None:
+        return None
+    from scenes.textures import texture_pixels
+
+    height, width = texture_pixels(scene.texture).shape[:2]
+    x = candidate.texcoords[..., 0] * width
+    y = candidate.texcoords[..., 1] * height
+    with np.errstate(invalid="ignore"):
+        near = (np.abs(x - np.round(x)) < TEXEL_TIE_DISTANCE) | (np.abs(y - np.round(y)) < TEXEL_TIE_DISTANCE)
+    return np.asarray(near, bool)
+
+
 def judge(
     tolerance: Tolerance,
     error: npt.NDArray[np.int16],
@@ -385,9 +408,15 @@ def judge(
     reference: npt.NDArray[np.uint8],
     depth_ties: npt.NDArray[np.bool_] | None = None,
     line_pixels: npt.NDArray[np.bool_] | None = None,
+    texel_tie_pixels: npt.NDArray[np.bool_] | None = None,
 ) -> tuple[bool, str]:
     """Apply a tolerance model; the reason names the model and what decided it."""
     over = error > tolerance.lsb
+    texel_excused = 0
+    if texel_tie_pixels is not None:
+        # A nearest texel on a texel boundary may be either: excused under every model.
+        texel_excused = int((over & texel_tie_pixels).sum())
+        over = over & ~texel_tie_pixels
     name = tolerance.describe()
     if tolerance.model == "exact":
         count = int((error > 0).sum())
@@ -428,6 +457,27 @@ def judge(
         if bad:
             return False, f"{name}: {bad} pixels of coverage differ away from edges"
         return True, f"{name}: coverage equal but for {int((over & excused).sum())} edge pixels; {order} depth-order"
+    if tolerance.model in ("texel", "band"):
+        # The edge model, and a border one pixel off: nearest texels on a texel boundary (excused above by the
+        # CPU's coordinates; without them, an external candidate, as for bands) and the borders of quantised
+        # bands (a 1-LSB difference of the colour moves a band's border where the colour crosses its
+        # threshold): a pixel whose colour the other side has within ±1 px, both ways.
+        excused = (class_map == CLASS_INDEX["edge"]) | (class_map == CLASS_INDEX["endpoint"])
+        if depth_ties is not None:
+            excused |= depth_ties
+        shifted = np.zeros(over.shape, bool)
+        if tolerance.model == "band" or texel_tie_pixels is None:
+            shifted = _deviation_ok(candidate, reference, tolerance.lsb) & _deviation_ok(
+                reference, candidate, tolerance.lsb
+            )
+        borders = int((over & ~excused & shifted).sum()) + texel_excused
+        what = "band-border" if tolerance.model == "band" else "texel-boundary"
+        bad = int((over & ~excused & ~shifted).sum())
+        if bad:
+            return False, f"{name}: {bad} pixels beyond ±{tolerance.lsb} away from edges and {what}s"
+        return True, (
+            f"{name}: {int((over & excused).sum())} edge pixels and {borders} {what} pixels excused, the rest within"
+        )
     if tolerance.model == "deviation":
         ok = _deviation_ok(candidate, reference, tolerance.lsb) & _deviation_ok(reference, candidate, tolerance.lsb)
         bad = int((over & ~ok).sum())
@@ -466,7 +516,10 @@ def compare(
     ssim_value, ssim_map = ssim(a, b)
     ties = _depth_ties(candidate, reference, class_map, depth_tolerance) if scene.needs_depth else None
     lines = _line_pixels(candidate, reference, primitives, scene.background)
-    passed, reason = judge(tolerance, error, class_map, a, b, ties, lines)
+    texel_tie_pixels = texel_ties(candidate, scene)
+    passed, reason = judge(tolerance, error, class_map, a, b, ties, lines, texel_tie_pixels)
+    if texel_tie_pixels is not None and tolerance.model != "texel":
+        reason += f"; {int((texel_tie_pixels & (error > tolerance.lsb)).sum())} texel-boundary pixels excused"
     depth = compare_depth(candidate, reference, depth_tolerance) if scene.needs_depth else None
     if depth is not None and not depth.passed:
         passed = False

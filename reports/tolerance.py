@@ -28,8 +28,22 @@ STAGE_DEFAULTS: dict[str, Tolerance] = {
     "mesh": Tolerance("edge", 1, "as shading; many small triangles make most differences edge pixels"),
     # Each extreme decides its outcome in its description; where it is GL's, the 3D stages' model applies: edge
     # pixels excused (the lab's Bresenham edges), colours within 1 LSB, lines at 2 as for the lines stage.
+    # Cartoon and posterize quantise the colour GL and we both round to the same integer (the vertex colours and
+    # their interpolation as in the 3D stages, 1 LSB apart at most); the quantisation itself is integer arithmetic
+    # on both sides. A band changes where the rounded colour crosses a band's threshold, so a 1-LSB difference
+    # there moves a band border by a pixel: the band model (the edge model, band borders ±1 px excused).
+    "programmable": Tolerance("band", 1, "integer quantisation of colours within 1 LSB: band borders ±1 px"),
+    # GL_MODULATE of the texel by the interpolated colour: we modulate the lab's integer colour, GL its float
+    # varying, 1/2 LSB apart before the final rounding; bilinear filtering adds llvmpipe's 8-bit weights and its
+    # coordinate rounded to 1/256 texel (within 1 LSB of the exact weights): 2 LSB. Nearest texels where the
+    # coordinate lies on a texel boundary (or, minified, where a pixel spans many texels) turn on float32 vs
+    # double: the texel model excuses a texel one pixel off.
+    "texture": Tolerance("texel", 2, "modulate rounding and bilinear 8-bit weights; texel boundaries ±1 px"),
     "extremes": Tolerance("edge", 2, "as the 3D stages; lines' alpha as the lines stage (the outcome: GL's)"),
 }
+
+# The oracle computes the lab's step on the lab's own pixels and alphas: nothing may differ.
+ORACLE_TOLERANCE = Tolerance("exact", 0, "the numpy oracle of the lab's formula on the lab's pixels: identical")
 
 # Depth: both sides interpolate the lab's view z in screen space between the same snapped vertices; GL does
 # it in float32 (a varying, about 6e-8 relative per operation over a handful of operations) and we in double
@@ -44,6 +58,12 @@ DEPTH_RELATIVE_TOLERANCE = 1e-5
 # from the same float positions as llvmpipe's float32 planes, so within 1 LSB of rounding.
 HALFSPACE_DEFAULTS: dict[str, Tolerance] = {
     "triangles": Tolerance("coverage", 0, "gl-exact: llvmpipe's coverage pixel for pixel; flat colours exact"),
+    # The CPU samples as llvmpipe does (8-bit fixed point) from its own coordinates, cast to float32: a texel or a
+    # 1/256 weight step may still turn on their last bit (nearest texels on a boundary are excused), and the lit
+    # modulate rounds the integer colour: 2 LSB.
+    # Quantised bands: a 1-LSB colour difference still moves a band border (the band model, as in the lab mode).
+    "programmable": Tolerance("band", 1, "gl-exact: colours within 1 LSB; band borders ±1 px"),
+    "texture": Tolerance("coverage", 2, "gl-exact: llvmpipe's coverage and sampler; coordinates' last bit: 2 LSB"),
 }
 HALFSPACE_DEFAULT = Tolerance(
     "coverage", 1, "gl-exact: llvmpipe's coverage pixel for pixel; varyings in double vs float32 planes: 1 LSB"

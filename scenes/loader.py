@@ -13,11 +13,16 @@ import tomllib
 from scenes.model import (
     CAMERA_TYPES,
     INTERPOLATIONS,
+    INTERPOLATORS,
+    MESH_UV_MAPPINGS,
     PROCEDURAL_MESHES,
     PROJECTIONS,
     RGB,
+    SKIMAGE_TEXTURES,
     STAGES,
     STAGES_2D,
+    TEXTURE_FILTERS,
+    TEXTURE_WRAPS,
     TOLERANCE_MODELS,
     CameraSpec,
     Lighting,
@@ -25,7 +30,9 @@ from scenes.model import (
     Line3D,
     MeshInstance,
     Point2D,
+    Programmable,
     Scene,
+    TextureSpec,
     Tolerance,
     Triangle2D,
     Triangle3D,
@@ -199,12 +206,32 @@ def parse_scene(data: dict[str, Any], source: str, path: Path | None = None) -> 
         top.fail("scene", "missing required table [scene]")
     head = _Fields(source, "scene", data["scene"])
     stage = head.string("stage", required=True, choices=STAGES)
-    is_3d = stage not in STAGES_2D
+    # A programmable scene whose primitives have pixel coordinates [x, y] draws the lab's 2D primitives, as the
+    # lab's part 6 does; otherwise it is a 3D scene.
+    two_d = stage == "programmable" and _pixel_primitives(data)
+    is_3d = stage not in STAGES_2D and not two_d
     if is_3d:
-        top.check_keys(("scene", "camera", "light", "shading", "lines", "triangles", "meshes", "tolerance"))
+        top.check_keys(
+            (
+                "scene",
+                "camera",
+                "light",
+                "shading",
+                "lines",
+                "triangles",
+                "meshes",
+                "tolerance",
+                "programmable",
+                "texture",
+            )
+        )
         head.check_keys(("name", "stage", "description", "size", "background", "interpolation", "cull_back_faces"))
     else:
-        top.check_keys(("scene", "lines", "triangles", "tolerance"))
+        top.check_keys(
+            ("scene", "lines", "triangles", "tolerance", "programmable")
+            if two_d
+            else ("scene", "lines", "triangles", "tolerance")
+        )
         head.check_keys(("name", "stage", "description", "size", "background", "interpolation"))
     name = head.string("name", required=True)
     width, height = _int_list(
@@ -219,8 +246,15 @@ def parse_scene(data: dict[str, Any], source: str, path: Path | None = None) -> 
     background = _color(head, "scene.background", head.get("background", [255, 255, 255]))
     interpolation = head.string("interpolation", "barycentric", choices=INTERPOLATIONS)
     tolerance = _tolerance(source, data)
+    programmable = _programmable(source, data, interpolation, two_d)
     if is_3d:
-        return _parse_3d(top, head, path, name, stage, (width, height), background, interpolation, tolerance)
+        scene = _parse_3d(top, head, path, name, stage, (width, height), background, interpolation, tolerance)
+        texture = _texture(source, data, path)
+        if texture is not None and not any(t.uvs for t in scene.triangles_3d) and not any(m.uv for m in scene.meshes):
+            top.fail("texture", "a texture needs texture coordinates: give triangles 'uvs' or meshes 'uv'")
+        return dataclasses.replace(scene, programmable=programmable, texture=texture)
+    if interpolation == "perspective":
+        head.fail("scene.interpolation", "'perspective' needs a camera: a 2D scene has nothing to correct for")
 
     lines = [Line2D(*ends) for ends in _segments(top, _point)]
 
@@ -248,7 +282,73 @@ def parse_scene(data: dict[str, Any], source: str, path: Path | None = None) -> 
         triangles=tuple(triangles),
         tolerance=tolerance,
         path=path,
+        programmable=programmable,
+        two_d=two_d,
     )
+
+
+def _pixel_primitives(data: dict[str, Any]) -> bool:
+    for key, point in (("triangles", "vertices"), ("lines", "from")):
+        entries = data.get(key)
+        if isinstance(entries, list) and entries and isinstance(entries[0], dict):
+            value = entries[0].get(point)
+            first = value[0] if key == "triangles" and isinstance(value, list) and value else value
+            return isinstance(first, list) and len(first) == 2
+    return False
+
+
+def _programmable(source: str, data: dict[str, Any], interpolation: str, two_d: bool) -> Programmable | None:
+    if "programmable" not in data:
+        return None
+    f = _Fields(source, "programmable", data["programmable"])
+    f.check_keys(("interpolator", "bands", "silhouette"))
+    interpolator = f.string("interpolator", required=True, choices=INTERPOLATORS)
+    if interpolator == "step" and interpolation != "incremental":
+        f.fail(
+            "programmable.interpolator",
+            "'step' is defined by the lab's successive interpolations: set scene.interpolation = 'incremental'",
+        )
+    if two_d and interpolator in ("cartoon", "posterize"):
+        f.fail(
+            "programmable.interpolator",
+            f"'{interpolator}' quantises a fragment's colour: give the scene a [camera] (GL draws it in 3D)",
+        )
+    return Programmable(
+        interpolator=interpolator,
+        bands=f.integer("bands", 4, 2, 256),
+        silhouette=_number(f, "silhouette", 0.0, 0.0, 1.0),
+    )
+
+
+def _texture(source: str, data: dict[str, Any], scene_path: Path | None) -> TextureSpec | None:
+    if "texture" not in data:
+        return None
+    f = _Fields(source, "texture", data["texture"])
+    f.check_keys(("image", "filter", "wrap"))
+    image = f.string("image", required=True)
+    filter_ = f.string("filter", "nearest", choices=TEXTURE_FILTERS)
+    wrap = f.string("wrap", "repeat", choices=TEXTURE_WRAPS)
+    if image.startswith("skimage:"):
+        name = image.removeprefix("skimage:")
+        if name not in SKIMAGE_TEXTURES:
+            f.fail(
+                "texture.image", f"unknown scikit-image image {name!r}; expected one of {', '.join(SKIMAGE_TEXTURES)}"
+            )
+        return TextureSpec(source=image, skimage=name, filter=filter_, wrap=wrap)
+    base = scene_path.parent if scene_path is not None else Path.cwd()
+    path = (base / image).resolve()
+    if not path.is_file():
+        f.fail("texture.image", f"no such texture file: {path} (or name a scikit-image one as 'skimage:NAME')")
+    if path.suffix.lower() not in (".png", ".ppm"):
+        f.fail("texture.image", f"expected a PNG or PPM file, got {path.name}")
+    spec = TextureSpec(source=f"file:{image}", path=path, filter=filter_, wrap=wrap)
+    from scenes.textures import TextureError, texture_pixels
+
+    try:
+        texture_pixels(spec)
+    except TextureError as error:
+        f.fail("texture.image", str(error))
+    return spec
 
 
 def _tolerance(source: str, data: dict[str, Any]) -> Tolerance | None:
@@ -324,7 +424,19 @@ def _lighting(top: _Fields) -> Lighting | None:
 
 def _mesh(f: _Fields, scene_path: Path | None) -> MeshInstance:
     f.check_keys(
-        ("file", "cgal", "procedural", "segments", "radii", "color", "patches", "auto_scale", "rotate", "translate")
+        (
+            "file",
+            "cgal",
+            "procedural",
+            "segments",
+            "radii",
+            "color",
+            "patches",
+            "auto_scale",
+            "rotate",
+            "translate",
+            "uv",
+        )
     )
     sources = [k for k in ("file", "cgal", "procedural") if k in f.table]
     if len(sources) != 1:
@@ -364,10 +476,26 @@ def _mesh(f: _Fields, scene_path: Path | None) -> MeshInstance:
         radii=(major, minor),
         color=_color(f, f.key("color"), f.get("color", [255, 0, 0])),
         patches=_boolean(f, "patches", False),
+        uv=f.string("uv", choices=MESH_UV_MAPPINGS) if "uv" in f.table else None,
         auto_scale=None if scale is None else _real(f, f.key("auto_scale"), scale, 1e-9, 1e9),
         rotate=_vec3(f, f.key("rotate"), f.get("rotate", [0, 0, 0]), "angles [x, y, z] in degrees"),
         translate=_vec3(f, f.key("translate"), f.get("translate", [0, 0, 0]), "an offset [x, y, z]"),
     )
+
+
+def _uv_list(f: _Fields) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:
+    value = f.get("uvs")
+    key = f.key("uvs")
+    if not isinstance(value, list) or len(value) != 3:
+        f.fail(
+            key, f"expected 3 texture coordinates [u, v], got {len(value) if isinstance(value, list) else _kind(value)}"
+        )
+    out = []
+    for i, uv in enumerate(value):
+        if not isinstance(uv, list) or len(uv) != 2:
+            f.fail(f"{key}[{i}]", f"expected [u, v], got {_kind(uv)}")
+        out.append(tuple(_real(f, f"{key}[{i}][{j}]", c, -1e6, 1e6) for j, c in enumerate(uv)))
+    return ((out[0][0], out[0][1]), (out[1][0], out[1][1]), (out[2][0], out[2][1]))
 
 
 def _parse_3d(
@@ -384,9 +512,10 @@ def _parse_3d(
     lines = [Line3D(*ends) for ends in _segments(top, _vec3)]
     triangles = []
     for f in _array_of_tables(top, "triangles"):
-        f.check_keys(("vertices", "color", "colors", "normals"))
+        f.check_keys(("vertices", "color", "colors", "normals", "uvs"))
         v = _vec3_list(f, "vertices", 3, "vertices [x, y, z]")
         normals = _vec3_list(f, "normals", 3, "normals [x, y, z]") if "normals" in f.table else None
+        uvs = _uv_list(f) if "uvs" in f.table else None
         colors, flat = _colors(f, 3)
         triangles.append(
             Triangle3D(
@@ -394,6 +523,7 @@ def _parse_3d(
                 (colors[0], colors[1], colors[2]),
                 flat,
                 None if normals is None else (normals[0], normals[1], normals[2]),
+                uvs,
             )
         )
     meshes = [_mesh(f, path) for f in _array_of_tables(top, "meshes")]

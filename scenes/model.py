@@ -21,13 +21,18 @@ STAGES = (
     "texture",
     "extremes",
 )
-TOLERANCE_MODELS = ("exact", "lsb", "edge", "deviation", "silhouette", "coverage")
-INTERPOLATIONS = ("barycentric", "incremental")
+TOLERANCE_MODELS = ("exact", "lsb", "edge", "deviation", "silhouette", "coverage", "texel", "band")
+INTERPOLATIONS = ("barycentric", "incremental", "perspective")
+INTERPOLATORS = ("linear", "step", "cartoon", "posterize")
+TEXTURE_FILTERS = ("nearest", "linear")
+TEXTURE_WRAPS = ("repeat", "clamp")
+SKIMAGE_TEXTURES = ("checkerboard", "chelsea", "astronaut", "coffee", "rocket", "camera", "brick", "grass", "gravel")
 
 STAGES_2D = ("lines", "triangles", "interpolation")
 PROJECTIONS = ("perspective", "orthographic")
 CAMERA_TYPES = ("lab", "look_at")
 PROCEDURAL_MESHES = ("sphere", "torus", "cube")
+MESH_UV_MAPPINGS = ("spherical", "planar")
 
 RGB = tuple[int, int, int]
 Point2D = tuple[int, int]
@@ -69,6 +74,7 @@ class Triangle3D:
     colors: tuple[RGB, RGB, RGB]
     flat: bool
     normals: tuple[Vec3, Vec3, Vec3] | None = None
+    uvs: tuple[tuple[float, float], tuple[float, float], tuple[float, float]] | None = None
 
 
 @dataclass(frozen=True)
@@ -84,6 +90,7 @@ class MeshInstance:
     radii: tuple[float, float] = (1.0, 0.35)  # torus: major, minor
     color: RGB = (255, 0, 0)
     patches: bool = False  # colour each face (of a procedural mesh: each quad) to show the triangulation
+    uv: str | None = None  # texture coordinates: "spherical" or "planar" (of the untransformed mesh), or none
     auto_scale: float | None = None
     rotate: Vec3 = (0.0, 0.0, 0.0)
     translate: Vec3 = (0.0, 0.0, 0.0)
@@ -114,6 +121,27 @@ class Lighting:
     exponent: float
     light_position: Vec3
     light_color: RGB = (255, 255, 255)
+
+
+@dataclass(frozen=True)
+class Programmable:
+    """The programmable interpolation (lab part 6) a scene is drawn with."""
+
+    interpolator: str = "linear"
+    bands: int = 4  # cartoon, posterize
+    silhouette: float = 0.0  # cartoon: the dark band where <n, to camera> < silhouette (0: none)
+
+
+@dataclass(frozen=True)
+class TextureSpec:
+    """A texture: an image file (PNG or PPM) or one of scikit-image's bundled images, and how it is sampled.
+    (u, v) = (0, 0) is the image's bottom-left corner, (1, 1) its top-right, as in OpenGL."""
+
+    source: str  # what the scene file said: "file:..." or "skimage:NAME"
+    path: Path | None = None
+    skimage: str | None = None
+    filter: str = "nearest"
+    wrap: str = "repeat"
 
 
 @dataclass(frozen=True)
@@ -150,6 +178,13 @@ class Scene:
     cull_back_faces: bool = False
     tolerance: Tolerance | None = None
     path: Path | None = field(default=None, compare=False)
+    programmable: Programmable | None = None
+    texture: TextureSpec | None = None
+    two_d: bool = False  # a programmable scene without a camera: the lab's 2D pixel primitives
+
+    @property
+    def interpolator(self) -> str:
+        return "linear" if self.programmable is None else self.programmable.interpolator
 
     @property
     def id(self) -> str:
@@ -169,11 +204,11 @@ class Scene:
     @property
     def needs_depth(self) -> bool:
         """2D stages have no depth buffer on either side."""
-        return self.stage not in STAGES_2D
+        return self.is_3d
 
     @property
     def is_3d(self) -> bool:
-        return self.stage not in STAGES_2D
+        return self.stage not in STAGES_2D and not self.two_d
 
     @property
     def primitive_count(self) -> int:
@@ -208,6 +243,7 @@ class Scene:
                 "size": list(self.size),
                 "background": list(self.background),
                 "interpolation": self.interpolation,
+                "interpolator": self.interpolator,
                 "source": str(self.path.resolve()) if self.path else None,
             },
             "triangles": [
@@ -267,6 +303,7 @@ class Scene:
                     "vertices": [list(v) for v in t.vertices],
                     "colors": [list(c) for c in t.colors],
                     "normals": None if t.normals is None else [list(n) for n in t.normals],
+                    "uvs": None if t.uvs is None else [list(uv) for uv in t.uvs],
                 }
                 for t in self.triangles_3d
             ],
@@ -289,5 +326,22 @@ class Scene:
                 {"from": list(ln.start), "to": list(ln.end), "colors": [list(c) for c in ln.colors]}
                 for ln in self.lines_3d
             ],
+            "programmable": None
+            if self.programmable is None
+            else {
+                "interpolator": self.programmable.interpolator,
+                "bands": self.programmable.bands,
+                "silhouette": self.programmable.silhouette,
+            },
+            "texture": None
+            if self.texture is None
+            else {
+                "source": self.texture.source,
+                "path": str(self.texture.path.resolve()) if self.texture.path else None,
+                "filter": self.texture.filter,
+                "wrap": self.texture.wrap,
+                "uv": "(0, 0) at the image's bottom-left, (1, 1) at its top-right (OpenGL's)",
+                "modulate": "texel x colour / 255",
+            },
             "primitive_order": "triangles, then each mesh's faces, then lines; ids count from 0 in that order",
         }

@@ -10,7 +10,8 @@ import pytest
 
 from cpu_renderer.render import render_scene
 from reports.compare import SILHOUETTE_TOLERANCE, compare, silhouettes
-from reports.tolerance import tolerance_for
+from reference.oracle import OracleRenderer
+from reports.tolerance import ORACLE_TOLERANCE, tolerance_for
 from scenes import Tolerance, library_paths, load_scene
 
 SCENES = library_paths()
@@ -26,6 +27,12 @@ PYRENDER_MEDIAN_DEPTH_ERROR = 3e-3
 @pytest.mark.parametrize("path", SCENES, ids=IDS)
 def test_crosscheck_against_moderngl(path: Any, moderngl_renderer: Any) -> None:
     scene = load_scene(path)
+    ok, why = moderngl_renderer.supports(scene)
+    if not ok:
+        assert scene.interpolator == "step", why  # only the lab's step has no GL equivalent
+        result = compare(render_scene(scene), OracleRenderer().render(scene), "oracle", scene, ORACLE_TOLERANCE)
+        assert result.passed and result.differing == 0, result.verdict_reason
+        return
     result = compare(render_scene(scene), moderngl_renderer.render(scene), "moderngl", scene, tolerance_for(scene))
     assert result.passed, result.verdict_reason
     assert result.classes["coverage"] == 0  # every coverage difference lies within a pixel of an edge
@@ -34,6 +41,10 @@ def test_crosscheck_against_moderngl(path: Any, moderngl_renderer: Any) -> None:
 @pytest.mark.parametrize("path", SCENES, ids=IDS)
 def test_crosscheck_against_pyrender(path: Any, pyrender_renderer: Any) -> None:
     scene = load_scene(path)
+    ok, why = pyrender_renderer.supports(scene)
+    if not ok:
+        assert scene.stage == "programmable", why
+        pytest.skip(why)
     cpu, reference = render_scene(scene), pyrender_renderer.render(scene)
     if scene.is_3d:  # pyrender's own lighting: its silhouette is judged, its depth measured
         result = compare(*silhouettes(cpu, reference), "pyrender", scene, SILHOUETTE_TOLERANCE, None, math.inf)
@@ -55,6 +66,8 @@ def test_crosscheck_references_agree_with_each_other(path: Any, moderngl_rendere
     # at line endpoints that sit exactly on pixel centres, where the diamond-exit test is a tie that the two
     # paths' float transforms (moderngl: ours; pyrender: its camera matrices) may break differently.
     scene = load_scene(path)
+    if not pyrender_renderer.supports(scene)[0]:
+        pytest.skip("pyrender cannot draw the lab's programmable variants")
     if scene.is_3d:
         pytest.skip("3D stages: pyrender lights by its own model, so only its silhouette is compared (above)")
     a, b = moderngl_renderer.render(scene), pyrender_renderer.render(scene)

@@ -112,7 +112,7 @@ def test_scenes_valid_defaults(tmp_path: Path) -> None:
         ),
         (
             lambda t: t.replace('name = "t"', 'name = "t"\ninterpolation = "cubic"'),
-            r"scene.interpolation: expected one of barycentric, incremental, got 'cubic'",
+            r"scene.interpolation: expected one of barycentric, incremental, perspective, got 'cubic'",
         ),
         (
             lambda t: t.replace("from = [1, 1]", "from = [1, 99999999999]"),

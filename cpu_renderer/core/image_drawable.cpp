@@ -113,7 +113,7 @@ void image_drawable::raster_line_with(const P& program, const p2d& u0, const p2d
         fragment_attributes f =
             single_precision_ ? mix_in<float>(a0, a1, t, program) : mix_in<double>(a0, a1, t, program);
         if (affine_depth()) f.z = (1.0 - t_affine) * a0.z + t_affine * a1.z;
-        write(p.u.x, p.u.y, program.fragment(fragment_color(f), 1.0 - f.rim), id, f.z);
+        write(p.u.x, p.u.y, program.fragment(fragment_color(f), 1.0 - f.rim), id, f.z, f.uv);
     }
 }
 
@@ -275,7 +275,7 @@ void image_drawable::raster_triangle_window_with(const P& program, const float x
     fill_halfspace(
         program, t, pa, w, fill == triangle_fill::perspective, width(), height(), subpixel_bits,
         [&](int column, int row, const fragment_attributes& f) {
-            write(column, row, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z);
+            write(column, row, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z, f.uv);
         },
         false, affine_depth(), single_precision_, fill == triangle_fill::incremental);
 }
@@ -333,7 +333,7 @@ void image_drawable::raster_triangle_clip_with(const P& program, const clip_spac
         fill_halfspace(
             program, t, pa, w, perspective, width(), height(), subpixel_bits,
             [&](int column, int row, const fragment_attributes& f) {
-                write(column, row, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z);
+                write(column, row, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z, f.uv);
             },
             cull_back_faces, affine_depth(), single_precision_, fill == triangle_fill::incremental);
     }
@@ -405,7 +405,7 @@ void image_drawable::raster_triangle_with(const P& program, const p2d u[3], cons
                         ? barycentric_at<float>(float(x), float(y), setup_f, static_cast<float>(denominator_f), a,
                                                 perspective, affine_z)
                         : barycentric_at<double>(double(x), double(y), setup_d, denominator, a, perspective, affine_z);
-                write(x, y, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z);
+                write(x, y, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z, f.uv);
             }
             continue;
         }
@@ -421,7 +421,7 @@ void image_drawable::raster_triangle_with(const P& program, const p2d u[3], cons
         for (int y = y_first; y <= y_last; ++y) {
             const double t = span > 0.0 ? (double(y) - low.u.y) / span : 0.0;
             const fragment_attributes f = mix_s(f_low, f_high, t);
-            write(x, y, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z);
+            write(x, y, program.fragment(flat ? flat_color : fragment_color(f), 1.0 - f.rim), id, f.z, f.uv);
         }
     }
 }

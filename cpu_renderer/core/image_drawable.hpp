@@ -155,7 +155,15 @@ public:
     void set_texture(std::shared_ptr<const texture> tex, texture_arithmetic arithmetic) {
         texture_ = std::move(tex);
         texture_arithmetic_ = arithmetic;
+        if (texture_ != nullptr)
+            texcoords_.assign(2 * static_cast<std::size_t>(width()) * height(),
+                              std::numeric_limits<double>::quiet_NaN());
+        else
+            texcoords_.clear();
     }
+    // With a texture: the (u, v) each pixel's fragment sampled, [H][W][2], NaN where none (the comparison uses
+    // them to tell texel boundaries); null without a texture.
+    const double* texcoords() const { return texcoords_.empty() ? nullptr : texcoords_.data(); }
     // The `scalar` knob: triangle set-up and interpolation in float (true) or double (the default).
     void set_single_precision(bool single) { single_precision_ = single; }
     bool single_precision() const { return single_precision_; }
@@ -172,7 +180,7 @@ private:
     pixel_window window() const { return {0, 0, width() - 1, height() - 1}; }
     // Writes the fragment when it passes the lab's depth test 0 < z < zbuffer(u) (or always, without a
     // z-buffer). The depth is stored as float, as in the lab; equal depths keep the first fragment, like GL_LESS.
-    void write(int x, int y, const color& c, std::int32_t id, double z) {
+    void write(int x, int y, const color& c, std::int32_t id, double z, const double* uv = nullptr) {
         const std::size_t i = static_cast<std::size_t>(y) * width() + x;
         if (!depth_.empty()) {
             const float zf = static_cast<float>(z);
@@ -189,6 +197,10 @@ private:
         }
         put(x, y, c);
         primitive_id_[i] = id;
+        if (uv != nullptr && !texcoords_.empty()) {
+            texcoords_[2 * i] = uv[0];
+            texcoords_[2 * i + 1] = uv[1];
+        }
     }
     std::uint32_t depth_key(double z) const {
         double d = depth_mode_ == depth_mode::view_z ? z / (z + depth_far_) : z;
@@ -232,6 +244,7 @@ protected:
 private:
     program_settings program_{};
     std::shared_ptr<const texture> texture_;
+    std::vector<double> texcoords_;
     texture_arithmetic texture_arithmetic_ = texture_arithmetic::exact;
     double depth_far_ = 1.0;
     std::vector<std::uint32_t> key_;  // the 24-bit keys, when the format is unorm24 (+inf: 2^24)
