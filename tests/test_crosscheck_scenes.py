@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from cpu_renderer.render import render_scene
-from reports.compare import SILHOUETTE_TOLERANCE, compare, silhouettes
 from reference.oracle import OracleRenderer
+from reports.compare import SILHOUETTE_TOLERANCE, compare, silhouettes
 from reports.tolerance import ORACLE_TOLERANCE, tolerance_for
 from scenes import Tolerance, library_paths, load_scene
 
