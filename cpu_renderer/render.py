@@ -38,14 +38,14 @@ _FILLS = {
 _RASTERS = {"lab": RasterMode.LAB, "halfspace": RasterMode.HALFSPACE}
 
 
-def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
+def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined") -> Frame:
     """Draw `scene` as the lab does: triangles first (ids 0..T-1), then lines (ids T..T+L-1).
 
     A 2D scene gets no depth buffer: the frame's depth is None. A 3D scene goes through the lab's projective
     pipeline (render_scene_3d).
     """
     if scene.is_3d:
-        return render_scene_3d(scene, knobs)[0]
+        return render_scene_3d(scene, knobs, dispatch)[0]
     started = time.perf_counter()
     image = ImageDrawable(scene.width, scene.height)
     # The lab's step is defined by the lab's walk of its raster (Bresenham edges, columns): always drawn by it.
@@ -53,7 +53,7 @@ def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
     image.set_raster(_RASTERS[raster], knobs.subpixel_bits)
     image.set_single_precision(knobs.scalar == "float")
     image.fill(scene.background)
-    set_program(image, scene)
+    set_program(image, scene, dispatch)
     xy, rgb = scene.triangle_arrays()
     # Flat triangles in a scene of flat triangles take the cheaper flat path; mixed scenes interpolate, which
     # gives a flat triangle its one colour exactly.
@@ -110,7 +110,9 @@ def render_options(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> RenderOp
     )
 
 
-def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> tuple[Frame, npt.NDArray[np.float64]]:
+def render_scene_3d(
+    scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined"
+) -> tuple[Frame, npt.NDArray[np.float64]]:
     """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer.
 
     Returns the frame and the outline of every primitive's clipped part in pixel coordinates [P, 9, 2].
@@ -123,7 +125,7 @@ def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> tuple[F
     image = ImageDrawableZBuffer(scene.width, scene.height)
     image.fill(scene.background)
     image.set_single_precision(knobs.scalar == "float")
-    set_program(image, scene)
+    set_program(image, scene, dispatch)
     # The half-space (gl-exact) mode samples as llvmpipe does, in 8-bit fixed point; the lab's mode by GL's formulas.
     image.set_texture(
         scene_texture(scene),

@@ -155,6 +155,8 @@ def process_scene(path: Path) -> dict[str, Any]:
         outcome = comparison.metrics()
         outcome["timings"] = reference.timings
         outcome["geometry_only"] = geometry_only
+        if geometry_only:
+            outcome["geometry_note"] = getattr(renderer, "geometry_note", lambda _: "")(scene)
         outcome["gl"] = renderer.info.as_dict()
         outcome["images"] = {
             "reference": write(name, reference.color),

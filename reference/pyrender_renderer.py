@@ -70,6 +70,20 @@ class PyrenderRenderer:
         return True, ""
 
     @staticmethod
+    def geometry_note(scene: Scene) -> str:
+        """Why only the silhouette is judged, as the report says it."""
+        if scene.texture is not None and scene.lighting is None:
+            return (
+                "pyrender draws the texture with its own unlit material (texel × vertex colour, always "
+                "perspective-correct, at its own unsnapped vertices): its image is shown for information; the "
+                "verdict judges its silhouette against ours, and the depth maps are compared and reported."
+            )
+        return (
+            "pyrender lights the scene by its own model: its image is shown for information; the verdict judges "
+            "its silhouette against ours, and the depth maps are compared and reported."
+        )
+
+    @staticmethod
     def geometry_only(scene: Scene) -> bool:
         """3D stages: pyrender lights and interpolates by its own model, so only its silhouette and depth map
         are compared; its colour image is shown for information."""
