@@ -378,11 +378,14 @@ def _deviation_ok(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int) 
 
 
 # A nearest texel is floor(u * size): where the CPU's coordinate lies this close to a texel boundary (in texels),
-# GL's float32 coordinate may fall on the other side. Measured on the library: every texel that differs lies
-# within 1.5e-14 texel of a boundary in the lab's mode (exact ties: a boundary through a pixel centre) and within
-# 4.6e-5 in gl-exact mode (the CPU's coordinate cast to float32 against llvmpipe's float32 plane, 1600 texels
-# along a grazing floor). 1e-4 covers that with a factor of two.
+# GL's float32 coordinate may fall on the other side. GL's plane a0 + x dadx + y dady (and our float scalar knob)
+# rounds terms as large as the largest coordinate on the primitive, so the distance is TEXEL_TIE_UNITS float32
+# unit roundoffs (2^-24) of the scene's largest texel coordinate, and at least TEXEL_TIE_DISTANCE. Measured on
+# the library: every texel that differs lies within 1.5e-14 texel of a boundary in the lab's mode (exact ties: a
+# boundary through a pixel centre), within 4.6e-5 in gl-exact mode and within 2.7e-4 with the float scalar (the
+# fast mode), on the grazing floor whose coordinates reach 1600 texels (2.8 units of 1600 x 2^-24).
 TEXEL_TIE_DISTANCE = 1e-4
+TEXEL_TIE_UNITS = 4.0
 
 
 def texel_ties(candidate: Frame, scene: Scene) -> npt.NDArray[np.bool_] | None:
@@ -395,9 +398,14 @@ def texel_ties(candidate: Frame, scene: Scene) -> npt.NDArray[np.bool_] | None:
     height, width = texture_pixels(scene.texture).shape[:2]
     x = candidate.texcoords[..., 0] * width
     y = candidate.texcoords[..., 1] * height
+    sampled = np.isfinite(x) & np.isfinite(y)
+    if not sampled.any():
+        return np.zeros(x.shape, bool)
+    extent = float(max(np.abs(x[sampled]).max(), np.abs(y[sampled]).max()))
+    tie = max(TEXEL_TIE_DISTANCE, TEXEL_TIE_UNITS * extent * 2.0**-24)
     with np.errstate(invalid="ignore"):
-        near = (np.abs(x - np.round(x)) < TEXEL_TIE_DISTANCE) | (np.abs(y - np.round(y)) < TEXEL_TIE_DISTANCE)
-    return np.asarray(near, bool)
+        near = (np.abs(x - np.round(x)) < tie) | (np.abs(y - np.round(y)) < tie)
+    return np.asarray(near & sampled, bool)
 
 
 def judge(
@@ -472,9 +480,10 @@ def judge(
             )
         borders = int((over & ~excused & shifted).sum()) + texel_excused
         what = "band-border" if tolerance.model == "band" else "texel-boundary"
+        where = "band borders" if tolerance.model == "band" else "texel boundaries"
         bad = int((over & ~excused & ~shifted).sum())
         if bad:
-            return False, f"{name}: {bad} pixels beyond ±{tolerance.lsb} away from edges and {what}s"
+            return False, f"{name}: {bad} pixels beyond ±{tolerance.lsb} away from edges and {where}"
         return True, (
             f"{name}: {int((over & excused).sum())} edge pixels and {borders} {what} pixels excused, the rest within"
         )

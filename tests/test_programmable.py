@@ -168,3 +168,20 @@ def test_programmable_scene_in_pixels_is_2d_and_with_a_camera_3d(tmp_path: Path)
         )
     )
     assert cartoon.is_3d and cartoon.programmable is not None and cartoon.programmable.bands == 3
+
+
+@pytest.mark.gl
+def test_programmable_band_tolerance_catches_other_bands(moderngl_renderer: object) -> None:
+    # Band borders one pixel off are excused, other bands are not: 3 bands against GL's 4 fail.
+    import dataclasses
+
+    from reports.compare import compare
+    from reports.tolerance import tolerance_for
+
+    scene = load_scene(next(p for p in library_paths(["programmable"]) if p.stem == "cartoon_sphere"))
+    assert scene.programmable is not None
+    other = dataclasses.replace(scene, programmable=dataclasses.replace(scene.programmable, bands=3))
+    gl = moderngl_renderer.render(scene)  # type: ignore[attr-defined]
+    assert compare(render_scene(scene), gl, "moderngl", scene, tolerance_for(scene)).passed
+    result = compare(render_scene(other), gl, "moderngl", scene, tolerance_for(scene))
+    assert not result.passed and "away from edges and band borders" in result.verdict_reason

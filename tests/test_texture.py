@@ -235,3 +235,27 @@ def test_texture_scene_keys_round_trip() -> None:
     assert scene.texture is not None and scene.texture.wrap == "clamp" and scene.texture.filter == "linear"
     assert scene.resolved()["texture"]["source"] == "skimage:chelsea"
     assert dataclasses.replace(scene, texture=None).resolved()["texture"] is None
+
+
+@pytest.mark.gl
+def test_texture_tolerance_catches_a_texel_off_away_from_boundaries(moderngl_renderer: Any) -> None:
+    # The texel model excuses texels on a boundary only: a candidate sampling a quarter texel to the right fails.
+    from reports.compare import compare, texel_ties
+    from reports.tolerance import tolerance_for
+
+    scene = load_scene(FLOOR["quad_nearest_ppm"])
+    shifted = dataclasses.replace(
+        scene,
+        triangles_3d=tuple(
+            dataclasses.replace(t, uvs=tuple((u + 1 / 16, v) for u, v in t.uvs))  # type: ignore[arg-type, union-attr]
+            for t in scene.triangles_3d
+        ),
+    )
+    gl = moderngl_renderer.render(scene)
+    good, bad = render_scene(scene), render_scene(shifted)
+    ties = texel_ties(good, scene)
+    # The texel boundaries of this quad run through pixel centres (25 px a texel): 4% of its pixels are exact ties.
+    assert ties is not None and 0 < ties.sum() < 0.05 * ties.size
+    assert compare(good, gl, "moderngl", scene, tolerance_for(scene)).passed
+    result = compare(bad, gl, "moderngl", scene, tolerance_for(scene))
+    assert not result.passed and "away from edges and texel boundaries" in result.verdict_reason
