@@ -21,4 +21,5 @@ run() {
 }
 run fuzz_off fuzz/corpus/off
 run fuzz_ppm fuzz/corpus/ppm
-run fuzz_scene scenes/lines scenes/triangles scenes/interpolation scenes/zbuffer scenes/projection scenes/shading scenes/mesh
+run fuzz_scene scenes/lines scenes/triangles scenes/interpolation scenes/zbuffer scenes/projection scenes/shading \
+  scenes/mesh scenes/programmable scenes/texture scenes/extremes

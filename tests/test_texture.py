@@ -11,6 +11,8 @@ from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from cpu_renderer._core import Texture, TextureArithmetic, TextureFilter, TextureWrap
 from cpu_renderer.options import RenderKnobs
@@ -259,3 +261,31 @@ def test_texture_tolerance_catches_a_texel_off_away_from_boundaries(moderngl_ren
     assert compare(good, gl, "moderngl", scene, tolerance_for(scene)).passed
     result = compare(bad, gl, "moderngl", scene, tolerance_for(scene))
     assert not result.passed and "away from edges and texel boundaries" in result.verdict_reason
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    u=st.floats(allow_nan=True, allow_infinity=True, width=32),
+    v=st.floats(allow_nan=True, allow_infinity=True, width=32),
+    width=st.integers(1, 9),
+    height=st.integers(1, 9),
+    linear=st.booleans(),
+    repeat=st.booleans(),
+    llvmpipe=st.booleans(),
+)
+def test_texture_any_coordinate_samples_within_the_texels(
+    u: float, v: float, width: int, height: int, linear: bool, repeat: bool, llvmpipe: bool
+) -> None:
+    # Huge, tiny, infinite and NaN coordinates on any size: a colour within the texels' range, never a read
+    # outside the texture (the sanitizer build runs this too).
+    pixels = np.random.default_rng(width * 10 + height).integers(0, 256, (height, width, 3), dtype=np.uint8)
+    t = Texture(
+        pixels,
+        TextureFilter.LINEAR if linear else TextureFilter.NEAREST,
+        TextureWrap.REPEAT if repeat else TextureWrap.CLAMP_TO_EDGE,
+    )
+    colour = np.array(t.sample(u, v, TextureArithmetic.LLVMPIPE if llvmpipe else TextureArithmetic.EXACT))
+    flat = pixels.reshape(-1, 3)
+    assert np.all(colour >= flat.min(axis=0)) and np.all(colour <= flat.max(axis=0))
+    if not linear:
+        assert any(np.array_equal(colour, p) for p in flat)
