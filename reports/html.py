@@ -108,6 +108,7 @@ def write_report(results: list[dict[str, Any]], out_dir: Path, meta: dict[str, A
         run_seconds=meta.get("run_seconds", 0.0),
         gl=gl,
         trade=(out_dir / "trade.html").exists(),
+        oracle_count=sum(1 for r in results if "oracle" in r["references"]),
         **common,
     )
     (out_dir / "index.html").write_text(index, encoding="utf-8")
