@@ -17,7 +17,7 @@ from scenes import library_paths, load_scene
 from scenes.geometry import scene_geometry
 
 SIZE = 500
-TRIANGLES = 10_000
+TRIANGLES = 2_000
 DISPATCHES = ("inlined", "function_pointer", "std_function")
 # linear and step blend colours at every step of the lab's incremental fill; posterize transforms every fragment.
 VARIANTS = (
@@ -28,10 +28,11 @@ VARIANTS = (
 
 
 def _triangles() -> tuple[npt.NDArray[np.int32], npt.NDArray[np.uint8]]:
-    """10k triangles of about 50 px across, random colours, seeded."""
+    """2000 triangles of about 60 px across (some 1000 pixels each: the pixel loops dominate), random colours,
+    seeded."""
     rng = np.random.default_rng(1)
-    centres = rng.integers(10, SIZE - 10, (TRIANGLES, 1, 2))
-    xy = np.clip(centres + rng.integers(-8, 9, (TRIANGLES, 3, 2)), 0, SIZE - 1).astype(np.int32)
+    centres = rng.integers(30, SIZE - 30, (TRIANGLES, 1, 2))
+    xy = np.clip(centres + rng.integers(-30, 31, (TRIANGLES, 3, 2)), 0, SIZE - 1).astype(np.int32)
     return np.ascontiguousarray(xy), rng.integers(0, 256, (TRIANGLES, 3, 3), dtype=np.uint8)
 
 

@@ -36,28 +36,6 @@ const char* interpolator_name(interpolator_kind kind) {
     return "?";
 }
 
-// Integer arithmetic throughout, so that GLSL (which receives the same integer colour) reproduces it exactly:
-// a quotient c * level / intensity of integers below 2^16 is never within float rounding of a .5 it does not hit.
-color cartoon_color(const color& c, int bands, double silhouette, double facing) {
-    if (silhouette > 0.0 && facing < silhouette)
-        return {std::uint8_t(c.r / 4), std::uint8_t(c.g / 4), std::uint8_t(c.b / 4)};
-    const int intensity = std::max({int(c.r), int(c.g), int(c.b)});
-    if (intensity == 0) return c;
-    const int band = std::min(bands - 1, intensity * bands / 256);
-    const int level = 255 * (band + 1) / bands;  // the brightest intensity of the band
-    const auto scaled = [&](int channel) {
-        return static_cast<std::uint8_t>(std::floor(double(channel) * level / intensity + 0.5));
-    };
-    return {scaled(c.r), scaled(c.g), scaled(c.b)};
-}
-
-color posterize_color(const color& c, int bands) {
-    const auto level = [&](int channel) {
-        return static_cast<std::uint8_t>(255 * (channel * bands / 256) / (bands - 1));
-    };
-    return {level(c.r), level(c.g), level(c.b)};
-}
-
 namespace {
 double blend_linear(double p, double q, double t) {
     return (1.0 - t) * p + t * q;

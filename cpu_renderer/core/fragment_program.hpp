@@ -4,6 +4,8 @@
 // a function-pointer and a std::function wrapper of the same variants exist to measure what the template buys.
 #pragma once
 
+#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -34,10 +36,30 @@ void check_program_settings(const program_settings& settings);
 interpolator_kind interpolator_from_name(const std::string& name);  // throws, listing the names
 const char* interpolator_name(interpolator_kind kind);
 
-// The per-fragment transforms, shared by the variants and their pointer wrappers. `facing` is the
-// interpolated <n, to camera> (1 where the geometry has no normals).
-color cartoon_color(const color& c, int bands, double silhouette, double facing);
-color posterize_color(const color& c, int bands);
+// The per-fragment transforms, shared by the variants and their pointer wrappers (inline, so that the template
+// variants compile them into the pixel loops). `facing` is the interpolated <n, to camera> (1 where the geometry
+// has no normals). Integer arithmetic throughout, so that GLSL, which receives the same integer colour,
+// reproduces it exactly: a quotient c * level / intensity of integers below 2^16 is never within float rounding
+// of a .5 it does not hit.
+inline color cartoon_color(const color& c, int bands, double silhouette, double facing) {
+    if (silhouette > 0.0 && facing < silhouette)
+        return {std::uint8_t(c.r / 4), std::uint8_t(c.g / 4), std::uint8_t(c.b / 4)};
+    const int intensity = std::max({int(c.r), int(c.g), int(c.b)});
+    if (intensity == 0) return c;
+    const int band = std::min(bands - 1, intensity * bands / 256);
+    const int level = 255 * (band + 1) / bands;  // the brightest intensity of the band
+    const auto scaled = [&](int channel) {
+        return static_cast<std::uint8_t>(std::floor(double(channel) * level / intensity + 0.5));
+    };
+    return {scaled(c.r), scaled(c.g), scaled(c.b)};
+}
+
+inline color posterize_color(const color& c, int bands) {
+    const auto level = [&](int channel) {
+        return static_cast<std::uint8_t>(255 * (channel * bands / 256) / (bands - 1));
+    };
+    return {level(c.r), level(c.g), level(c.b)};
+}
 
 // Every variant has: `blend(p, q, t)`, one channel of the successive interpolations (in the `scalar` knob's type
 // S), `fragment(c, facing)`, the colour written for a fragment whose interpolated colour is c, and the lab's
