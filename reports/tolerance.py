@@ -38,7 +38,9 @@ STAGE_DEFAULTS: dict[str, Tolerance] = {
     # coordinate rounded to 1/256 texel (within 1 LSB of the exact weights): 2 LSB. Nearest texels where the
     # coordinate lies on a texel boundary (or, minified, where a pixel spans many texels) turn on float32 vs
     # double: the texel model excuses a texel one pixel off.
-    "texture": Tolerance("texel", 2, "modulate rounding and bilinear 8-bit weights; texel boundaries ±1 px"),
+    "texture": Tolerance(
+        "texel", 2, "modulate rounding, llvmpipe's 8-bit bilinear weights; nearest texels on a boundary either way"
+    ),
     "extremes": Tolerance("edge", 2, "as the 3D stages; lines' alpha as the lines stage (the outcome: GL's)"),
 }
 
