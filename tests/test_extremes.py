@@ -76,3 +76,34 @@ def test_extremes_slivers_draw_nothing_under_gl_rules() -> None:
     # centre of pixel (42, 11) covers exactly it.
     assert not (frame.primitive_id == 0).any() and not (frame.primitive_id == 1).any()
     assert (frame.primitive_id == 2).sum() <= 1
+
+
+@pytest.mark.parametrize("mode", ["lab", "gl-exact"])
+def test_extremes_tiny_coordinates_draw_the_scene_scaled_by_a_million(mode: str) -> None:
+    import dataclasses
+
+    from scenes.model import Scene
+
+    tiny = extreme("tiny_coordinates")
+    assert isinstance(tiny, Scene) and tiny.lighting is not None
+    k = 1e6
+
+    def scaled(v: tuple[float, float, float]) -> tuple[float, float, float]:
+        return (v[0] * k, v[1] * k, v[2] * k)
+
+    big = dataclasses.replace(
+        tiny,
+        camera=dataclasses.replace(tiny.camera, near=tiny.camera.near * k, far=tiny.camera.far * k),
+        lighting=dataclasses.replace(tiny.lighting, light_position=scaled(tiny.lighting.light_position)),
+        triangles_3d=tuple(
+            dataclasses.replace(t, vertices=(scaled(t.vertices[0]), scaled(t.vertices[1]), scaled(t.vertices[2])))
+            for t in tiny.triangles_3d
+        ),
+    )
+    a, b = render_scene(tiny, MODES[mode]), render_scene(big, MODES[mode])
+    assert (a.primitive_id >= 0).sum() > 3000 and len(np.unique(a.color.reshape(-1, 3), axis=0)) > 50  # lit
+    assert np.array_equal(a.primitive_id, b.primitive_id) and np.array_equal(a.color, b.color)
+    assert a.depth is not None and b.depth is not None
+    drawn = a.primitive_id >= 0
+    # The view z scales with the world: equal to float32 rounding.
+    assert np.allclose(a.depth[drawn] * k, b.depth[drawn], rtol=3e-7)
