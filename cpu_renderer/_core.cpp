@@ -479,6 +479,39 @@ NB_MODULE(_core, m) {
             },
             nb::rv_policy::reference_internal,
             "With a texture, the (u, v) each pixel sampled, float64 [H, W, 2] (NaN where none); else None.")
+        .def(
+            "line_with",
+            [](image_drawable& im, const std::string& name, const point& u0, const point& u1, const rgb& c0,
+               const rgb& c1, int bands) {
+                const color a = to_color(c0), b = to_color(c1);
+                program_settings settings;
+                settings.kind = interpolator_from_name(name);
+                settings.bands = bands;
+                check_program_settings(settings);
+                nb::gil_scoped_release release;
+                // The lab's part 6 signature: the variant as the template argument of line<INTERP_COLOR>.
+                with_program(settings,
+                             [&](const auto& interpolation) { im.line(to_p2d(u0), to_p2d(u1), a, b, interpolation); });
+            },
+            "interpolator"_a, "u0"_a, "u1"_a, "c0"_a, "c1"_a, "bands"_a = 4,
+            "The lab's template line<INTERP_COLOR>(u0, u1, c0, c1) with the named variant, whatever\n"
+            "set_interpolator says.")
+        .def(
+            "triangle_with",
+            [](image_drawable& im, const std::string& name, const point& u0, const point& u1, const point& u2,
+               const rgb& c0, const rgb& c1, const rgb& c2, triangle_fill fill, int bands) {
+                const color a = to_color(c0), b = to_color(c1), c = to_color(c2);
+                program_settings settings;
+                settings.kind = interpolator_from_name(name);
+                settings.bands = bands;
+                check_program_settings(settings);
+                nb::gil_scoped_release release;
+                with_program(settings, [&](const auto& interpolation) {
+                    im.triangle(to_p2d(u0), to_p2d(u1), to_p2d(u2), a, b, c, interpolation, fill);
+                });
+            },
+            "interpolator"_a, "u0"_a, "u1"_a, "u2"_a, "c0"_a, "c1"_a, "c2"_a, "fill"_a = triangle_fill::incremental,
+            "bands"_a = 4, "The lab's template triangle<INTERP_COLOR>(u0, u1, u2, c0, c1, c2) with the named variant.")
         .def_prop_ro("interpolator",
                      [](const image_drawable& im) { return std::string(interpolator_name(im.program().kind)); })
         .def(

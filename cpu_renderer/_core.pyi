@@ -320,6 +320,17 @@ class ImageDrawable(Image):
         With a texture, the (u, v) each pixel sampled, float64 [H, W, 2] (NaN where none); else None.
         """
 
+    def line_with(self, interpolator: str, u0: Sequence[int], u1: Sequence[int], c0: Sequence[int], c1: Sequence[int], bands: int = 4) -> None:
+        """
+        The lab's template line<INTERP_COLOR>(u0, u1, c0, c1) with the named variant, whatever
+        set_interpolator says.
+        """
+
+    def triangle_with(self, interpolator: str, u0: Sequence[int], u1: Sequence[int], u2: Sequence[int], c0: Sequence[int], c1: Sequence[int], c2: Sequence[int], fill: TriangleFill = TriangleFill.INCREMENTAL, bands: int = 4) -> None:
+        """
+        The lab's template triangle<INTERP_COLOR>(u0, u1, u2, c0, c1, c2) with the named variant.
+        """
+
     @property
     def interpolator(self) -> str: ...
 

@@ -96,6 +96,8 @@ def process_scene(path: Path) -> dict[str, Any]:
 
     tolerance = tolerance_for(scene, options.knobs)
     depth_tolerance = DEPTH_RELATIVE_TOLERANCE if tolerance.depth is None else tolerance.depth
+    # A variant without a GL equivalent is judged by the oracle alone: the scene states the oracle's tolerance.
+    shown = ORACLE_TOLERANCE if scene.interpolator == "step" else tolerance
     candidate_name = "cpu_renderer" if options.candidate is None else "candidate"
     result: dict[str, Any] = {
         "id": scene.id,
@@ -106,9 +108,9 @@ def process_scene(path: Path) -> dict[str, Any]:
         "size": list(scene.size),
         "primitives": scene.primitive_count,
         "tolerance": {
-            "model": tolerance.model,
-            "lsb": tolerance.lsb,
-            "reason": tolerance.reason,
+            "model": shown.model,
+            "lsb": shown.lsb,
+            "reason": shown.reason,
             "depth": depth_tolerance if scene.needs_depth else None,
         },
         "candidate": {"name": candidate_name},

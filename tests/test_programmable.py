@@ -185,3 +185,17 @@ def test_programmable_band_tolerance_catches_other_bands(moderngl_renderer: obje
     assert compare(render_scene(scene), gl, "moderngl", scene, tolerance_for(scene)).passed
     result = compare(render_scene(other), gl, "moderngl", scene, tolerance_for(scene))
     assert not result.passed and "away from edges and band borders" in result.verdict_reason
+
+
+@pytest.mark.parametrize("name", ["linear", "step", "cartoon", "posterize"])
+def test_programmable_labs_template_signature_draws_as_the_named_program(name: str) -> None:
+    # line<INTERP_COLOR> / triangle<INTERP_COLOR> (the lab's part 6 entry points) against set_interpolator.
+    by_template, by_name = ImageDrawable(48, 48), ImageDrawable(48, 48)
+    by_name.set_interpolator(name, bands=3)
+    by_template.line_with(name, (2, 3), (45, 30), RED, BLUE, bands=3)
+    by_name.line((2, 3), (45, 30), RED, BLUE)
+    args = ((4, 40), (40, 44), (20, 6), RED, (0, 255, 0), BLUE, TriangleFill.INCREMENTAL)
+    by_template.triangle_with(name, *args, bands=3)
+    by_name.triangle(*args)
+    assert np.array_equal(by_template.pixels, by_name.pixels)
+    assert np.array_equal(by_template.primitive_ids, by_name.primitive_ids)
