@@ -80,6 +80,15 @@ def _render_candidate(scene: Scene, options: RunOptions) -> Frame:
     return run_candidate(options.candidate, scene, options.candidate_timeout)
 
 
+def _texture_summary(scene: Scene) -> dict[str, Any]:
+    from scenes.textures import texture_pixels
+
+    assert scene.texture is not None
+    height, width = texture_pixels(scene.texture).shape[:2]
+    return {"source": scene.texture.source, "size": [width, height], "filter": scene.texture.filter,
+            "wrap": scene.texture.wrap}  # fmt: skip
+
+
 def process_scene(path: Path) -> dict[str, Any]:
     """Render one scene on every side, compare, write its images; a JSON-ready result."""
     assert _worker is not None, "process_scene runs in an initialised worker"
@@ -113,6 +122,8 @@ def process_scene(path: Path) -> dict[str, Any]:
             "reason": shown.reason,
             "depth": depth_tolerance if scene.needs_depth else None,
         },
+        "interpolator": scene.interpolator,
+        "texture": None if scene.texture is None else _texture_summary(scene),
         "candidate": {"name": candidate_name},
         "knobs": options.knobs.as_dict(),
         "references": {},
