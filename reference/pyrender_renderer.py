@@ -8,7 +8,6 @@ nearer the orthographic camera than the one drawn before it, which reproduces th
 
 from __future__ import annotations
 
-import contextlib
 import os
 import sys
 import time
@@ -260,8 +259,11 @@ class PyrenderRenderer:
 
     def __del__(self) -> None:
         # A renderer dropped without release() (a run's worker) must not let pyrender's __del__ end the display.
-        with contextlib.suppress(Exception):  # at interpreter shutdown the modules may be gone already
+        # Not contextlib.suppress: at interpreter shutdown module globals may already be None.
+        try:  # noqa: SIM105
             self.release()
+        except Exception:  # the modules release() needs may be gone at shutdown: nothing is left to free then
+            pass
 
     def release(self) -> None:
         if self._renderer is None:
