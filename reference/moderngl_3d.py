@@ -23,6 +23,26 @@ from cpu_renderer.options import DEFAULT_KNOBS, RenderKnobs
 from scenes.geometry import scene_geometry
 from scenes.model import CameraSpec, Scene
 
+# The lab's shading (question 8) in GLSL, for the vertex shader (Gouraud) and the fragment shader (per fragment):
+# ambient, diffuse with <n, uL> clamped, specular <s, t>^ns clamped; a zero vector stays zero.
+LAB_SHADING_GLSL = """
+vec3 safe_normalize(vec3 v) {
+    float n = length(v);
+    return n > 0.0 ? v / n : vec3(0.0);
+}
+
+// The lab's shading (question 8): ambient, diffuse with <n, uL> clamped, specular <s, t>^ns clamped.
+vec3 gouraud(vec3 p, vec3 n, vec3 c) {
+    vec3 u_light = safe_normalize(light_position - p);
+    vec3 s = 2.0 * dot(n, u_light) * n - u_light;
+    vec3 t = orthographic ? vec3(0.0, 0.0, -1.0) : safe_normalize(-p);
+    float diffuse = max(0.0, dot(n, u_light));
+    float cosine = max(0.0, dot(s, t));
+    float specular = cosine > 0.0 ? pow(cosine, shading.w) : (shading.w == 0.0 ? 1.0 : 0.0);
+    return clamp(shading.x * c + shading.y * diffuse * c + shading.z * specular * light_color / 255.0, 0.0, 255.0);
+}
+"""
+
 VERTEX_3D = """
 #version 410 core
 // Positions and the transform in double (GL 4.1: double uniforms and vertex inputs): the lab's integer pixel
@@ -51,21 +71,7 @@ out float vs_view_z;
 out vec3 vs_normal;
 out vec3 vs_position;
 
-vec3 safe_normalize(vec3 v) {
-    float n = length(v);
-    return n > 0.0 ? v / n : vec3(0.0);
-}
-
-// The lab's shading (question 8): ambient, diffuse with <n, uL> clamped, specular <s, t>^ns clamped.
-vec3 gouraud(vec3 p, vec3 n, vec3 c) {
-    vec3 u_light = safe_normalize(light_position - p);
-    vec3 s = 2.0 * dot(n, u_light) * n - u_light;
-    vec3 t = orthographic ? vec3(0.0, 0.0, -1.0) : safe_normalize(-p);
-    float diffuse = max(0.0, dot(n, u_light));
-    float cosine = max(0.0, dot(s, t));
-    float specular = cosine > 0.0 ? pow(cosine, shading.w) : (shading.w == 0.0 ? 1.0 : 0.0);
-    return clamp(shading.x * c + shading.y * diffuse * c + shading.z * specular * light_color / 255.0, 0.0, 255.0);
-}
+#pragma lab_shading
 
 void main() {
     dvec3 p = view_rotation * (in_position - eye);
@@ -214,21 +220,7 @@ layout(location = 0) out vec4 f_color;
 layout(location = 1) out int f_primitive;
 layout(location = 2) out float f_view_z;
 
-vec3 safe_normalize(vec3 v) {
-    float n = length(v);
-    return n > 0.0 ? v / n : vec3(0.0);
-}
-
-// The lab's model (as in the vertex shader), at a fragment.
-vec3 gouraud(vec3 p, vec3 n, vec3 c) {
-    vec3 u_light = safe_normalize(light_position - p);
-    vec3 s = 2.0 * dot(n, u_light) * n - u_light;
-    vec3 t = orthographic ? vec3(0.0, 0.0, -1.0) : safe_normalize(-p);
-    float diffuse = max(0.0, dot(n, u_light));
-    float cosine = max(0.0, dot(s, t));
-    float specular = cosine > 0.0 ? pow(cosine, shading.w) : (shading.w == 0.0 ? 1.0 : 0.0);
-    return clamp(shading.x * c + shading.y * diffuse * c + shading.z * specular * light_color / 255.0, 0.0, 255.0);
-}
+#pragma lab_shading
 
 // Screen-space barycentric weights of this fragment's centre in the original triangle: the noperspective
 // interpolation, independent of how the clipper cut the triangle.
@@ -246,17 +238,14 @@ void main() {
     float noperspective_z = v_view_z;
     vec3 noperspective_normal = v_normal;
     vec3 noperspective_position = v_position;
+    vec2 uv = smooth_varyings ? s_uv : v_uv;
+    float rim = smooth_varyings ? s_rim : v_rim;
     if (is_triangle && !smooth_varyings) {
         vec3 w = screen_weights();
         color = w.x * corner_color[0] + w.y * corner_color[1] + w.z * corner_color[2];
         noperspective_z = w.x * corner_view_z[0] + w.y * corner_view_z[1] + w.z * corner_view_z[2];
         noperspective_normal = w.x * corner_normal[0] + w.y * corner_normal[1] + w.z * corner_normal[2];
         noperspective_position = w.x * corner_position[0] + w.y * corner_position[1] + w.z * corner_position[2];
-    }
-    vec2 uv = smooth_varyings ? s_uv : v_uv;
-    float rim = smooth_varyings ? s_rim : v_rim;
-    if (is_triangle && !smooth_varyings) {
-        vec3 w = screen_weights();
         uv = w.x * corner_uv[0] + w.y * corner_uv[1] + w.z * corner_uv[2];
         rim = w.x * corner_rim[0] + w.y * corner_rim[1] + w.z * corner_rim[2];
     }
@@ -300,6 +289,8 @@ void main() {
     }
 }
 """
+VERTEX_3D = VERTEX_3D.replace("#pragma lab_shading\n", LAB_SHADING_GLSL)
+FRAGMENT_3D = FRAGMENT_3D.replace("#pragma lab_shading\n", LAB_SHADING_GLSL)
 
 
 def camera_basis(spec: CameraSpec) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
