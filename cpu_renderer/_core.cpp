@@ -56,6 +56,23 @@ std::tuple<int, int, int> to_tuple(const color& c) {
     return {c.r, c.g, c.b};
 }
 
+// The checked programmable interpolation of the Python arguments: the variant and the dispatch by name.
+fragment_program program_from(const std::string& name, int bands, double silhouette = 0.0,
+                              const std::string& dispatch = "inlined") {
+    program_settings settings;
+    settings.kind = interpolator_from_name(name);
+    settings.bands = bands;
+    settings.silhouette = silhouette;
+    if (dispatch == "function_pointer")
+        settings.dispatch = program_dispatch::function_pointer;
+    else if (dispatch == "std_function")
+        settings.dispatch = program_dispatch::std_function;
+    else if (dispatch != "inlined")
+        throw std::invalid_argument("unknown dispatch '" + dispatch +
+                                    "'; expected inlined, function_pointer or std_function");
+    return fragment_program(settings);
+}
+
 using pixels_view = nb::ndarray<nb::numpy, std::uint8_t, nb::shape<-1, -1, 3>, nb::c_contig>;
 using ids_view = nb::ndarray<nb::numpy, std::int32_t, nb::shape<-1, -1>, nb::c_contig>;
 using line_xy = nb::ndarray<const std::int32_t, nb::shape<-1, 2, 2>, nb::c_contig, nb::device::cpu>;
@@ -290,14 +307,10 @@ NB_MODULE(_core, m) {
     m.def(
         "interpolate",
         [](const std::string& name, const rgb& c0, const rgb& c1, double alpha, int bands, double silhouette) {
-            program_settings settings;
-            settings.kind = interpolator_from_name(name);
-            settings.bands = bands;
-            settings.silhouette = silhouette;
-            check_program_settings(settings);
+            const fragment_program program = program_from(name, bands, silhouette);
             const color a = to_color(c0), b = to_color(c1);
             color out;
-            with_program(settings, [&](const auto& p) {
+            with_program(program, [&](const auto& p) {
                 using P = std::decay_t<decltype(p)>;
                 if constexpr (std::is_same_v<P, function_pointer_interpolation> ||
                               std::is_same_v<P, std_function_interpolation>)
@@ -312,10 +325,7 @@ NB_MODULE(_core, m) {
     m.def(
         "cartoon_color",
         [](const rgb& c, int bands, double silhouette, double facing) {
-            program_settings settings;
-            settings.bands = bands;
-            settings.silhouette = silhouette;
-            check_program_settings(settings);
+            program_from("cartoon", bands, silhouette);  // checks the parameters
             return to_tuple(cartoon_color(to_color(c), bands, silhouette, facing));
         },
         "color"_a, "bands"_a = 4, "silhouette"_a = 0.0, "facing"_a = 1.0,
@@ -324,9 +334,7 @@ NB_MODULE(_core, m) {
     m.def(
         "posterize_color",
         [](const rgb& c, int bands) {
-            program_settings settings;
-            settings.bands = bands;
-            check_program_settings(settings);
+            program_from("posterize", bands);  // checks the parameters
             return to_tuple(posterize_color(to_color(c), bands));
         },
         "color"_a, "bands"_a = 4, "Each channel quantised to `bands` levels 0 .. 255.");
@@ -451,20 +459,7 @@ NB_MODULE(_core, m) {
         .def(
             "set_interpolator",
             [](image_drawable& im, const std::string& name, int bands, double silhouette, const std::string& dispatch) {
-                program_settings settings;
-                settings.kind = interpolator_from_name(name);
-                settings.bands = bands;
-                settings.silhouette = silhouette;
-                if (dispatch == "inlined")
-                    settings.dispatch = program_dispatch::inlined;
-                else if (dispatch == "function_pointer")
-                    settings.dispatch = program_dispatch::function_pointer;
-                else if (dispatch == "std_function")
-                    settings.dispatch = program_dispatch::std_function;
-                else
-                    throw std::invalid_argument("unknown dispatch '" + dispatch +
-                                                "'; expected inlined, function_pointer or std_function");
-                im.set_program(settings);
+                im.set_program(program_from(name, bands, silhouette, dispatch).settings);
             },
             "name"_a, "bands"_a = 4, "silhouette"_a = 0.0, "dispatch"_a = "inlined",
             "The programmable interpolation of every later primitive (lab part 6): linear, step, cartoon or\n"
@@ -484,13 +479,10 @@ NB_MODULE(_core, m) {
             [](image_drawable& im, const std::string& name, const point& u0, const point& u1, const rgb& c0,
                const rgb& c1, int bands) {
                 const color a = to_color(c0), b = to_color(c1);
-                program_settings settings;
-                settings.kind = interpolator_from_name(name);
-                settings.bands = bands;
-                check_program_settings(settings);
+                const fragment_program program = program_from(name, bands);
                 nb::gil_scoped_release release;
                 // The lab's part 6 signature: the variant as the template argument of line<INTERP_COLOR>.
-                with_program(settings,
+                with_program(program,
                              [&](const auto& interpolation) { im.line(to_p2d(u0), to_p2d(u1), a, b, interpolation); });
             },
             "interpolator"_a, "u0"_a, "u1"_a, "c0"_a, "c1"_a, "bands"_a = 4,
@@ -501,12 +493,9 @@ NB_MODULE(_core, m) {
             [](image_drawable& im, const std::string& name, const point& u0, const point& u1, const point& u2,
                const rgb& c0, const rgb& c1, const rgb& c2, triangle_fill fill, int bands) {
                 const color a = to_color(c0), b = to_color(c1), c = to_color(c2);
-                program_settings settings;
-                settings.kind = interpolator_from_name(name);
-                settings.bands = bands;
-                check_program_settings(settings);
+                const fragment_program program = program_from(name, bands);
                 nb::gil_scoped_release release;
-                with_program(settings, [&](const auto& interpolation) {
+                with_program(program, [&](const auto& interpolation) {
                     im.triangle(to_p2d(u0), to_p2d(u1), to_p2d(u2), a, b, c, interpolation, fill);
                 });
             },

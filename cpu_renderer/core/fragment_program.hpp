@@ -131,15 +131,28 @@ struct std_function_interpolation {
     static std_function_interpolation of(const program_settings& settings);
 };
 
-// Calls f with the variant object `settings` names: the one switch per primitive, outside the pixel loops.
+// A program ready to draw with: its settings, checked, and its pointer wrappers, made once (not per primitive).
+struct fragment_program {
+    program_settings settings;
+    function_pointer_interpolation function_pointer;
+    std_function_interpolation std_function;
+
+    explicit fragment_program(const program_settings& s = {})
+        : settings((check_program_settings(s), s)),
+          function_pointer(function_pointer_interpolation::of(s)),
+          std_function(std_function_interpolation::of(s)) {}
+};
+
+// Calls f with the variant object the program names: the one switch per primitive, outside the pixel loops.
 template <typename F>
-void with_program(const program_settings& settings, F&& f) {
+void with_program(const fragment_program& program, F&& f) {
+    const program_settings& settings = program.settings;
     switch (settings.dispatch) {
         case program_dispatch::function_pointer:
-            f(function_pointer_interpolation::of(settings));
+            f(program.function_pointer);
             return;
         case program_dispatch::std_function:
-            f(std_function_interpolation::of(settings));
+            f(program.std_function);
             return;
         case program_dispatch::inlined:
             break;

@@ -15,8 +15,7 @@ void image_drawable::line(const p2d& u0, const p2d& u1, const color& c) {
 }
 
 void image_drawable::set_program(const program_settings& settings) {
-    check_program_settings(settings);
-    program_ = settings;
+    program_ = fragment_program(settings);
 }
 
 void image_drawable::line(const p2d& u0, const p2d& u1, const color& c0, const color& c1) {

@@ -149,7 +149,7 @@ public:
     }
     // The programmable interpolation (lab part 6) every later primitive is drawn with; checked.
     void set_program(const program_settings& settings);
-    const program_settings& program() const { return program_; }
+    const program_settings& program() const { return program_.settings; }
     // The texture every later fragment is modulated by (GL_MODULATE: texel x interpolated colour / 255), sampled
     // at the interpolated (u, v); null for none.
     void set_texture(std::shared_ptr<const texture> tex, texture_arithmetic arithmetic) {
@@ -237,12 +237,12 @@ protected:
                                    int subpixel_bits, bool cull_back_faces, std::vector<float>* clipped);
     // The fill a program draws with: its successive interpolations need the incremental fill.
     triangle_fill program_fill(triangle_fill fill, bool successive_only) const {
-        const bool successive = successive_only || program_.kind == interpolator_kind::step;
+        const bool successive = successive_only || program_.settings.kind == interpolator_kind::step;
         return successive && fill != triangle_fill::flat ? triangle_fill::incremental : fill;
     }
 
 private:
-    program_settings program_{};
+    fragment_program program_;
     std::shared_ptr<const texture> texture_;
     std::vector<double> texcoords_;
     texture_arithmetic texture_arithmetic_ = texture_arithmetic::exact;
