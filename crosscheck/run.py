@@ -16,6 +16,7 @@ from cpu_renderer.io import save_image
 from cpu_renderer.options import RenderKnobs
 from cpu_renderer.render import render_scene
 from reference.context import GLUnavailableError
+from reference.oracle import OracleRenderer
 from reports.compare import SILHOUETTE_TOLERANCE, Primitives, compare, silhouettes
 from reports.images import class_mask, depth_error_image, heat_map, ssim_image
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
@@ -51,8 +52,6 @@ class _Worker:
 
                 self.renderers[name] = ModernGLRenderer(self.options.platform)
             elif name == "oracle":
-                from reference.oracle import OracleRenderer
-
                 self.renderers[name] = OracleRenderer()
             elif name == "pyrender":
                 from reference.pyrender_renderer import PyrenderRenderer
@@ -105,8 +104,10 @@ def process_scene(path: Path) -> dict[str, Any]:
 
     tolerance = tolerance_for(scene, options.knobs)
     depth_tolerance = DEPTH_RELATIVE_TOLERANCE if tolerance.depth is None else tolerance.depth
-    # A variant without a GL equivalent is judged by the oracle alone: the scene states the oracle's tolerance.
-    shown = ORACLE_TOLERANCE if scene.interpolator == "step" else tolerance
+    # A variant without a GL equivalent (what the oracle draws) is judged by the oracle: the scene states its
+    # tolerance.
+    oracle_judged = OracleRenderer.supports(scene)[0]
+    shown = ORACLE_TOLERANCE if oracle_judged else tolerance
     candidate_name = "cpu_renderer" if options.candidate is None else "candidate"
     result: dict[str, Any] = {
         "id": scene.id,
@@ -146,7 +147,7 @@ def process_scene(path: Path) -> dict[str, Any]:
 
     # Variants GL cannot draw (the lab's step) are judged against the numpy oracle, exactly; GL says why not.
     references = options.references
-    if scene.interpolator == "step" and "oracle" not in references:
+    if oracle_judged and "oracle" not in references:
         references = (*references, "oracle")
     for name in references:
         renderer = _worker.reference(name)

@@ -377,6 +377,11 @@ def _deviation_ok(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int) 
     return ok
 
 
+def _matches_within_a_pixel(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int) -> npt.NDArray[np.bool_]:
+    """Pixels where each image's colour is found in the other within ±1 px (and lsb): both ways."""
+    return _deviation_ok(a, b, lsb) & _deviation_ok(b, a, lsb)
+
+
 # A nearest texel is floor(u * size): where the CPU's coordinate lies this close to a texel boundary (in texels),
 # GL's float32 coordinate may fall on the other side. GL's plane a0 + x dadx + y dady (and our float scalar knob)
 # rounds terms as large as the largest coordinate on the primitive, so the distance is TEXEL_TIE_UNITS float32
@@ -475,9 +480,7 @@ def judge(
             excused |= depth_ties
         shifted = np.zeros(over.shape, bool)
         if tolerance.model == "band" or texel_tie_pixels is None:
-            shifted = _deviation_ok(candidate, reference, tolerance.lsb) & _deviation_ok(
-                reference, candidate, tolerance.lsb
-            )
+            shifted = _matches_within_a_pixel(candidate, reference, tolerance.lsb)
         borders = int((over & ~excused & shifted).sum()) + texel_excused
         what = "band-border" if tolerance.model == "band" else "texel-boundary"
         where = "band borders" if tolerance.model == "band" else "texel boundaries"
@@ -488,7 +491,7 @@ def judge(
             f"{name}: {int((over & excused).sum())} edge pixels and {borders} {what} pixels excused, the rest within"
         )
     if tolerance.model == "deviation":
-        ok = _deviation_ok(candidate, reference, tolerance.lsb) & _deviation_ok(reference, candidate, tolerance.lsb)
+        ok = _matches_within_a_pixel(candidate, reference, tolerance.lsb)
         bad = int((over & ~ok).sum())
         if bad:
             return False, f"{name}: {bad} pixels match nothing within ±1 px"
