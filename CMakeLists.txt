@@ -25,18 +25,18 @@ find_package(nanobind CONFIG REQUIRED)
 
 # The core: plain C++, no Python headers, one static library.
 add_library(cpu_renderer_core STATIC
-  cpu_renderer/core/algorithm.cpp
+  cpu_renderer/core/clip.cpp
   cpu_renderer/core/color.cpp
+  cpu_renderer/core/fragment.cpp
   cpu_renderer/core/fragment_program.cpp
-  cpu_renderer/core/gl_clip.cpp
-  cpu_renderer/core/halfspace.cpp
   cpu_renderer/core/image.cpp
   cpu_renderer/core/image_drawable.cpp
   cpu_renderer/core/mesh.cpp
-  cpu_renderer/core/projection.cpp
+  cpu_renderer/core/raster_halfspace.cpp
+  cpu_renderer/core/raster_lab.cpp
   cpu_renderer/core/render_engine.cpp
   cpu_renderer/core/texture.cpp
-  cpu_renderer/core/shading.cpp)
+  cpu_renderer/core/vertex.cpp)
 target_include_directories(cpu_renderer_core PUBLIC cpu_renderer)
 target_compile_options(cpu_renderer_core PRIVATE -Wall -Wextra -Wpedantic)
 if(CPU_RENDERER_WERROR)

@@ -22,17 +22,17 @@
 #include <tuple>
 #include <type_traits>
 
-#include "core/algorithm.hpp"
 #include "core/color.hpp"
+#include "core/fragment.hpp"
 #include "core/fragment_program.hpp"
 #include "core/image.hpp"
 #include "core/image_drawable.hpp"
 #include "core/math.hpp"
 #include "core/mesh.hpp"
-#include "core/projection.hpp"
+#include "core/raster_lab.hpp"
 #include "core/render_engine.hpp"
-#include "core/shading.hpp"
 #include "core/texture.hpp"
+#include "core/vertex.hpp"
 
 namespace nb = nanobind;
 using namespace nb::literals;

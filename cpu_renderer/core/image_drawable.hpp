@@ -9,12 +9,12 @@
 #include <memory>
 #include <vector>
 
-#include "algorithm.hpp"
+#include "clip.hpp"
+#include "fragment.hpp"
 #include "fragment_program.hpp"
-#include "gl_clip.hpp"
-#include "halfspace.hpp"
 #include "image.hpp"
-#include "shading.hpp"
+#include "raster_halfspace.hpp"
+#include "raster_lab.hpp"
 #include "texture.hpp"
 
 namespace cpu_renderer {

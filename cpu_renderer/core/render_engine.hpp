@@ -8,10 +8,10 @@
 #include <cstdint>
 #include <vector>
 
+#include "fragment.hpp"
 #include "image_drawable.hpp"
 #include "mesh.hpp"
-#include "projection.hpp"
-#include "shading.hpp"
+#include "vertex.hpp"
 
 namespace cpu_renderer {
 

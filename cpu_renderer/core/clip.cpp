@@ -1,4 +1,4 @@
-#include "gl_clip.hpp"
+#include "clip.hpp"
 
 #include <cmath>
 

@@ -1,4 +1,4 @@
-// The lab's discrete algorithms (parts I and II): Bresenham segments and the column scanline buffer.
+// The lab's rasterizer (parts I and II): Bresenham segments and the column scanline buffer.
 #pragma once
 
 #include <cstdint>

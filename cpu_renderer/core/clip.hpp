@@ -1,5 +1,5 @@
-// GL's primitive clipping as Mesa's draw module does it for llvmpipe (draw_pipe_clip.c, do_clip_tri), in
-// float32 and in the same order of operations, so that the half-space rasterizer receives the vertices GL's
+// The clip stage. GL's primitive clipping as Mesa's draw module does it for llvmpipe (draw_pipe_clip.c, do_clip_tri),
+// in float32 and in the same order of operations, so that the half-space rasterizer receives the vertices GL's
 // rasterizer receives. llvmpipe clips x and y at the viewport (no guard band for these shaders) and z at
 // -w <= z <= w.
 #pragma once

@@ -1,4 +1,5 @@
-// Gouraud shading per vertex (lab 5.3, question 8).
+// The fragment stage: the lab's lighting model (lab 5.3, question 8), evaluated per vertex (Gouraud) or per
+// fragment; the programmable interpolation (fragment_program.hpp, lab part 6) and the texture (texture.hpp).
 #pragma once
 
 #include "color.hpp"

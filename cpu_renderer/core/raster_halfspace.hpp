@@ -1,6 +1,6 @@
 // The half-space (edge function) rasterizer: OpenGL's pixel-centre sampling with the fill convention and the
 // fixed-point vertex snapping of Mesa's llvmpipe (lp_setup_tri.c), so that its coverage can equal GL's pixel
-// for pixel. The lab's rasterizer (Bresenham edges, column scanline) is in image_drawable.
+// for pixel. The lab's rasterizer (Bresenham edges, column scanline) is raster_lab.
 #pragma once
 
 #include <cstdint>

@@ -1,4 +1,4 @@
-#include "halfspace.hpp"
+#include "raster_halfspace.hpp"
 
 #include <algorithm>
 #include <cmath>

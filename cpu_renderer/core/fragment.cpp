@@ -1,4 +1,4 @@
-#include "shading.hpp"
+#include "fragment.hpp"
 
 #include <algorithm>
 #include <cmath>

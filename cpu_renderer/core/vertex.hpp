@@ -1,4 +1,5 @@
-// The camera and projection (lab 5.2, question 7), and clipping against the view volume.
+// The vertex stage: the camera and projection (lab 5.2, question 7; GL spec 13.6-13.8), and the view volume
+// the clip stage clips against.
 #pragma once
 
 #include <array>

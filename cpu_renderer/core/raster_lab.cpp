@@ -1,4 +1,4 @@
-#include "algorithm.hpp"
+#include "raster_lab.hpp"
 
 #include <algorithm>
 #include <cmath>

@@ -1,4 +1,4 @@
-#include "projection.hpp"
+#include "vertex.hpp"
 
 #include <cmath>
 #include <stdexcept>
