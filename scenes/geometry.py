@@ -1,15 +1,24 @@
-"""A 3D scene resolved into the arrays both renderers draw: the same world-space vertices on every side."""
+"""A 3D scene resolved into the arrays both renderers draw: the same world-space vertices on every side.
+
+The harness resolves it alone (trimesh or its own OFF parser, its own normals and auto-scale, all in float64),
+never through the renderer under test: the GL references and the judge draw on it, so it must not lean on the
+code it judges. The lab's definitions (cpu_renderer/core/mesh.cpp) are re-implemented here, not called.
+"""
 
 from __future__ import annotations
 
 import functools
+import io
 import math
+import re
+from collections.abc import Iterator
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
+import trimesh
 
-from cpu_renderer._core import Mesh
 from scenes import meshes
 from scenes.model import MeshInstance, Scene, Vec3
 
@@ -67,6 +76,181 @@ def mesh_uvs(vertices: npt.NDArray[np.float64], mapping: str) -> npt.NDArray[np.
     return np.ascontiguousarray(np.stack([u, v], axis=1), np.float64)
 
 
+class OffError(ValueError):
+    """An OFF file the lab's parser rejects: the message names the file and line, as the C++ parser does."""
+
+
+# The header keywords of the lab's OFF dialect: (a colour after each vertex, a normal after each vertex).
+_OFF_KEYWORDS = {"OFF": (False, False), "COFF": (True, False), "NOFF": (False, True), "CNOFF": (True, True)}
+
+
+def _off_lines(text: str) -> Iterator[tuple[int, list[str]]]:
+    """The numbered (from 1) lines of an OFF text that hold a token, '#' comments removed."""
+    for number, line in enumerate(text.split("\n"), start=1):
+        tokens = line.split("#", 1)[0].split()  # str.split also drops the '\r' of CRLF files
+        if tokens:
+            yield number, tokens
+
+
+def _off_header(text: str, name: str) -> tuple[str, int, int, int]:
+    """The keyword, vertex count, face count and the number of lines the header takes (one or two)."""
+    lines = _off_lines(text)
+    first = next(lines, None)
+    if first is None:
+        raise OffError(f"{name}: empty file, expected an OFF header")
+    number, tokens = first
+    keyword = tokens[0]
+    if keyword not in _OFF_KEYWORDS:
+        raise OffError(f"{name}:{number}: bad header: expected 'OFF' (or COFF, NOFF, CNOFF), got {keyword[:16]!r}")
+    counts, header_lines = tokens[1:], 1
+    if not counts:  # the counts follow on the header line or on the next line
+        second = next(lines, None)
+        if second is None:
+            raise OffError(f"{name}:{number}: file ends after the header: expected the vertex, face and edge counts")
+        number, counts = second
+        header_lines = 2
+    if not 2 <= len(counts) <= 3:
+        raise OffError(f"{name}:{number}: expected 'vertices faces [edges]' counts, got {len(counts)} values")
+    values = []
+    for what, token in zip(("vertex", "face"), counts, strict=False):
+        value = int(token) if re.fullmatch(r"[+-]?\d+", token) else -1
+        if not 0 <= value <= np.iinfo(np.int32).max:
+            raise OffError(f"{name}:{number}: {what} count: expected an integer in 0..2147483647, got {token!r}")
+        values.append(value)
+    return keyword, values[0], values[1], header_lines
+
+
+def _parse_off(text: str, name: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]:
+    """The lab's own reading of an OFF text (cpu_renderer/core/mesh.cpp, re-implemented here): every face a fan
+    from its first corner, (0, 1, 2), (0, 2, 3), ..., in file order; colours and normals in the file skipped."""
+    keyword, vertex_count, face_count, header_lines = _off_header(text, name)
+    has_color, has_normal = _OFF_KEYWORDS[keyword]
+    expected = 3 + (3 if has_normal else 0)
+    lines = _off_lines(text)
+    for _ in range(header_lines):
+        next(lines)
+    number = 0
+    vertices = np.empty((vertex_count, 3), np.float64)
+    for v in range(vertex_count):
+        row = next(lines, None)
+        if row is None:
+            raise OffError(f"{name}:{number}: file ends after {v} of {vertex_count} vertices")
+        number, tokens = row
+        if len(tokens) < expected or (not has_color and len(tokens) != expected):
+            what = " coordinates and a colour" if has_color else " coordinates"
+            raise OffError(f"{name}:{number}: vertex {v}: expected {expected}{what}, got {len(tokens)} values")
+        for k, axis in enumerate("xyz"):
+            vertices[v, k] = _off_real(tokens[k], axis, name, number)
+    faces: list[tuple[int, int, int]] = []
+    for f in range(face_count):
+        row = next(lines, None)
+        if row is None:
+            raise OffError(f"{name}:{number}: file ends after {f} of {face_count} faces")
+        number, tokens = row
+        corners = _off_integer(tokens[0], "face vertex count", name, number)
+        if corners < 3:
+            raise OffError(f"{name}:{number}: face {f}: a face needs at least 3 vertices, got {corners}")
+        if len(tokens) - 1 < corners:
+            raise OffError(f"{name}:{number}: face {f}: expected {corners} vertex indices, got {len(tokens) - 1}")
+        index = [_off_integer(t, "vertex index", name, number) for t in tokens[1 : corners + 1]]
+        for i in index:
+            if not 0 <= i < vertex_count:
+                raise OffError(f"{name}:{number}: face {f}: vertex index {i} out of range 0..{vertex_count - 1}")
+        faces += [(index[0], index[k], index[k + 1]) for k in range(1, corners - 1)]
+    extra = next(lines, None)
+    if extra is not None:
+        raise OffError(
+            f"{name}:{extra[0]}: unexpected data after the last of {face_count} faces (are the header's counts right?)"
+        )
+    return vertices, np.array(faces, np.int32).reshape(-1, 3)
+
+
+def _off_real(token: str, what: str, name: str, number: int) -> float:
+    try:
+        value = float(token)
+    except ValueError:
+        raise OffError(f"{name}:{number}: {what}: expected a number, got {token!r}") from None
+    if not math.isfinite(value):
+        raise OffError(f"{name}:{number}: {what} is not finite: {token!r}")
+    return value
+
+
+def _off_integer(token: str, what: str, name: str, number: int) -> int:
+    if not re.fullmatch(r"[+-]?\d+", token):
+        raise OffError(f"{name}:{number}: {what}: expected an integer, got {token!r}")
+    return int(token)
+
+
+def _trimesh_off(text: str, name: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]] | None:
+    """trimesh's reading of an OFF text, or None where it would not be the lab's.
+
+    trimesh (5.2) reads the lab's dialect but for three things, so it is asked only when none applies:
+    - a '#' comment after the first line: its comment stripping repeats the text before the first comment, and
+      the vertices come out shifted without an error;
+    - a face of more than three corners: it splits a quad as (0, 1, 2), (2, 3, 0) where the lab fans from the
+      first corner, and in a file of mixed polygons it moves the triangles first;
+    - anything malformed (bad counts, indices, trailing data, non-finite coordinates): it raises its own
+      messages, or keeps what the lab rejects, where the lab's parser names the file and line.
+    NOFF and CNOFF headers it accepts only because its header match finds "OFF" inside them; it then reads the
+    first three numbers of each vertex line, which are the coordinates.
+    """
+    if "#" in text:
+        return None
+    _, vertex_count, face_count, header_lines = _off_header(text, name)
+    if sum(1 for line in text.split("\n") if line.strip()) != header_lines + vertex_count + face_count:
+        return None  # a line too many or too few: the lab's parser says which
+    try:
+        loaded = trimesh.exchange.off.load_off(io.StringIO(text))
+    except (ValueError, IndexError, TypeError):
+        return None
+    vertices = np.asarray(loaded["vertices"], np.float64).reshape(-1, 3)
+    faces = np.asarray(loaded["faces"], np.int64).reshape(-1, 3)
+    if len(vertices) != vertex_count or len(faces) != face_count:
+        return None  # some face had more than three corners
+    if not np.isfinite(vertices).all():
+        return None  # the lab rejects 'nan' and 'inf' coordinates; trimesh keeps them
+    return np.ascontiguousarray(vertices), faces.astype(np.int32)
+
+
+def read_off(path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]:
+    """Vertices float64 [V, 3] and triangles int32 [F, 3] of an ASCII OFF file, as the lab's load_off reads it.
+
+    trimesh reads it where its reading is the lab's (see _trimesh_off); the harness's own parser otherwise, and
+    for every error, so that a bad file is reported with its line as the C++ parser reports it.
+    """
+    # Latin-1 maps every byte to one character: a stray byte is reported as a bad token, never a decode error.
+    text = path.read_bytes().decode("latin-1")
+    name = str(path)
+    return _trimesh_off(text, name) or _parse_off(text, name)
+
+
+def vertex_normals(vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int32]) -> npt.NDArray[np.float64]:
+    """The lab's compute_normal: per vertex, the sum of the (unnormalised, so area-weighted) cross products
+    (v1 - v0) x (v2 - v0) of its faces, normalised; zero where that sum is zero."""
+    corners = vertices[faces]  # [F, 3, 3]
+    face_normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
+    sums = np.zeros_like(vertices)
+    # Face by face, corner by corner: the C++ loop's order of addition, so the sums round as its sums do.
+    np.add.at(sums, faces.reshape(-1), np.repeat(face_normal, 3, axis=0))
+    length = np.sqrt(sums[:, 0] * sums[:, 0] + sums[:, 1] * sums[:, 1] + sums[:, 2] * sums[:, 2])
+    safe = np.where(length > 0, length, 1.0)
+    return np.asarray(np.where((length > 0)[:, None], sums / safe[:, None], 0.0), np.float64)
+
+
+def auto_scale(vertices: npt.NDArray[np.float64], size: float) -> npt.NDArray[np.float64]:
+    """The lab's auto_scale: centred on its bounding box's centre, its largest side scaled to `size` (a single
+    point is only centred)."""
+    if not (size > 0 and math.isfinite(size)):
+        raise ValueError(f"auto_scale: size must be a positive finite number, got {size}")
+    if len(vertices) == 0:
+        return vertices
+    low, high = vertices.min(axis=0), vertices.max(axis=0)
+    centre = (low + high) * 0.5
+    extent = float((high - low).max())
+    scale = size / extent if extent > 0 else 1.0
+    return np.asarray((vertices - centre) * scale, np.float64)
+
+
 def _mesh_arrays(
     instance: MeshInstance,
 ) -> tuple[
@@ -78,27 +262,24 @@ def _mesh_arrays(
 ]:
     """Vertices, normals, colours and faces of one placed mesh (the lab's load_off, compute_normal,
     fill_color and auto_scale, then the scene's rotation and translation)."""
-    patches: npt.NDArray[np.int32] | None = None
     if instance.path is not None:
-        mesh = Mesh()
-        mesh.load_off(str(instance.path))
-        patches = np.arange(len(mesh.faces), dtype=np.int32)
+        vertices, faces = read_off(instance.path)
+        patches = np.arange(len(faces), dtype=np.int32)
     else:
         if instance.procedural == "sphere":
-            v, f, patches = meshes.sphere(instance.segments)
+            vertices, faces, patches = meshes.sphere(instance.segments)
         elif instance.procedural == "torus":
-            v, f, patches = meshes.torus(instance.segments, instance.radii)
+            vertices, faces, patches = meshes.torus(instance.segments, instance.radii)
         else:
-            v, f, patches = meshes.cube()
-        mesh = Mesh.from_arrays(np.ascontiguousarray(v), np.ascontiguousarray(f))
+            vertices, faces, patches = meshes.cube()
+        vertices, faces = np.asarray(vertices, np.float64), np.asarray(faces, np.int32)
     if instance.auto_scale is not None:
-        mesh.auto_scale(instance.auto_scale)
-    mesh.compute_normal()
-    uvs = None if instance.uv is None else mesh_uvs(np.asarray(mesh.vertices, np.float64), instance.uv)
+        vertices = auto_scale(vertices, instance.auto_scale)
+    normals = vertex_normals(vertices, faces)
+    uvs = None if instance.uv is None else mesh_uvs(vertices, instance.uv)
     r = rotation(instance.rotate)
-    positions: npt.NDArray[np.float64] = np.asarray(mesh.vertices @ r.T + np.array(instance.translate), np.float64)
-    normals: npt.NDArray[np.float64] = np.asarray(mesh.normals @ r.T, np.float64)
-    faces: npt.NDArray[np.int32] = np.asarray(mesh.faces, np.int32)
+    positions: npt.NDArray[np.float64] = np.asarray(vertices @ r.T + np.array(instance.translate), np.float64)
+    normals = np.asarray(normals @ r.T, np.float64)
     colors: npt.NDArray[np.uint8] = np.tile(np.array(instance.color, np.uint8), (len(positions), 1))
     if instance.patches:
         # One colour per patch: every face gets its own three vertices (normals kept from the shared ones).
