@@ -8,7 +8,7 @@ from typing import Any
 
 import pytest
 
-from cpu_renderer.render import render_scene
+from crosscheck.renderers.cpu import render_scene
 from scenes import library_paths, load_scene
 from scenes.geometry import scene_geometry
 
@@ -24,9 +24,9 @@ def armadillo() -> Any:
 
 @pytest.fixture(scope="module")
 def moderngl_renderer() -> Iterator[Any]:
-    from reference.moderngl_renderer import ModernGLRenderer
+    from crosscheck.renderers import RendererConfig, create_renderer
 
-    renderer = ModernGLRenderer("egl")
+    renderer = create_renderer("moderngl", RendererConfig("egl"))
     yield renderer
     renderer.release()
 

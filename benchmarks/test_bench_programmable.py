@@ -11,8 +11,8 @@ import numpy.typing as npt
 import pytest
 
 from cpu_renderer._core import ImageDrawable, TriangleFill
-from cpu_renderer.options import DEFAULT_KNOBS
-from cpu_renderer.render import render_scene
+from crosscheck.knobs import DEFAULT_KNOBS
+from crosscheck.renderers.cpu import render_scene
 from scenes import library_paths, load_scene
 from scenes.geometry import scene_geometry
 

@@ -33,7 +33,6 @@ from cpu_renderer._core import (
     shading,
     triangle_scanline,
 )
-from cpu_renderer.frame import Frame
 from cpu_renderer.io import load_image, save_image
 
 __all__ = [
@@ -41,7 +40,6 @@ __all__ = [
     "V3",
     "Camera",
     "Color",
-    "Frame",
     "Image",
     "ImageDrawable",
     "ImageDrawableZBuffer",

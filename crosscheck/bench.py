@@ -14,9 +14,10 @@ from typing import Any
 
 import numpy as np
 
-from cpu_renderer.frame import Frame
-from cpu_renderer.options import RenderKnobs
-from cpu_renderer.render import render_scene
+from crosscheck.frame import Frame
+from crosscheck.knobs import RenderKnobs
+from crosscheck.renderers import Renderer
+from crosscheck.renderers.cpu import render_scene
 from reports.compare import Primitives, compare
 from reports.tolerance import tolerance_for
 from scenes.loader import load_scene
@@ -44,18 +45,6 @@ COMBINATIONS: tuple[RenderKnobs, ...] = (
 )
 # Meshes for the cost curve: UV spheres of about 1k, 10k, 100k and 500k triangles.
 COST_SIZES = {1_000: 32, 10_000: 100, 100_000: 316, 500_000: 707}
-
-
-def label(knobs: RenderKnobs) -> str:
-    raster = "lab" if knobs.raster == "lab" else f"halfspace/{knobs.subpixel_bits}"
-    text = f"{raster} {knobs.interpolation}"
-    if (knobs.depth, knobs.depth_format) != ("view_z", "float"):
-        text += f" {knobs.depth}/{knobs.depth_format}"
-    if knobs.scalar != "double":
-        text += f" {knobs.scalar}"
-    if knobs.shading != "vertex":
-        text += " per-fragment"
-    return text
 
 
 @dataclass(frozen=True)
@@ -94,20 +83,20 @@ def pareto_front(points: list[tuple[float, float]]) -> list[int]:
 
 
 def bench_scene(
-    scene: Scene, reference: Any, repeats: int, combinations: tuple[RenderKnobs, ...] = COMBINATIONS
+    scene: Scene, reference: Renderer, repeats: int, combinations: tuple[RenderKnobs, ...] = COMBINATIONS
 ) -> dict[str, Any]:
     """Every combination on one scene: CPU time, distance to GL, and GL's time under each combination. The CPU
     runs are timed together, then the GL ones: llvmpipe's rasterizer threads stay busy a while after a draw
     and would otherwise slow the CPU renderer's next run on a small machine."""
     cpu_runs = [time_frames(partial(render_scene, scene, knobs), repeats) for knobs in combinations]
-    gl_runs = [time_frames(partial(reference.render, scene, knobs), repeats) for knobs in combinations]
+    gl_runs = [time_frames(partial(reference.render, scene, knobs=knobs), repeats) for knobs in combinations]
     rows = []
     for knobs, (cpu_time, cpu), (gl_time, gl) in zip(combinations, cpu_runs, gl_runs, strict=True):
         result = compare(cpu, gl, "moderngl", scene, tolerance_for(scene, knobs), Primitives.from_scene(scene, knobs))
         rows.append(
             {
                 "knobs": knobs.as_dict(),
-                "label": label(knobs),
+                "label": knobs.label(),
                 "cpu": cpu_time.as_dict(),
                 "moderngl": gl_time.as_dict(),
                 "differing_pixels": result.differing,
@@ -142,7 +131,7 @@ def sphere_scene(triangles: int) -> Scene:
     )
 
 
-def cost_curve(reference: Any, sizes: tuple[int, ...], repeats: int) -> list[dict[str, Any]]:
+def cost_curve(reference: Renderer, sizes: tuple[int, ...], repeats: int) -> list[dict[str, Any]]:
     """Time per frame against triangle count, for each raster mode and for GL."""
     modes = (RenderKnobs("lab", 8, "barycentric"), RenderKnobs("halfspace", 8, "barycentric"))
     from scenes.geometry import scene_geometry
@@ -155,8 +144,8 @@ def cost_curve(reference: Any, sizes: tuple[int, ...], repeats: int) -> list[dic
         for knobs in modes:
             timing, frame = time_frames(partial(render_scene, scene, knobs), runs)
             del frame
-            points.append({"triangles": triangles, "renderer": f"cpu {label(knobs)}", **timing.as_dict()})
-        timing, _ = time_frames(partial(reference.render, scene, modes[0]), runs)
+            points.append({"triangles": triangles, "renderer": f"cpu {knobs.label()}", **timing.as_dict()})
+        timing, _ = time_frames(partial(reference.render, scene, knobs=modes[0]), runs)
         points.append({"triangles": triangles, "renderer": "moderngl (llvmpipe)", **timing.as_dict()})
     return points
 
@@ -173,7 +162,7 @@ def stage_summary(
             picked = [s["rows"][i] for s in members]
             rows.append(
                 {
-                    "label": label(knobs),
+                    "label": knobs.label(),
                     "knobs": knobs.as_dict(),
                     "cpu_s": sum(r["cpu"]["median_s"] for r in picked),
                     "moderngl_s": sum(r["moderngl"]["median_s"] for r in picked),
@@ -215,9 +204,9 @@ def cgal_points(scenes: list[dict[str, Any]], paths: list[Path]) -> list[dict[st
 def run_bench(paths: list[Path], platform: str, repeats: int, sizes: tuple[int, ...],
               combinations: tuple[RenderKnobs, ...] = COMBINATIONS,
               on_scene: Callable[[str], None] | None = None, depth: bool = True) -> dict[str, Any]:  # fmt: skip
-    from reference.moderngl_renderer import ModernGLRenderer
+    from crosscheck.renderers import RendererConfig, create_renderer
 
-    reference = ModernGLRenderer(platform)
+    reference = create_renderer("moderngl", RendererConfig(platform))
     try:
         scenes = []
         for path in paths:
@@ -229,7 +218,7 @@ def run_bench(paths: list[Path], platform: str, repeats: int, sizes: tuple[int, 
         return {
             "gl": reference.info.as_dict(),
             "repeats": repeats,
-            "combinations": [replace(k).as_dict() | {"label": label(k)} for k in combinations],
+            "combinations": [replace(k).as_dict() | {"label": k.label()} for k in combinations],
             "scenes": scenes,
             "stages": stage_summary(scenes, combinations),
             "cost_curve": curve,
@@ -270,7 +259,7 @@ def _square_pair(distance: float, near_first: bool) -> Scene:
     )  # fmt: skip
 
 
-def depth_precision(reference: Any) -> list[dict[str, Any]]:
+def depth_precision(reference: Renderer) -> list[dict[str, Any]]:
     """Per setting and distance, the share of pixels where the nearer square wins (CPU), and GL's with its
     closest setting (the reference writes view z to its 24-bit buffer, or keeps its own window z)."""
     rows = []
@@ -285,7 +274,8 @@ def depth_precision(reference: Any) -> list[dict[str, Any]]:
                 assert cpu is not None  # the CPU renderer always reports its primitives
                 shares.append(float(np.isin(cpu, near_ids).mean()))
                 if knobs.scalar == "double":
-                    gl = reference.render(scene, knobs).primitive_id
+                    gl = reference.render(scene, knobs=knobs).primitive_id
+                    assert gl is not None  # moderngl reports its primitives
                     gl_shares.append(float(np.isin(gl, near_ids).mean()))
             rows.append(
                 {

@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cpu_renderer.frame import Frame
+from crosscheck.frame import Frame
 from cpu_renderer.io import load_image
 from scenes.model import Scene
 

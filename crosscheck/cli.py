@@ -6,6 +6,7 @@ import argparse
 import os
 import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -13,17 +14,7 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
-from cpu_renderer.options import (
-    DEPTH_FORMATS,
-    DEPTHS,
-    INTERPOLATIONS,
-    MODES,
-    RASTERS,
-    SCALARS,
-    SHADINGS,
-    SUBPIXEL_BITS,
-    RenderKnobs,
-)
+from crosscheck.knobs import KNOBS, MODES, RenderKnobs
 from reference.context import PLATFORMS, GLUnavailableError
 from scenes.loader import SceneError, library_paths, load_scene
 from scenes.model import STAGES
@@ -86,28 +77,16 @@ def _add_knobs(parser: argparse.ArgumentParser, default_mode: str | None = "lab"
         help="a preset of the knobs: lab (the lab's choices, default), fast, or gl-exact (llvmpipe's coverage)"
         + ("" if default_mode else "; bench: only that preset"),
     )  # fmt: skip
-    parser.add_argument("--raster", choices=RASTERS, help="lab (Bresenham + column scanline) or halfspace")
-    parser.add_argument("--subpixel-bits", type=int, choices=SUBPIXEL_BITS, help="half-space fixed point")
-    parser.add_argument(
-        "--interpolation", choices=INTERPOLATIONS, help="override the scenes' colour and depth interpolation"
-    )
-    parser.add_argument("--depth", choices=DEPTHS, help="view_z (the lab) or window_z (GL)")
-    parser.add_argument("--depth-format", choices=DEPTH_FORMATS, help="float (the lab) or unorm24 (GL's usual)")
-    parser.add_argument("--scalar", choices=SCALARS, help="set-up and interpolation in double (default) or float")
-    parser.add_argument("--shading", choices=SHADINGS, help="light per vertex (Gouraud, default) or per fragment")
+    for knob in KNOBS:
+        choices = tuple(v for v in knob.values if v is not None)
+        parser.add_argument(knob.option, type=type(choices[0]), choices=choices, help=knob.help)
 
 
 def _knobs(args: argparse.Namespace) -> RenderKnobs:
+    """The preset (lab by default), with every knob given on the command line in its place."""
     base = MODES[args.mode or "lab"]
-    return RenderKnobs(
-        raster=args.raster or base.raster,
-        subpixel_bits=args.subpixel_bits if args.subpixel_bits is not None else base.subpixel_bits,
-        interpolation=args.interpolation or base.interpolation,
-        depth=args.depth or base.depth,
-        depth_format=args.depth_format or base.depth_format,
-        scalar=args.scalar or base.scalar,
-        shading=args.shading or base.shading,
-    )
+    given = {knob.name: getattr(args, knob.name) for knob in KNOBS if getattr(args, knob.name) is not None}
+    return replace(base, **given)
 
 
 def _scene_paths(stages: list[str], files: list[Path]) -> tuple[Path, ...]:
@@ -122,7 +101,9 @@ def _scene_paths(stages: list[str], files: list[Path]) -> tuple[Path, ...]:
 
 
 def command_run(args: argparse.Namespace) -> int:
-    from crosscheck.run import REFERENCES, RunOptions, run
+    from crosscheck.renderers import REFERENCES
+    from crosscheck.results import SceneResult
+    from crosscheck.run import RunOptions, run
     from reports.html import write_report
     from reports.junit import write_junit
 
@@ -155,10 +136,10 @@ def command_run(args: argparse.Namespace) -> int:
     ) as progress:  # fmt: skip
         task = progress.add_task("cross-checking", total=len(paths))
 
-        def advance(result: dict[str, Any]) -> None:
-            progress.update(task, advance=1, description=result["id"])
+        def advance(result: SceneResult) -> None:
+            progress.update(task, advance=1, description=result.id)
 
-        results = run(options, on_result=advance)
+        results = [result.to_json() for result in run(options, on_result=advance)]
     seconds = time.perf_counter() - started
     meta = {
         "references": list(references),
@@ -212,27 +193,14 @@ def command_render(args: argparse.Namespace) -> int:
         scene = load_scene(args.scene)
     if args.output.suffix.lower() not in (".png", ".ppm"):
         raise UsageError(f"{args.output}: the output must end in .png or .ppm")
-    if args.renderer == "cpu":
-        from cpu_renderer.render import render_scene
+    from crosscheck.renderers import RendererConfig, create_renderer
 
-        frame = render_scene(scene, _knobs(args))
-    elif args.renderer == "moderngl":
-        from reference.moderngl_renderer import ModernGLRenderer
-
-        gl = ModernGLRenderer(args.platform)
-        try:
-            frame = gl.render(scene, _knobs(args))
-        finally:
-            gl.release()
-    else:
-        os.environ["PYOPENGL_PLATFORM"] = args.platform
-        from reference.pyrender_renderer import PyrenderRenderer
-
-        second = PyrenderRenderer(args.platform)
-        try:
-            frame = second.render(scene)
-        finally:
-            second.release()
+    os.environ["PYOPENGL_PLATFORM"] = args.platform  # before pyrender imports PyOpenGL
+    renderer = create_renderer(args.renderer, RendererConfig(args.platform))
+    try:
+        frame = renderer.render(scene, knobs=_knobs(args))
+    finally:
+        renderer.release()
     save_image(frame.color, args.output)
     console.print(f"{scene.id}: {args.renderer} → {args.output}")
     return EXIT_PASS
@@ -279,11 +247,7 @@ def _bench_combinations(args: argparse.Namespace) -> tuple[RenderKnobs, ...]:
 
     if args.mode is not None:
         return (_knobs(args),)
-    wanted = {
-        name: getattr(args, name)
-        for name in ("raster", "subpixel_bits", "interpolation", "depth", "depth_format", "scalar", "shading")
-        if getattr(args, name) is not None
-    }
+    wanted = {knob.name: getattr(args, knob.name) for knob in KNOBS if getattr(args, knob.name) is not None}
     chosen = tuple(k for k in COMBINATIONS if all(getattr(k, n) == v for n, v in wanted.items()))
     if not chosen:
         # A combination the table does not hold: measure it alone.

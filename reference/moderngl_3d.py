@@ -13,15 +13,21 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable
 
 import moderngl
 import numpy as np
 import numpy.typing as npt
 
-from cpu_renderer.frame import Frame
-from cpu_renderer.options import DEFAULT_KNOBS, RenderKnobs
+from crosscheck.frame import Frame
+from crosscheck.knobs import DEFAULT_KNOBS, RenderKnobs
 from scenes.geometry import scene_geometry
 from scenes.model import CameraSpec, Scene
+
+# Where the half-space modes take their vertices from: a function of (scene, knobs, world positions [V, 3])
+# giving float32 clip coordinates [V, 4]. The harness hands in the CPU renderer's own (to compare rasterization
+# alone); this module never computes them with the renderer under test.
+ClipSource = Callable[[Scene, RenderKnobs, npt.NDArray[np.float64]], npt.NDArray[np.float32]]
 
 # The lab's shading (question 8) in GLSL, for the vertex shader (Gouraud) and the fragment shader (per fragment):
 # ambient, diffuse with <n, uL> clamped, specular <s, t>^ns clamped; a zero vector stays zero.
@@ -345,9 +351,15 @@ def render_3d(
     programs: tuple[moderngl.Program, moderngl.Program],
     scene: Scene,
     knobs: RenderKnobs = DEFAULT_KNOBS,
+    clip_source: ClipSource | None = None,
 ) -> Frame:
     width, height = scene.size
     geometry = scene_geometry(scene)
+    clip = None
+    if knobs.raster == "halfspace":
+        if clip_source is None:
+            raise ValueError(f"{scene.id}: the half-space modes draw given clip coordinates; none were given")
+        clip = np.asarray(clip_source(scene, knobs, geometry.positions), np.float32)
     started = time.perf_counter()
     color_rb = ctx.renderbuffer((width, height), components=4)
     primitive_rb = ctx.renderbuffer((width, height), components=1, dtype="i4")
@@ -443,7 +455,7 @@ def render_3d(
             moderngl.TRIANGLES,
             0,
             scene.lighting is not None,
-            _cpu_clip_coordinates(scene, knobs, geometry.positions) if knobs.raster == "halfspace" else None,
+            clip,
             geometry.uvs,
         )
         lines = geometry.line_positions.reshape(-1, 3)
@@ -492,18 +504,6 @@ def _texture(ctx: moderngl.Context, scene: Scene) -> moderngl.Texture | None:
     texture.filter = (gl_filter, gl_filter)
     texture.repeat_x = texture.repeat_y = scene.texture.wrap == "repeat"
     return texture
-
-
-def _cpu_clip_coordinates(
-    scene: Scene, knobs: RenderKnobs, positions: npt.NDArray[np.float64]
-) -> npt.NDArray[np.float32]:
-    """The CPU renderer's float32 clip coordinates: GL rasterizes the very vertices the half-space path does
-    (the projection is checked in the lab mode, where GL computes it)."""
-    from cpu_renderer._core import RenderEngine
-    from cpu_renderer.render import make_camera, render_options
-
-    engine = RenderEngine(make_camera(scene.camera), render_options(scene, knobs))
-    return np.asarray(engine.clip_coordinates(positions, scene.width, scene.height), np.float32)
 
 
 def set_uniforms(

@@ -8,10 +8,11 @@ import moderngl
 import numpy as np
 import numpy.typing as npt
 
-from cpu_renderer.frame import Frame
-from cpu_renderer.options import DEFAULT_KNOBS, RenderKnobs
+from crosscheck.frame import Frame
+from crosscheck.knobs import DEFAULT_KNOBS, RenderKnobs
+from crosscheck.renderers import Support
 from reference.context import GLInfo, create_context, gl_info
-from reference.moderngl_3d import compile_programs, render_3d
+from reference.moderngl_3d import ClipSource, compile_programs, render_3d
 from scenes.model import Scene
 
 # 2D stages: the lab's integer pixel (x, y), x right and y down, is the centre of pixel (x, y), i.e. window
@@ -47,8 +48,9 @@ class ModernGLRenderer:
 
     name = "moderngl"
 
-    def __init__(self, platform: str = "egl") -> None:
+    def __init__(self, platform: str = "egl", clip_source: ClipSource | None = None) -> None:
         self.platform = platform
+        self.clip_source = clip_source
         self.ctx = create_context(platform)
         self.info: GLInfo = gl_info(self.ctx, platform)
         self._programs: dict[str, moderngl.Program] = {}
@@ -65,21 +67,21 @@ class ModernGLRenderer:
         return self._programs[qualifier]
 
     @staticmethod
-    def supports(scene: Scene) -> tuple[bool, str]:
+    def supports(scene: Scene) -> Support:
         if scene.interpolator == "step":
-            return False, (
+            return Support.not_drawn(
                 "the lab's step (alpha > 0.5 ? c1 : c0) follows the order the CPU walks the primitive (its edges, "
                 "then each column): no fragment shader sees that order, so GL has no equivalent; judged against "
                 "the numpy oracle instead"
             )
-        return True, ""
+        return Support.full()
 
     def render(self, scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
         """GL's image of the scene; `knobs` says which CPU model it is compared with (the half-space mode hands
         GL the CPU renderer's clip coordinates instead of snapping vertices to the lab's pixels)."""
         with self.ctx:
             if scene.is_3d:
-                return render_3d(self.ctx, self._programs_3d, scene, knobs)
+                return render_3d(self.ctx, self._programs_3d, scene, knobs, self.clip_source)
             return self._render_2d(scene)
 
     def _render_2d(self, scene: Scene) -> Frame:

@@ -16,8 +16,9 @@ import numpy as np
 import numpy.typing as npt
 
 from cpu_renderer._core import bresenham, triangle_scanline
-from cpu_renderer.frame import Frame
-from cpu_renderer.options import DEFAULT_KNOBS, RenderKnobs
+from crosscheck.frame import Frame
+from crosscheck.knobs import DEFAULT_KNOBS, RenderKnobs
+from crosscheck.renderers import Support
 from reference.context import GLInfo, cpu_name
 from scenes.model import Scene
 
@@ -33,10 +34,10 @@ class OracleRenderer:
     name = "oracle"
 
     @staticmethod
-    def supports(scene: Scene) -> tuple[bool, str]:
+    def supports(scene: Scene) -> Support:
         if scene.interpolator == "step" and not scene.is_3d:
-            return True, ""
-        return False, "the oracle covers the programmable variants GL cannot draw (the lab's step, 2D)"
+            return Support.full()
+        return Support.not_drawn("the oracle covers the programmable variants GL cannot draw (the lab's step, 2D)")
 
     @property
     def info(self) -> GLInfo:
@@ -46,9 +47,9 @@ class OracleRenderer:
         pass
 
     def render(self, scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
-        ok, why = self.supports(scene)
-        if not ok:
-            raise ValueError(f"{scene.id}: {why}")
+        support = self.supports(scene)
+        if not support.drawn:
+            raise ValueError(f"{scene.id}: {support.reason}")
         started = time.perf_counter()
         width, height = scene.size
         color = np.empty((height, width, 3), np.int64)

@@ -15,8 +15,9 @@ from typing import Any
 
 import numpy as np
 
-from cpu_renderer.frame import Frame
-from cpu_renderer.options import RenderKnobs
+from crosscheck.frame import Frame
+from crosscheck.knobs import RenderKnobs
+from crosscheck.renderers import Support
 from reference.context import APT_PACKAGES, GLInfo, GLUnavailableError, cpu_name, mesa_variables
 from scenes.model import Scene
 
@@ -59,14 +60,16 @@ class PyrenderRenderer:
         self._pyrender = _import_pyrender(platform)
         self._renderer: Any = None  # one context per process: pyrender's EGL teardown ends the display
 
-    @staticmethod
-    def supports(scene: Scene) -> tuple[bool, str]:
+    @classmethod
+    def supports(cls, scene: Scene) -> Support:
         if scene.interpolator != "linear":
-            return False, (
+            return Support.not_drawn(
                 f"pyrender has no programmable fragment stage: it cannot draw the {scene.interpolator} "
                 "interpolation (moderngl draws it in GLSL where it is a function of the interpolated colour)"
             )
-        return True, ""
+        if cls.geometry_only(scene):
+            return Support(True, cls.geometry_note(scene), geometry_only=True)
+        return Support.full()
 
     @staticmethod
     def geometry_note(scene: Scene) -> str:

@@ -10,8 +10,8 @@ import numpy as np
 import numpy.typing as npt
 from skimage.metrics import structural_similarity
 
-from cpu_renderer.frame import Frame
-from cpu_renderer.options import RenderKnobs
+from crosscheck.frame import Frame
+from crosscheck.knobs import RenderKnobs
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE
 from scenes.model import Scene, Tolerance
 
@@ -39,11 +39,11 @@ class Primitives:
     @staticmethod
     def from_scene(scene: Scene, knobs: RenderKnobs | None = None) -> Primitives:
         if scene.is_3d:
-            from cpu_renderer.options import DEFAULT_KNOBS
-            from cpu_renderer.render import render_scene_3d
+            from crosscheck.knobs import DEFAULT_KNOBS
+            from crosscheck.renderers.cpu import render_scene_3d
 
             # The CPU renderer's own projection and clipping give each primitive's outline in pixels.
-            _, outlines = render_scene_3d(scene, knobs or DEFAULT_KNOBS)
+            outlines = render_scene_3d(scene, knobs or DEFAULT_KNOBS).outlines
             from scenes.geometry import scene_geometry
 
             return Primitives.from_outlines(outlines, scene_geometry(scene).triangle_count)

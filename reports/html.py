@@ -10,7 +10,7 @@ from typing import Any
 
 from jinja2 import Environment, PackageLoader, select_autoescape
 
-from cpu_renderer.options import RenderKnobs
+from crosscheck.knobs import RenderKnobs
 from reports.compare import CLASSES
 from reports.images import CLASS_COLORS
 from reports.tolerance import HALFSPACE_DEFAULT, HALFSPACE_DEFAULTS, STAGE_DEFAULTS

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from cpu_renderer.options import RenderKnobs
+from crosscheck.knobs import RenderKnobs
 from scenes.model import Scene, Tolerance
 
 STAGE_DEFAULTS: dict[str, Tolerance] = {

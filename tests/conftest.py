@@ -14,17 +14,17 @@ os.environ.setdefault("PYOPENGL_PLATFORM", PLATFORM)  # before anything imports 
 
 @pytest.fixture(scope="session")
 def moderngl_renderer() -> Iterator[Any]:
-    from reference.moderngl_renderer import ModernGLRenderer
+    from crosscheck.renderers import RendererConfig, create_renderer
 
-    renderer = ModernGLRenderer(PLATFORM)
+    renderer = create_renderer("moderngl", RendererConfig(PLATFORM))
     yield renderer
     renderer.release()
 
 
 @pytest.fixture(scope="session")
 def pyrender_renderer() -> Iterator[Any]:
-    from reference.pyrender_renderer import PyrenderRenderer
+    from crosscheck.renderers import RendererConfig, create_renderer
 
-    renderer = PyrenderRenderer(PLATFORM)
+    renderer = create_renderer("pyrender", RendererConfig(PLATFORM))
     yield renderer
     renderer.release()

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import pytest
 
-from crosscheck.bench import COMBINATIONS, label, pareto_front
+from crosscheck.bench import COMBINATIONS, pareto_front
 from crosscheck.cli import main
 from tests.conftest import PLATFORM
 
@@ -21,7 +21,7 @@ def test_bench_pareto_front_keeps_only_undominated_points() -> None:
 
 
 def test_bench_combinations_are_valid_and_distinct() -> None:
-    labels = [label(k) for k in COMBINATIONS]
+    labels = [k.label() for k in COMBINATIONS]
     assert len(set(labels)) == len(labels) == 17
 
 
@@ -32,7 +32,7 @@ def test_bench_writes_bench_json_and_the_trade_page(tmp_path: Path) -> None:
     assert main([*args, "--out", str(tmp_path)]) == 0
     bench = json.loads((tmp_path / "bench.json").read_text())
     rows = bench["scenes"][0]["rows"]
-    assert [r["label"] for r in rows] == [label(k) for k in COMBINATIONS]
+    assert [r["label"] for r in rows] == [k.label() for k in COMBINATIONS]
     for row in rows:
         assert 0 < row["cpu"]["min_s"] <= row["cpu"]["median_s"] <= row["cpu"]["max_s"]
         assert row["moderngl"]["median_s"] > 0 and row["ssim"] is not None

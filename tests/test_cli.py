@@ -72,7 +72,7 @@ def test_cli_bad_input_exits_2_with_one_message(tmp_path: Path, capsys: pytest.C
 
 CANDIDATE = """
 import sys
-from cpu_renderer.render import render_scene
+from crosscheck.renderers.cpu import render_scene
 from cpu_renderer.io import save_image
 from scenes import load_scene
 mode = sys.argv[3]
@@ -115,7 +115,7 @@ def test_cli_candidate_gets_resolved_json(tmp_path: Path) -> None:
         "import json, sys, shutil\n"
         "scene = json.load(open(sys.argv[1]))\n"
         "assert scene['scene']['background'] == [0, 0, 0], scene\n"
-        "from cpu_renderer.render import render_scene\n"
+        "from crosscheck.renderers.cpu import render_scene\n"
         "from cpu_renderer.io import save_image\n"
         "from scenes import load_scene\n"
         "save_image(render_scene(load_scene(scene['scene']['source'])).color.copy(), sys.argv[2])\n"

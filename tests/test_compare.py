@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from cpu_renderer.frame import Frame
+from crosscheck.frame import Frame
 from reports.compare import CLASSES, compare, ssim
 from scenes.model import Line2D, Scene, Tolerance, Triangle2D
 
@@ -19,7 +19,7 @@ SQUARE = Scene(
 
 
 def frame_of(scene: Scene) -> Frame:
-    from cpu_renderer.render import render_scene
+    from crosscheck.renderers.cpu import render_scene
 
     frame = render_scene(scene)
     return Frame(np.array(frame.color), None, np.array(frame.primitive_id))

@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from cpu_renderer.render import render_scene
+from crosscheck.renderers.cpu import render_scene
 from reference.oracle import OracleRenderer
 from reports.compare import SILHOUETTE_TOLERANCE, compare, silhouettes
 from reports.tolerance import ORACLE_TOLERANCE, tolerance_for
@@ -27,7 +27,8 @@ PYRENDER_MEDIAN_DEPTH_ERROR = 3e-3
 @pytest.mark.parametrize("path", SCENES, ids=IDS)
 def test_crosscheck_against_moderngl(path: Any, moderngl_renderer: Any) -> None:
     scene = load_scene(path)
-    ok, why = moderngl_renderer.supports(scene)
+    support = moderngl_renderer.supports(scene)
+    ok, why = support.drawn, support.reason
     if not ok:
         assert scene.interpolator == "step", why  # only the lab's step has no GL equivalent
         result = compare(render_scene(scene), OracleRenderer().render(scene), "oracle", scene, ORACLE_TOLERANCE)
@@ -41,7 +42,8 @@ def test_crosscheck_against_moderngl(path: Any, moderngl_renderer: Any) -> None:
 @pytest.mark.parametrize("path", SCENES, ids=IDS)
 def test_crosscheck_against_pyrender(path: Any, pyrender_renderer: Any) -> None:
     scene = load_scene(path)
-    ok, why = pyrender_renderer.supports(scene)
+    support = pyrender_renderer.supports(scene)
+    ok, why = support.drawn, support.reason
     if not ok:
         assert scene.stage == "programmable", why
         pytest.skip(why)
@@ -66,7 +68,7 @@ def test_crosscheck_references_agree_with_each_other(path: Any, moderngl_rendere
     # at line endpoints that sit exactly on pixel centres, where the diamond-exit test is a tie that the two
     # paths' float transforms (moderngl: ours; pyrender: its camera matrices) may break differently.
     scene = load_scene(path)
-    if not pyrender_renderer.supports(scene)[0]:
+    if not pyrender_renderer.supports(scene).drawn:
         pytest.skip("pyrender cannot draw the lab's programmable variants")
     if scene.is_3d:
         pytest.skip("3D stages: pyrender lights by its own model, so only its silhouette is compared (above)")

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from cpu_renderer import LightParameters, ShadingParameters, shading
-from cpu_renderer.options import MODES
-from cpu_renderer.render import render_scene
+from crosscheck.knobs import MODES
+from crosscheck.renderers.cpu import render_scene
 from scenes import library_paths, load_scene
 
 P, N, T = (0.0, 0.0, 2.0), (0.0, 0.0, -1.0), (0.0, 0.0, -1.0)

@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 
 import cpu_renderer as cr
-from cpu_renderer.options import MODES
-from cpu_renderer.render import render_scene
+from crosscheck.knobs import MODES
+from crosscheck.renderers.cpu import render_scene
 from reports.compare import compare
 from reports.tolerance import tolerance_for
 from scenes import library_paths, load_scene

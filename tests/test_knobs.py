@@ -16,8 +16,8 @@ from cpu_renderer import (
     ShadingMode,
     ShadingParameters,
 )
-from cpu_renderer.options import MODES, RenderKnobs
-from cpu_renderer.render import render_scene
+from crosscheck.knobs import MODES, RenderKnobs
+from crosscheck.renderers.cpu import render_scene
 from reports.compare import compare
 from reports.tolerance import tolerance_for
 from scenes import library_paths, load_scene

@@ -99,7 +99,7 @@ def test_mesh_render_mesh_as_the_labs_main() -> None:
 def test_mesh_lab_main_scene_equals_the_class_by_class_main(tmp_path: Path) -> None:
     # The README's class-by-class main (a look-at camera at (0, 0, 2.2)) and `crosscheck render MESH.off`
     # (the lab's camera, the mesh turned 180 degrees about x and moved to z = 2.2) draw the same image.
-    from cpu_renderer.render import render_scene
+    from crosscheck.renderers.cpu import render_scene
     from scenes.lab_main import lab_main_scene
 
     off = tmp_path / "tetra.off"

@@ -17,7 +17,7 @@ from cpu_renderer._core import (
     interpolate,
     posterize_color,
 )
-from cpu_renderer.render import render_scene
+from crosscheck.renderers.cpu import render_scene
 from reference.oracle import OracleRenderer
 from scenes import SceneError, library_paths, load_scene
 
@@ -126,7 +126,8 @@ def test_programmable_step_scenes_equal_the_numpy_oracle(path: Path) -> None:
 
 def test_programmable_oracle_refuses_what_it_does_not_model() -> None:
     scene = load_scene(next(p for p in library_paths(["programmable"]) if p.stem == "cartoon_sphere"))
-    ok, why = OracleRenderer.supports(scene)
+    support = OracleRenderer.supports(scene)
+    ok, why = support.drawn, support.reason
     assert not ok and "step" in why
     with pytest.raises(ValueError, match="cartoon_sphere"):
         OracleRenderer().render(scene)

@@ -89,8 +89,8 @@ def test_projection_clipping_where_two_ends_share_x_over_w(moderngl_renderer: An
     # Found by the property tests: clipped at the viewport's right and bottom, an edge whose ends have equal
     # x/w made Mesa's noperspective varyings 0/0 (NaN), so GL's depth test dropped nearly all the triangle.
     # The reference now interpolates noperspective values from the original triangle, and so does the CPU.
-    from cpu_renderer.options import MODES
-    from cpu_renderer.render import render_scene
+    from crosscheck.knobs import MODES
+    from crosscheck.renderers.cpu import render_scene
     from scenes.model import CameraSpec, Scene, Triangle3D
 
     triangle = Triangle3D(((1.0, 0.0, 1.0), (0.0, 0.0, 2.0), (0.0, 1.0, 1.0)), ((0, 0, 0),) * 3, True)

@@ -15,8 +15,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from cpu_renderer._core import Texture, TextureArithmetic, TextureFilter, TextureWrap
-from cpu_renderer.options import RenderKnobs
-from cpu_renderer.render import render_scene
+from crosscheck.knobs import RenderKnobs
+from crosscheck.renderers.cpu import render_scene
 from scenes import SceneError, library_paths, load_scene
 
 # Image rows top first: GL's texel (i, j) counts rows from the bottom, so texel (0, 0) is the image's A.

@@ -1,24 +1,24 @@
-"""Drawing a scene with the CPU renderer: the adapter between the scene model and the C++ core."""
+"""The CPU renderer under test as the harness drives it: the adapter from the scene model to the C++ core's
+lab classes (`cpu_renderer` itself knows nothing of scenes), and the renderer object of the registry."""
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
+import cpu_renderer._core as core
 from cpu_renderer._core import (
     Camera,
-    DepthFormat,
-    DepthMode,
     ImageDrawable,
     ImageDrawableZBuffer,
     LightParameters,
     Projection,
-    RasterMode,
     RenderEngine,
     RenderOptions,
-    ShadingMode,
     ShadingParameters,
     Texture,
     TextureArithmetic,
@@ -26,16 +26,39 @@ from cpu_renderer._core import (
     TextureWrap,
     TriangleFill,
 )
-from cpu_renderer.frame import Frame
-from cpu_renderer.options import DEFAULT_KNOBS, RenderKnobs
+from crosscheck.frame import Frame
+from crosscheck.knobs import DEFAULT_KNOBS, RenderKnobs, cpp_value
+from crosscheck.renderers import Support
 from scenes.model import CameraSpec, Scene
 
-_FILLS = {
-    "barycentric": TriangleFill.BARYCENTRIC,
-    "incremental": TriangleFill.INCREMENTAL,
-    "perspective": TriangleFill.PERSPECTIVE,
-}
-_RASTERS = {"lab": RasterMode.LAB, "halfspace": RasterMode.HALFSPACE}
+
+def _enum(knob: str, value: Any) -> Any:
+    """The C++ enum member of a knob's value (the knob table names it)."""
+    return cpp_value(knob, value, core)
+
+
+@dataclass(frozen=True)
+class CpuInfo:
+    """What a result records about the CPU renderer."""
+
+    def as_dict(self) -> dict[str, Any]:
+        return {"renderer": "cpu_renderer", "module": core.__name__}
+
+
+class CpuRenderer:
+    """The lab's renderer (the C++ core) behind the Renderer contract: it draws every scene."""
+
+    name = "cpu_renderer"
+    info = CpuInfo()
+
+    def supports(self, scene: Scene) -> Support:
+        return Support.full()
+
+    def render(self, scene: Scene, *, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined") -> Frame:
+        return render_scene(scene, knobs, dispatch)
+
+    def release(self) -> None:
+        pass
 
 
 def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined") -> Frame:
@@ -45,12 +68,12 @@ def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str
     pipeline (render_scene_3d).
     """
     if scene.is_3d:
-        return render_scene_3d(scene, knobs, dispatch)[0]
+        return render_scene_3d(scene, knobs, dispatch).frame
     started = time.perf_counter()
     image = ImageDrawable(scene.width, scene.height)
     # The lab's step is defined by the lab's walk of its raster (Bresenham edges, columns): always drawn by it.
     raster = "lab" if scene.interpolator == "step" else knobs.raster
-    image.set_raster(_RASTERS[raster], knobs.subpixel_bits)
+    image.set_raster(_enum("raster", raster), knobs.subpixel_bits)
     image.set_single_precision(knobs.scalar == "float")
     image.fill(scene.background)
     set_program(image, scene, dispatch)
@@ -59,7 +82,7 @@ def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str
     # gives a flat triangle its one colour exactly.
     # 2D has no depth to correct for: perspective interpolation is the barycentric one there.
     interpolation = knobs.interpolation_for(scene.interpolation).replace("perspective", "barycentric")
-    fill = TriangleFill.FLAT if scene.all_flat else _FILLS[interpolation]
+    fill = TriangleFill.FLAT if scene.all_flat else _enum("interpolation", interpolation)
     image.triangles(xy, rgb, fill)
     line_xy, line_rgb = scene.line_arrays()
     image.lines(line_xy, line_rgb)
@@ -102,21 +125,24 @@ def make_camera(spec: CameraSpec) -> Camera:
 def render_options(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> RenderOptions:
     """The C++ engine's options for a 3D scene under the given knobs."""
     return RenderOptions(
-        _FILLS[knobs.interpolation_for(scene.interpolation)],
+        _enum("interpolation", knobs.interpolation_for(scene.interpolation)),
         scene.cull_back_faces,
-        _RASTERS[knobs.raster],
+        _enum("raster", knobs.raster),
         knobs.subpixel_bits,
-        ShadingMode.PER_FRAGMENT if knobs.shading == "fragment" else ShadingMode.PER_VERTEX,
+        _enum("shading", knobs.shading),
     )
 
 
-def render_scene_3d(
-    scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined"
-) -> tuple[Frame, npt.NDArray[np.float64]]:
-    """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer.
+@dataclass(frozen=True)
+class Drawing3D:
+    """A 3D scene drawn: the frame, and the outline of every primitive's clipped part in pixels [P, 9, 2]."""
 
-    Returns the frame and the outline of every primitive's clipped part in pixel coordinates [P, 9, 2].
-    """
+    frame: Frame
+    outlines: npt.NDArray[np.float64]
+
+
+def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined") -> Drawing3D:
+    """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer."""
     from scenes.geometry import scene_geometry
 
     started = time.perf_counter()
@@ -131,11 +157,7 @@ def render_scene_3d(
         scene_texture(scene),
         TextureArithmetic.LLVMPIPE if knobs.raster == "halfspace" else TextureArithmetic.EXACT,
     )
-    image.set_depth_model(
-        DepthMode.WINDOW_Z if knobs.depth == "window_z" else DepthMode.VIEW_Z,
-        DepthFormat.UNORM24 if knobs.depth_format == "unorm24" else DepthFormat.FLOAT32,
-        scene.camera.far,
-    )
+    image.set_depth_model(_enum("depth", knobs.depth), _enum("depth_format", knobs.depth_format), scene.camera.far)
     engine = RenderEngine(make_camera(scene.camera), render_options(scene, knobs))
     lighting = scene.lighting
     if lighting is None:
@@ -160,15 +182,12 @@ def render_scene_3d(
         timings={"render": finished - resolved, "scene_geometry": resolved - started},
         texcoords=image.texcoords,
     )
-    return frame, engine.outlines
+    return Drawing3D(frame, np.asarray(engine.outlines, np.float64))
 
 
-def frame_copy(frame: Frame) -> Frame:
-    """A frame whose arrays own their memory (for sending between processes)."""
-    return Frame(
-        color=np.array(frame.color),
-        depth=None if frame.depth is None else np.array(frame.depth),
-        primitive_id=None if frame.primitive_id is None else np.array(frame.primitive_id),
-        timings=dict(frame.timings),
-        texcoords=None if frame.texcoords is None else np.array(frame.texcoords),
-    )
+def clip_coordinates(scene: Scene, knobs: RenderKnobs, positions: npt.NDArray[np.float64]) -> npt.NDArray[np.float32]:
+    """The CPU renderer's float32 clip coordinates of world positions [V, 3]: what the half-space modes hand GL,
+    so that it rasterizes the very vertices the CPU does (the projection is checked in the lab mode, where GL
+    computes it)."""
+    engine = RenderEngine(make_camera(scene.camera), render_options(scene, knobs))
+    return np.asarray(engine.clip_coordinates(positions, scene.width, scene.height), np.float32)
