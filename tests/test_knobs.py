@@ -101,3 +101,28 @@ def test_knobs_float_arithmetic_changes_little() -> None:
     double = render_scene(scene).color.astype(int)
     single = render_scene(scene, RenderKnobs(scalar="float")).color.astype(int)
     assert np.abs(double - single).max() <= 1
+
+
+def test_knobs_table_is_the_one_source_of_fields_options_and_enums() -> None:
+    import argparse
+
+    import cpu_renderer._core as core
+    from crosscheck.cli import _add_knobs
+    from crosscheck.knobs import KNOBS, cpp_value, knob_fields
+
+    assert tuple(k.name for k in KNOBS) == knob_fields()
+    for knob in KNOBS:
+        assert getattr(RenderKnobs(), knob.name) == knob.default, knob.name
+        if knob.cpp is not None:  # every value maps onto a member of the binding's enum
+            members = {cpp_value(knob.name, v, core) for v in knob.values if v is not None}
+            assert len(members) == len([v for v in knob.values if v is not None]), knob.name
+    parser = argparse.ArgumentParser()
+    _add_knobs(parser)
+    options = {a.option_strings[0]: a for a in parser._actions if a.option_strings}
+    for knob in KNOBS:
+        assert tuple(options[knob.option].choices) == tuple(v for v in knob.values if v is not None)
+    assert MODES["gl-exact"].label() == "halfspace/8 None"
+    assert RenderKnobs(scalar="float", interpolation="barycentric").label() == "lab barycentric float"
+    assert MODES["fast"].describe() == (
+        "half-space raster, 8 subpixel bits, barycentric interpolation, float arithmetic"
+    )
