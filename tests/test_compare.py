@@ -105,3 +105,10 @@ def test_compare_rejects_mismatched_shapes() -> None:
     a = frame_of(SQUARE)
     with pytest.raises(ValueError, match="image shapes differ"):
         compare(a, Frame(np.zeros((5, 5, 3), np.uint8)), "ref", SQUARE, Tolerance("exact"))
+
+
+def test_compare_every_tolerance_model_has_its_judge() -> None:
+    from reports.judge import JUDGES
+    from scenes.model import TOLERANCE_MODELS
+
+    assert set(JUDGES) == set(TOLERANCE_MODELS)

@@ -1,0 +1,251 @@
+"""The classification of every differing pixel: coverage, endpoint, edge, depth order or shading, from each
+side's primitive ids and the primitives' outlines; the pixels that ties excuse (depth, texel boundaries)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from crosscheck.frame import Frame
+from crosscheck.knobs import RenderKnobs
+from scenes.model import Scene
+
+# Classes of differing pixels, in the order the report lists them.
+CLASSES = ("coverage", "endpoint", "edge", "depth_order", "shading")
+
+CLASS_INDEX = {name: i for i, name in enumerate(CLASSES)}
+
+# A differing pixel whose centre lies within this distance of a primitive's edge is an `edge` pixel: the two
+# sides sample that primitive's boundary by different rules (Bresenham's half-pixel minor-axis rounding against
+# GL's pixel-centre test), which moves coverage by at most one pixel.
+EDGE_DISTANCE = 1.0
+
+# pyrender does not snap vertices to the lab's pixel centres (moderngl's shader does, as the CPU renderer): its
+# edges may lie up to half a pixel's diagonal further, so its silhouette's edge pixels reach that much further.
+SILHOUETTE_EDGE_DISTANCE = EDGE_DISTANCE + math.sqrt(0.5)
+
+UNKNOWN_PRIMITIVE = -2  # drawn, by a primitive the renderer did not report
+
+
+@dataclass(frozen=True)
+class Primitives:
+    """The screen-space geometry of a scene's primitives, indexed by primitive id, for classification."""
+
+    starts: npt.NDArray[np.float64]  # [P, K, 2]: the start of each boundary segment (a line repeats its one)
+    ends: npt.NDArray[np.float64]  # [P, K, 2]
+    is_line: npt.NDArray[np.bool_]  # [P]
+
+    @staticmethod
+    def from_scene(scene: Scene, knobs: RenderKnobs | None = None) -> Primitives:
+        if scene.is_3d:
+            from crosscheck.knobs import DEFAULT_KNOBS
+            from crosscheck.renderers.cpu import render_scene_3d
+
+            # The CPU renderer's own projection and clipping give each primitive's outline in pixels.
+            outlines = render_scene_3d(scene, knobs or DEFAULT_KNOBS).outlines
+            from scenes.geometry import scene_geometry
+
+            return Primitives.from_outlines(outlines, scene_geometry(scene).triangle_count)
+        tri_xy, _ = scene.triangle_arrays()
+        line_xy, _ = scene.line_arrays()
+        tri = tri_xy.astype(np.float64)
+        starts = [tri, np.repeat(line_xy[:, :1].astype(np.float64), 3, axis=1)]
+        ends = [np.roll(tri, -1, axis=1), np.repeat(line_xy[:, 1:].astype(np.float64), 3, axis=1)]
+        is_line = np.concatenate([np.zeros(len(tri), bool), np.ones(len(line_xy), bool)])
+        return Primitives(np.concatenate(starts), np.concatenate(ends), is_line)
+
+    @staticmethod
+    def from_outlines(outlines: npt.NDArray[np.float64], triangle_count: int) -> Primitives:
+        """Closed outlines [P, K, 2] (NaN where nothing was drawn, kept far away); the first triangle_count are
+        triangles, the rest segments (whose outline is the segment there and back)."""
+        starts = np.where(np.isfinite(outlines), outlines, 1e12)
+        ends = np.roll(starts, -1, axis=1)
+        is_line = np.arange(len(outlines)) >= triangle_count
+        return Primitives(starts, ends, is_line)
+
+    def __len__(self) -> int:
+        return len(self.is_line)
+
+    def edge_distance(self, points: npt.NDArray[np.float64], ids: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]:
+        """Distance from each point [N, 2] to the boundary of primitive ids[N]."""
+        a, b = self.starts[ids], self.ends[ids]  # [N, 3, 2]
+        ab = b - a
+        ap = points[:, None, :] - a
+        length2 = np.einsum("nij,nij->ni", ab, ab)
+        t = np.where(length2 > 0, np.einsum("nij,nij->ni", ap, ab) / np.where(length2 > 0, length2, 1), 0.0)
+        closest = a + np.clip(t, 0.0, 1.0)[..., None] * ab
+        return np.asarray(np.linalg.norm(points[:, None, :] - closest, axis=2).min(axis=1))
+
+    def nearest_edge_distance(self, points: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+        """Distance from each point to the nearest boundary of any primitive (chunked to bound memory)."""
+        best = np.full(len(points), np.inf)
+        if len(self) == 0:
+            return best
+        for first in range(0, len(self), 256):
+            ids = np.arange(first, min(first + 256, len(self)))
+            for i in ids:
+                best = np.minimum(best, self.edge_distance(points, np.full(len(points), i)))
+        return best
+
+    def near_line_endpoint(self, points: npt.NDArray[np.float64], ids: npt.NDArray[np.int64]) -> npt.NDArray[np.bool_]:
+        """Whether each point is within one pixel (in x and y) of an endpoint of line primitive ids[N]."""
+        valid = ids >= 0
+        safe = np.where(valid, ids, 0)
+        start, end = self.starts[safe, 0], self.ends[safe, 0]
+        near = (np.abs(points - start).max(axis=1) <= 1) | (np.abs(points - end).max(axis=1) <= 1)
+        result = valid & self.is_line[safe] & near
+        unknown = ids == UNKNOWN_PRIMITIVE
+        if unknown.any() and self.is_line.any():
+            # An unreported primitive: near the endpoint of any line.
+            ends = np.concatenate([self.starts[self.is_line, 0], self.ends[self.is_line, 0]])
+            gap = np.abs(points[unknown][:, None, :] - ends[None, :, :]).max(axis=2).min(axis=1)
+            result[unknown] = gap <= 1
+        return np.asarray(result)
+
+
+def primitive_ids(frame: Frame, background: tuple[int, int, int]) -> npt.NDArray[np.int32]:
+    if frame.primitive_id is not None:
+        return frame.primitive_id
+    drawn = np.any(frame.color != np.array(background, dtype=np.uint8), axis=2)
+    return np.where(drawn, UNKNOWN_PRIMITIVE, -1).astype(np.int32)
+
+
+def classify(
+    candidate: Frame,
+    reference: Frame,
+    differs: npt.NDArray[np.bool_],
+    primitives: Primitives,
+    background: tuple[int, int, int],
+    has_depth: bool,
+    edge_distance: float = EDGE_DISTANCE,
+) -> npt.NDArray[np.int8]:
+    """A class for every differing pixel (see CLASSES); -1 elsewhere. A pixel within `edge_distance` of a
+    primitive's edge is an edge pixel."""
+    class_map = np.full(differs.shape, -1, dtype=np.int8)
+    ys, xs = np.nonzero(differs)
+    if len(ys) == 0:
+        return class_map
+    id_maps = (primitive_ids(candidate, background), primitive_ids(reference, background))
+    a = id_maps[0][ys, xs].astype(np.int64)
+    b = id_maps[1][ys, xs].astype(np.int64)
+    # An unreported primitive matches whatever the other side drew there.
+    a = np.where((a == UNKNOWN_PRIMITIVE) & (b >= 0), b, a)
+    b = np.where((b == UNKNOWN_PRIMITIVE) & (a >= 0), a, b)
+    points = np.stack([xs, ys], axis=1).astype(np.float64)  # the lab's pixel centres are integer points
+
+    def near_edge(ids: npt.NDArray[np.int64], mask: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+        out = np.zeros(len(ids), bool)
+        known = mask & (ids >= 0)
+        if known.any():
+            out[known] = primitives.edge_distance(points[known], ids[known]) <= edge_distance
+        unknown = mask & (ids < 0)
+        if unknown.any():
+            if len(primitives) <= 256:
+                out[unknown] = primitives.nearest_edge_distance(points[unknown]) <= edge_distance
+            else:  # a large mesh: the primitives either side drew around the pixel are the candidates
+                out[unknown] = _near_neighbour_edge(
+                    primitives, points[unknown], ys[unknown], xs[unknown], id_maps, edge_distance
+                )
+        return out
+
+    classes = np.full(len(ys), CLASS_INDEX["coverage"], dtype=np.int8)
+    same = (a == b) & (a >= 0)
+    classes[same] = CLASS_INDEX["shading"]
+    rest = ~same
+    edge = rest & (near_edge(a, rest) | near_edge(b, rest))
+    classes[edge] = CLASS_INDEX["edge"]
+    both_drawn = rest & ~edge & (a != -1) & (b != -1)
+    if has_depth:
+        classes[both_drawn] = CLASS_INDEX["depth_order"]
+    one_sided = rest & ((a == -1) != (b == -1))
+    drawn_id = np.where(a != -1, a, b)
+    endpoint = one_sided & primitives.near_line_endpoint(points, drawn_id)
+    classes[endpoint] = CLASS_INDEX["endpoint"]
+    class_map[ys, xs] = classes
+    return class_map
+
+
+def _near_neighbour_edge(
+    primitives: Primitives,
+    points: npt.NDArray[np.float64],
+    ys: npt.NDArray[np.intp],
+    xs: npt.NDArray[np.intp],
+    id_maps: tuple[npt.NDArray[np.int32], npt.NDArray[np.int32]],
+    edge_distance: float,
+) -> npt.NDArray[np.bool_]:
+    """Whether each point lies within edge_distance of the edge of a primitive drawn in its 5x5 neighbourhood."""
+    near = np.zeros(len(points), bool)
+    for ids in id_maps:
+        padded = np.pad(ids, 2, constant_values=-1)
+        for dy in range(5):
+            for dx in range(5):
+                neighbour = padded[ys + dy, xs + dx].astype(np.int64)
+                ok = (neighbour >= 0) & ~near
+                if ok.any():
+                    near[ok] = primitives.edge_distance(points[ok], neighbour[ok]) <= edge_distance
+    return near
+
+
+def line_pixels_of(
+    candidate: Frame, reference: Frame, primitives: Primitives, background: tuple[int, int, int]
+) -> npt.NDArray[np.bool_]:
+    """Pixels where either side drew a line primitive."""
+    out = np.zeros(candidate.color.shape[:2], bool)
+    if not primitives.is_line.any():
+        return out
+    for frame in (candidate, reference):
+        ids = primitive_ids(frame, background)
+        known = (ids >= 0) & (ids < len(primitives))
+        out[known] |= primitives.is_line[ids[known]]
+    return out
+
+
+def depth_ties(
+    candidate: Frame, reference: Frame, class_map: npt.NDArray[np.int8], tolerance: float
+) -> npt.NDArray[np.bool_] | None:
+    """Pixels where both sides drew, different primitives won, and the two winning depths agree within the depth
+    tolerance: a tie that the depth buffers' precision (float32 here, 24-bit in GL) breaks either way, excused
+    like an edge pixel."""
+    if candidate.depth is None or reference.depth is None:
+        return None
+    a, b = candidate.depth.astype(np.float64), reference.depth.astype(np.float64)
+    close = np.zeros(class_map.shape, bool)
+    finite = np.isfinite(a) & np.isfinite(b)
+    close[finite] = np.abs(a[finite] - b[finite]) <= tolerance * np.maximum(np.abs(b[finite]), 1.0)
+    other = (class_map >= 0) & (class_map != CLASS_INDEX["shading"]) & (class_map != CLASS_INDEX["coverage"])
+    return np.asarray(other & close)
+
+
+# A nearest texel is floor(u * size): where the CPU's coordinate lies this close to a texel boundary (in texels),
+# GL's float32 coordinate may fall on the other side. GL's plane a0 + x dadx + y dady (and our float scalar knob)
+# rounds terms as large as the largest coordinate on the primitive, so the distance is TEXEL_TIE_UNITS float32
+# unit roundoffs (2^-24) of the scene's largest texel coordinate, and at least TEXEL_TIE_DISTANCE. Measured on
+# the library: every texel that differs lies within 1.5e-14 texel of a boundary in the lab's mode (exact ties: a
+# boundary through a pixel centre), within 4.6e-5 in gl-exact mode and within 2.7e-4 with the float scalar (the
+# fast mode), on the grazing floor whose coordinates reach 1600 texels (2.8 units of 1600 x 2^-24).
+TEXEL_TIE_DISTANCE = 1e-4
+
+TEXEL_TIE_UNITS = 4.0
+
+
+def texel_ties(candidate: Frame, scene: Scene) -> npt.NDArray[np.bool_] | None:
+    """Pixels whose nearest texel lies within TEXEL_TIE_DISTANCE of a texel boundary, from the (u, v) the CPU
+    renderer sampled; None without them (an external candidate, a bilinear or untextured scene)."""
+    if scene.texture is None or scene.texture.filter != "nearest" or candidate.texcoords is None:
+        return None
+    from scenes.textures import texture_pixels
+
+    height, width = texture_pixels(scene.texture).shape[:2]
+    x = candidate.texcoords[..., 0] * width
+    y = candidate.texcoords[..., 1] * height
+    sampled = np.isfinite(x) & np.isfinite(y)
+    if not sampled.any():
+        return np.zeros(x.shape, bool)
+    extent = float(max(np.abs(x[sampled]).max(), np.abs(y[sampled]).max()))
+    tie = max(TEXEL_TIE_DISTANCE, TEXEL_TIE_UNITS * extent * 2.0**-24)
+    with np.errstate(invalid="ignore"):
+        near = (np.abs(x - np.round(x)) < tie) | (np.abs(y - np.round(y)) < tie)
+    return np.asarray(near & sampled, bool)

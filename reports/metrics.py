@@ -1,0 +1,112 @@
+"""The numbers of a comparison: SSIM, the depth buffers' difference, and the silhouettes of two frames."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+from skimage.metrics import structural_similarity
+
+from crosscheck.frame import Frame
+from reports.classify import UNKNOWN_PRIMITIVE
+
+
+@dataclass
+class DepthComparison:
+    """The two depth buffers (the lab's view z) where both sides drew the same primitive."""
+
+    compared: int  # pixels where both drew the same primitive
+    max_error: float  # view-space units
+    max_relative: float  # |dz| / z
+    median_relative: float
+    tolerance: float  # the relative error allowed (inf: reported, not judged)
+    error_map: npt.NDArray[np.float32] = field(repr=False)  # relative error, NaN where not compared
+
+    @property
+    def passed(self) -> bool:
+        return self.max_relative <= self.tolerance
+
+    def metrics(self) -> dict[str, Any]:
+        return {
+            "compared_pixels": self.compared,
+            "max_error": self.max_error,
+            "max_relative_error": self.max_relative,
+            "median_relative_error": self.median_relative,
+            "relative_tolerance": None if math.isinf(self.tolerance) else self.tolerance,  # None: not judged
+            "passed": self.passed,
+        }
+
+
+def compare_depth(candidate: Frame, reference: Frame, tolerance: float) -> DepthComparison | None:
+    if candidate.depth is None or reference.depth is None:
+        return None
+    a_ids, b_ids = candidate.primitive_id, reference.primitive_id
+    both = np.isfinite(candidate.depth) & np.isfinite(reference.depth)
+    if a_ids is not None and b_ids is not None:
+        # A side that drew a primitive it does not name (-2: pyrender's mesh node) matches the other side.
+        same = (
+            (a_ids == b_ids)
+            | ((a_ids == UNKNOWN_PRIMITIVE) & (b_ids >= 0))
+            | ((b_ids == UNKNOWN_PRIMITIVE) & (a_ids >= 0))
+        )
+        both &= same & ((a_ids >= 0) | (b_ids >= 0))
+    a = candidate.depth.astype(np.float64)
+    b = reference.depth.astype(np.float64)
+    error = np.full(a.shape, np.nan)
+    error[both] = np.abs(a[both] - b[both])
+    # Relative to the depth, or absolute below 1: window z lies in [0, 1] and near 0 at the near plane.
+    relative = np.where(both, error / np.maximum(np.abs(b), 1.0), np.nan)
+    count = int(both.sum())
+    return DepthComparison(
+        compared=count,
+        max_error=float(np.nanmax(error)) if count else 0.0,
+        max_relative=float(np.nanmax(relative)) if count else 0.0,
+        median_relative=float(np.nanmedian(relative)) if count else 0.0,
+        tolerance=tolerance,
+        error_map=relative.astype(np.float32),
+    )
+
+
+def ssim(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> tuple[float | None, npt.NDArray[np.float64] | None]:
+    """SSIM over RGB with an explicit data range; the window shrinks (odd, >= 3) to fit small images."""
+    if a.shape != b.shape:
+        raise ValueError(f"SSIM needs images of the same shape, got {a.shape} and {b.shape}")
+    side = min(a.shape[0], a.shape[1])
+    if side < 3:
+        return None, None
+    win_size = min(7, side if side % 2 == 1 else side - 1)
+    value, full = structural_similarity(  # type: ignore[no-untyped-call]
+        a, b, data_range=255, channel_axis=-1, win_size=win_size, full=True
+    )
+    return float(value), np.asarray(full, dtype=np.float64).mean(axis=2)
+
+
+def silhouettes(candidate: Frame, reference: Frame) -> tuple[Frame, Frame]:
+    """Both frames as coverage images: white where drawn, black where empty, and on the reference grey where
+    the two sides drew different known primitives (a visible-surface difference). Depth and ids are kept."""
+
+    def drawn(frame: Frame) -> npt.NDArray[np.bool_]:
+        if frame.primitive_id is not None:
+            return np.asarray(frame.primitive_id != -1)
+        if frame.depth is not None:
+            return np.asarray(np.isfinite(frame.depth))
+        return np.ones(frame.color.shape[:2], bool)
+
+    def image(mask: npt.NDArray[np.bool_], other: npt.NDArray[np.bool_] | None = None) -> npt.NDArray[np.uint8]:
+        out = np.where(mask[..., None], np.uint8(255), np.uint8(0)).repeat(3, axis=2).astype(np.uint8)
+        if other is not None:
+            out[other] = 160
+        return out
+
+    a, b = drawn(candidate), drawn(reference)
+    other = None
+    if candidate.primitive_id is not None and reference.primitive_id is not None:
+        ids_a, ids_b = candidate.primitive_id, reference.primitive_id
+        other = a & b & (ids_a >= 0) & (ids_b >= 0) & (ids_a != ids_b)
+    return (
+        Frame(image(a), candidate.depth, candidate.primitive_id, candidate.timings),
+        Frame(image(b, other), reference.depth, reference.primitive_id, reference.timings),
+    )
