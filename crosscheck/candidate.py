@@ -401,9 +401,10 @@ def _rerun_values(
     folder = keep_dir.resolve() if keep_dir is not None else None
     kept_json = folder / f"{key}.scene.json" if folder is not None else Path(f"{key}.scene.json")
     needs_json = scene.path is None or any("{scene_json}" in argument for argument in arguments)
-    if folder is not None and needs_json:
-        folder.mkdir(parents=True, exist_ok=True)
-        kept_json.write_text(resolved_json, encoding="utf-8")
+    if folder is not None:
+        folder.mkdir(parents=True, exist_ok=True)  # the rerun writes its image there
+        if needs_json:
+            kept_json.write_text(resolved_json, encoding="utf-8")
     out = folder / f"{key}.rerun.ppm" if folder is not None else Path(f"{key}.ppm")
     return {
         "scene": str(scene.path.resolve()) if scene.path else str(kept_json),

@@ -170,7 +170,10 @@ def read_regular_file(path: Path, *, max_bytes: int = MAX_IMAGE_BYTES) -> bytes:
                 kind="bad-image",
                 described="a file that changed",
             )
-        data = file.read(max_bytes + 1)
+        # Sized from fstat, not from the cap: read(n) allocates n bytes before it reads any.
+        data = file.read(opened.st_size + 1)
+        if len(data) > opened.st_size:  # it grew since: read on, up to the cap
+            data += file.read(max_bytes + 1 - len(data))
     if len(data) > max_bytes:
         raise ImageRefused(
             f"{{out}} grew past the {max_bytes} bytes an image may take; not read",
