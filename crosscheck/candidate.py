@@ -538,58 +538,94 @@ def _has_exited(process: subprocess.Popen[bytes]) -> bool:
 
 
 def _kill_group(group: int, process: subprocess.Popen[bytes], grace: float) -> None:
-    """SIGTERM to the whole group, `grace` seconds for it to go, then SIGKILL; the main process reaped."""
+    """SIGTERM to the whole group, `grace` seconds for it to go, then SIGKILL; the main process reaped.
+
+    "The group" includes any process of the candidate's session that moved to a group of its own (setpgid):
+    only setsid leaves the session, and a process that does so cannot be found without cgroups.
+    """
     _signal_group(group, signal.SIGTERM)
     give_up_at = time.monotonic() + grace
     with contextlib.suppress(subprocess.TimeoutExpired):
         process.wait(timeout=grace)
     while _group_alive(group) and time.monotonic() < give_up_at:
-        time.sleep(0.005)
+        time.sleep(0.01)
     if _group_alive(group) or process.returncode is None:
         _signal_group(group, signal.SIGKILL)
         process.wait()
         give_up_at = time.monotonic() + 1.0  # SIGKILL cannot be caught: the kernel only needs a moment
         while _group_alive(group) and time.monotonic() < give_up_at:
-            time.sleep(0.005)
+            time.sleep(0.01)
 
 
 def _signal_group(group: int, signal_number: signal.Signals) -> None:
     # Gone already; or a member that may not be signalled (setuid).
     with contextlib.suppress(ProcessLookupError, PermissionError):
         os.killpg(group, signal_number)
+    for pid in _live_members(group) or ():
+        _signal_session_member(pid, group, signal_number)
+
+
+def _signal_session_member(pid: int, session: int, signal_number: signal.Signals) -> None:
+    """Signal `pid` if it still is in `session`: through a pidfd where there is one, so a pid reused between the
+    scan of /proc and the signal cannot be hit."""
+    if not hasattr(signal, "pidfd_send_signal"):
+        return  # killpg reached its group; a member that left the group stays out of reach here
+    try:
+        pidfd = os.pidfd_open(pid)
+    except OSError:  # it is gone
+        return
+    try:
+        if _stat_fields(pid)[3:4] == [str(session)]:
+            signal.pidfd_send_signal(pidfd, signal_number)
+    except (ProcessLookupError, PermissionError, IndexError):
+        pass
+    finally:
+        os.close(pidfd)
 
 
 def _group_alive(group: int) -> bool:
-    """Whether a process of the group still runs. Zombies do not count: once its parent is gone a zombie waits
-    for init to reap it, and some container inits never do, while it can no longer do anything."""
+    """Whether a process of the group (or of its session) still runs. Zombies do not count: once its parent is
+    gone a zombie waits for init to reap it, some container inits never do, and it can no longer do anything."""
+    members = _live_members(group)
+    if members is not None:
+        return bool(members)
     try:
         os.killpg(group, 0)
     except ProcessLookupError:
         return False
-    except PermissionError:
-        return True
-    members = _live_members(group)
-    return True if members is None else bool(members)
+    return True
 
 
 def _live_members(group: int) -> list[int] | None:
-    """The pids of the group's processes that are not zombies, from /proc; None where there is no /proc."""
-    proc = Path("/proc")
-    if not (proc / "self" / "stat").exists():
+    """The pids, from /proc, of the processes in `group` or in the session it leads that are not zombies; None
+    where there is no /proc."""
+    try:
+        pids = [int(name) for name in os.listdir("/proc") if name.isdigit()]
+    except OSError:
         return None
+    wanted = str(group)
     members = []
-    for entry in proc.iterdir():
-        if not entry.name.isdigit():
-            continue
-        try:
-            stat_line = (entry / "stat").read_text(encoding="utf-8", errors="replace")
-        except OSError:  # it exited while the folder was listed
-            continue
-        # "pid (comm) state ppid pgrp ...": comm may hold spaces and parentheses, so split after the last ")".
-        fields = stat_line[stat_line.rfind(")") + 2 :].split()
-        if len(fields) >= 3 and fields[2] == str(group) and fields[0] not in ("Z", "X"):
-            members.append(int(entry.name))
+    for pid in pids:
+        fields = _stat_fields(pid)  # state, ppid, pgrp, session, ...
+        if len(fields) >= 4 and (fields[2] == wanted or fields[3] == wanted) and fields[0] not in ("Z", "X"):
+            members.append(pid)
     return members
+
+
+def _stat_fields(pid: int) -> list[str]:
+    """The fields of /proc/PID/stat after "pid (comm)", or [] if it is gone."""
+    try:
+        descriptor = os.open(f"/proc/{pid}/stat", os.O_RDONLY)
+    except OSError:  # it exited while /proc was listed
+        return []
+    try:
+        line = os.read(descriptor, 4096)
+    except OSError:
+        return []
+    finally:
+        os.close(descriptor)
+    # comm may hold spaces and parentheses, so the fields start after the last ")".
+    return line[line.rfind(b")") + 2 :].decode("ascii", errors="replace").split()
 
 
 def _signal_name(number: int) -> str:

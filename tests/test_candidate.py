@@ -212,6 +212,38 @@ def test_candidate_background_child_neither_delays_the_run_nor_survives_it(tmp_p
     assert live_members(int(run.stdout.split()[0])) == []
 
 
+def test_candidate_child_in_a_group_of_its_own_killed_with_the_session(tmp_path: Path, fan: Scene) -> None:
+    body = (
+        "import subprocess, time\n"
+        "child = subprocess.Popen(['sleep', '100'], process_group=0)\n"
+        "print(os.getpgrp(), child.pid, flush=True)\n"
+        "time.sleep(100)\n"
+    )
+    error = failure(candidate(tmp_path, body), fan, timeout=0.5)
+    group, child = map(int, error.stdout.split())
+    assert child != group and live_members(group) == []
+    assert process_state(child) in ("", "Z")
+
+
+def test_candidate_escaping_with_setsid_does_not_hang_the_run(tmp_path: Path, fan: Scene) -> None:
+    # setsid leaves the session: out of reach without cgroups, but holding the pipes it must not hold the run.
+    body = "import subprocess\nprint(subprocess.Popen(['sleep', '30'], start_new_session=True).pid, flush=True)\n"
+    started = time.monotonic()
+    error = failure(candidate(tmp_path, body), fan)
+    elapsed = time.monotonic() - started
+    os.kill(int(error.stdout.split()[0]), 9)  # the escaped process this test started
+    assert elapsed < 1.5
+    assert error.kind == "no-image"
+
+
+def process_state(pid: int) -> str:
+    """The state letter in /proc/PID/stat ("" once it is gone)."""
+    try:
+        return (Path("/proc") / str(pid) / "stat").read_text().rsplit(")", 1)[1].split()[0]
+    except (OSError, IndexError):
+        return ""
+
+
 def test_candidate_stdin_is_dev_null(tmp_path: Path, fan: Scene) -> None:
     body = "import stat\nassert sys.stdin.read() == ''\nassert stat.S_ISCHR(os.fstat(0).st_mode)\nwrite_ppm()\n"
     run_candidate_contained(candidate(tmp_path, body), fan, 5)
