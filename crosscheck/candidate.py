@@ -243,6 +243,8 @@ def run_candidate_contained(
         Without it nothing is kept and the rerun command writes `<key>.ppm` in the current folder.
     """
     arguments = parse_template(template)
+    if not timeout > 0:  # NaN included
+        raise ValueError(f"candidate timeout must be a positive number of seconds, got {timeout!r}")
     key = _file_key(name, scene)
     with tempfile.TemporaryDirectory(prefix="crosscheck-candidate-", ignore_cleanup_errors=True) as private:
         out = Path(private) / OUT_NAME
@@ -251,10 +253,9 @@ def run_candidate_contained(
         scene_json.write_text(resolved_json, encoding="utf-8")
         argv = substitute(arguments, _values(scene, out, scene_json))
         rerun = shlex.join(substitute(arguments, _rerun_values(scene, key, keep_dir, resolved_json, arguments)))
-        context = _Context(argv, rerun, name, keep_dir, key)
+        context = _Context(argv, rerun, name, keep_dir, key, out, scene.size, max_image_bytes, wrong_size_pixel_budget)
 
-        limit = timeout
-        limited_by = f"{timeout:.3g} s"
+        limit, limited_by = timeout, f"{timeout:.3g} s"
         if deadline is not None and deadline - time.monotonic() < timeout:
             limit = deadline - time.monotonic()
             limited_by = f"{max(limit, 0.0):.3g} s (the run's deadline)"
@@ -263,30 +264,23 @@ def run_candidate_contained(
         try:
             finished = _run_contained(argv, limit, output_kept_bytes, kill_grace)
         except OSError as error:
-            raise context.error(
-                "not-started", f"could not start {argv[0]!r}: {error.strerror or error} (it runs without a shell)"
-            ) from None
-
-        def fail(kind: ErrorKind, message: str) -> CandidateError:
-            return context.error(kind, message, finished, out, scene, max_image_bytes, wrong_size_pixel_budget)
+            message = f"could not start {argv[0]!r}: {error.strerror or error} (it runs without a shell)"
+            raise context.error("not-started", message) from None
 
         if finished.timed_out:
-            raise fail("timeout", f"timed out after {limited_by}")
+            raise context.error("timeout", f"timed out after {limited_by}", finished)
         if finished.returncode < 0:
-            raise fail("signal", f"killed by signal {_signal_name(-finished.returncode)}{_tail(finished)}")
+            message = f"killed by signal {_signal_name(-finished.returncode)}{_tail(finished)}"
+            raise context.error("signal", message, finished)
         if finished.returncode > 0:
             tail = _last_lines(finished.stderr or finished.stdout)
-            raise fail("exit-status", f"exited with status {finished.returncode}: {tail or 'no output'}")
-        try:
-            pixels, _ = read_written_image(
-                out,
-                scene.width,
-                scene.height,
-                max_bytes=max_image_bytes,
-                wrong_size_pixel_budget=wrong_size_pixel_budget,
+            raise context.error(
+                "exit-status", f"exited with status {finished.returncode}: {tail or 'no output'}", finished
             )
+        try:
+            pixels, _ = context.read_image()
         except ImageRefused as refused:
-            raise context.refused(refused, finished) from None
+            raise context.error(refused.kind, str(refused), finished, refused) from None
         return CandidateRun(
             frame=Frame(color=pixels, timings={"render": finished.elapsed}),
             elapsed=finished.elapsed,
@@ -311,39 +305,42 @@ class _Finished:
 
 @dataclass(frozen=True)
 class _Context:
-    """What every CandidateError of one run carries."""
+    """One run of one candidate: what every CandidateError carries, and how its `{out}` is read."""
 
     argv: tuple[str, ...]
     rerun: str
     name: str
     keep_dir: Path | None
     key: str
+    out: Path
+    size: tuple[int, int]  # the scene's (width, height)
+    max_image_bytes: int
+    wrong_size_pixel_budget: int
+
+    def read_image(self) -> tuple[npt.NDArray[np.uint8], bytes]:
+        width, height = self.size
+        return read_written_image(
+            self.out,
+            width,
+            height,
+            max_bytes=self.max_image_bytes,
+            wrong_size_pixel_budget=self.wrong_size_pixel_budget,
+        )
 
     def error(
-        self,
-        kind: ErrorKind,
-        message: str,
-        finished: _Finished | None = None,
-        out: Path | None = None,
-        scene: Scene | None = None,
-        max_image_bytes: int = MAX_IMAGE_BYTES,
-        wrong_size_pixel_budget: int = WRONG_SIZE_PIXEL_BUDGET,
+        self, kind: ErrorKind, message: str, finished: _Finished | None = None, refused: ImageRefused | None = None
     ) -> CandidateError:
-        """A failure of the process itself; what it wrote is still looked at, for the report."""
-        written, written_copy, written_pixels = "nothing written", None, None
-        if out is not None and scene is not None:
+        """The error for this run; once the candidate has run, what it wrote is described (and kept) for the
+        report, whether or not the failure is about the image."""
+        written, data, pixels = "nothing written", None, None
+        if refused is not None:
+            written, data, pixels = refused.described, refused.data, refused.pixels
+        elif finished is not None:
             try:
-                pixels, data = read_written_image(
-                    out,
-                    scene.width,
-                    scene.height,
-                    max_bytes=max_image_bytes,
-                    wrong_size_pixel_budget=wrong_size_pixel_budget,
-                )
+                pixels, data = self.read_image()
                 written = f"an image of the scene's size ({len(data)} bytes)"
-                written_copy, written_pixels = self._keep(data), pixels
-            except ImageRefused as refused:
-                written, written_copy, written_pixels = refused.described, self._keep(refused.data), refused.pixels
+            except ImageRefused as unusable:
+                written, data, pixels = unusable.described, unusable.data, unusable.pixels
         return CandidateError(
             message,
             kind=kind,
@@ -356,27 +353,12 @@ class _Context:
             exit_status=finished.returncode if finished and finished.returncode >= 0 else None,
             signal=_signal_name(-finished.returncode) if finished and finished.returncode < 0 else None,
             written=written,
-            written_copy=written_copy,
-            written_pixels=written_pixels,
-        )
-
-    def refused(self, refused: ImageRefused, finished: _Finished) -> CandidateError:
-        return CandidateError(
-            str(refused),
-            kind=refused.kind,
-            stdout=finished.stdout,
-            stderr=finished.stderr,
-            argv=self.argv,
-            rerun=self.rerun,
-            name=self.name,
-            elapsed=finished.elapsed,
-            exit_status=finished.returncode,
-            written=refused.described,
-            written_copy=self._keep(refused.data),
-            written_pixels=refused.pixels,
+            written_copy=self._keep(data),
+            written_pixels=pixels,
         )
 
     def _keep(self, data: bytes | None) -> Path | None:
+        """A copy of what the candidate wrote, in keep_dir, named after its format."""
         if self.keep_dir is None or data is None:
             return None
         suffix = ".png" if data.startswith(b"\x89PNG") else ".ppm" if data[:2] in (b"P3", b"P6") else ".bin"

@@ -290,6 +290,12 @@ def test_candidate_deadline_of_the_run_shortens_its_timeout(tmp_path: Path, fan:
         raise error
 
 
+@pytest.mark.parametrize("timeout", [0.0, -1.0, float("nan")])
+def test_candidate_timeout_must_be_positive(fan: Scene, timeout: float) -> None:
+    with pytest.raises(ValueError, match=r"^candidate timeout must be a positive number of seconds, got "):
+        run_candidate_contained("./lab {scene} {out}", fan, timeout)
+
+
 def test_candidate_not_started_once_the_deadline_passed(tmp_path: Path, fan: Scene) -> None:
     marker = tmp_path / "ran"
     template = candidate(tmp_path, f"open({str(marker)!r}, 'w')\nwrite_ppm()\n")
