@@ -31,10 +31,13 @@ add_library(cpu_renderer_core STATIC
   cpu_renderer/core/fragment_program.cpp
   cpu_renderer/core/image.cpp
   cpu_renderer/core/image_drawable.cpp
+  cpu_renderer/core/interpolate.cpp
   cpu_renderer/core/mesh.cpp
+  cpu_renderer/core/output_merge.cpp
   cpu_renderer/core/raster_halfspace.cpp
   cpu_renderer/core/raster_lab.cpp
   cpu_renderer/core/render_engine.cpp
+  cpu_renderer/core/render_state.cpp
   cpu_renderer/core/texture.cpp
   cpu_renderer/core/vertex.cpp)
 target_include_directories(cpu_renderer_core PUBLIC cpu_renderer)
@@ -47,8 +50,17 @@ if(CPU_RENDERER_SANITIZE)
   target_link_options(cpu_renderer_core PUBLIC -fsanitize=address,undefined)
 endif()
 
-# The one binding file.
-nanobind_add_module(_core NB_STATIC cpu_renderer/_core.cpp)
+# The binding layer: the module, and one file per room of the core.
+nanobind_add_module(_core NB_STATIC
+  cpu_renderer/_core.cpp
+  cpu_renderer/bindings/drawable.cpp
+  cpu_renderer/bindings/engine.cpp
+  cpu_renderer/bindings/fragment.cpp
+  cpu_renderer/bindings/image.cpp
+  cpu_renderer/bindings/mesh.cpp
+  cpu_renderer/bindings/raster.cpp
+  cpu_renderer/bindings/state.cpp
+  cpu_renderer/bindings/vertex.cpp)
 target_link_libraries(_core PRIVATE cpu_renderer_core)
 target_compile_options(_core PRIVATE -Wall -Wextra)
 if(CPU_RENDERER_WERROR)

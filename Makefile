@@ -47,7 +47,7 @@ fuzz:
 
 lint:  # ruff, mypy strict, clang-format: part of `make test`
 	$(PY) -m ruff check . && $(PY) -m ruff format --check . && $(PY) -m mypy
-	clang-format --dry-run --Werror cpu_renderer/_core.cpp cpu_renderer/core/*.cpp cpu_renderer/core/*.hpp
+	clang-format --dry-run --Werror cpu_renderer/_core.cpp cpu_renderer/bindings/*.cpp cpu_renderer/bindings/*.hpp cpu_renderer/core/*.cpp cpu_renderer/core/*.hpp
 
 clean:
 	rm -rf build reports/out .pytest_cache

@@ -84,6 +84,43 @@ class V3:
 
     def __repr__(self) -> str: ...
 
+class Image:
+    """An RGB image, row 0 at the top (lab 2.2.5)."""
+
+    @overload
+    def __init__(self, width: int, height: int) -> None: ...
+
+    @overload
+    def __init__(self, side: int) -> None:
+        """A square image, as the lab's image pic(500)."""
+
+    @property
+    def width(self) -> int: ...
+
+    @property
+    def height(self) -> int: ...
+
+    def fill(self, color: Sequence[int]) -> None: ...
+
+    def set_pixel(self, u: Sequence[int], color: Sequence[int]) -> None: ...
+
+    def get_pixel(self, u: Sequence[int]) -> tuple[int, int, int]: ...
+
+    def export_ppm(self, path: str) -> None:
+        """Writes the lab's ASCII PPM (P3)."""
+
+    @staticmethod
+    def import_ppm(path: str) -> Image:
+        """Reads a P3 or P6 PPM file."""
+
+    @staticmethod
+    def parse_ppm(data: bytes, source_name: str = '<bytes>') -> Image:
+        """Parses P3 or P6 PPM data; errors name the source and line."""
+
+    @property
+    def pixels(self) -> Annotated[NDArray[numpy.uint8], dict(shape=(None, None, 3), order='C')]:
+        """The colour buffer as a writable uint8 [H, W, 3] view (no copy)."""
+
 class PixelInterp:
     """A pixel of a segment and its alpha along it (lab fig. 3)."""
 
@@ -167,42 +204,149 @@ class RasterMode(enum.Enum):
     GL's: edge functions at pixel centres, fixed-point vertices, llvmpipe's fill rule
     """
 
-class Image:
-    """An RGB image, row 0 at the top (lab 2.2.5)."""
+class ShadingMode(enum.Enum):
+    """Where the lab's lighting model is evaluated."""
 
-    @overload
-    def __init__(self, width: int, height: int) -> None: ...
+    PER_VERTEX = 0
+    """Gouraud: at the vertices (the lab)"""
 
-    @overload
-    def __init__(self, side: int) -> None:
-        """A square image, as the lab's image pic(500)."""
+    PER_FRAGMENT = 1
+    """at every fragment, from interpolated normal and position"""
 
-    @property
-    def width(self) -> int: ...
+class RenderState:
+    """
+    Every knob of the pipeline (render_state): ImageDrawable.state and
+    RenderEngine(camera, state) take it whole.
+    """
 
-    @property
-    def height(self) -> int: ...
+    def __init__(self) -> None: ...
 
-    def fill(self, color: Sequence[int]) -> None: ...
+    def __copy__(self) -> RenderState: ...
 
-    def set_pixel(self, u: Sequence[int], color: Sequence[int]) -> None: ...
-
-    def get_pixel(self, u: Sequence[int]) -> tuple[int, int, int]: ...
-
-    def export_ppm(self, path: str) -> None:
-        """Writes the lab's ASCII PPM (P3)."""
-
-    @staticmethod
-    def import_ppm(path: str) -> Image:
-        """Reads a P3 or P6 PPM file."""
-
-    @staticmethod
-    def parse_ppm(data: bytes, source_name: str = '<bytes>') -> Image:
-        """Parses P3 or P6 PPM data; errors name the source and line."""
+    def validate(self) -> None:
+        """Raises ValueError naming the first knob out of range."""
 
     @property
-    def pixels(self) -> Annotated[NDArray[numpy.uint8], dict(shape=(None, None, 3), order='C')]:
-        """The colour buffer as a writable uint8 [H, W, 3] view (no copy)."""
+    def raster(self) -> RasterMode:
+        """the rasterizer of triangles"""
+
+    @raster.setter
+    def raster(self, arg: RasterMode, /) -> None: ...
+
+    @property
+    def subpixel_bits(self) -> int:
+        """the half-space rasterizer's fixed point, 0..16"""
+
+    @subpixel_bits.setter
+    def subpixel_bits(self, arg: int, /) -> None: ...
+
+    @property
+    def fill(self) -> TriangleFill:
+        """the engine's fill of 3D triangles"""
+
+    @fill.setter
+    def fill(self, arg: TriangleFill, /) -> None: ...
+
+    @property
+    def depth_mode(self) -> DepthMode:
+        """what the z-buffer tests"""
+
+    @depth_mode.setter
+    def depth_mode(self, arg: DepthMode, /) -> None: ...
+
+    @property
+    def depth_format(self) -> DepthFormat:
+        """how the z-buffer stores it"""
+
+    @depth_format.setter
+    def depth_format(self, arg: DepthFormat, /) -> None: ...
+
+    @property
+    def far(self) -> float:
+        """unorm24 of view z quantizes z / (z + far); positive, finite"""
+
+    @far.setter
+    def far(self, arg: float, /) -> None: ...
+
+    @property
+    def single_precision(self) -> bool:
+        """set-up and interpolation in float"""
+
+    @single_precision.setter
+    def single_precision(self, arg: bool, /) -> None: ...
+
+    @property
+    def shading(self) -> ShadingMode:
+        """the engine's lighting, per vertex or per fragment"""
+
+    @shading.setter
+    def shading(self, arg: ShadingMode, /) -> None: ...
+
+    @property
+    def cull_back_faces(self) -> bool:
+        """the engine drops clockwise triangles"""
+
+    @cull_back_faces.setter
+    def cull_back_faces(self, arg: bool, /) -> None: ...
+
+    @property
+    def texture_arithmetic(self) -> TextureArithmetic:
+        """how the texture is sampled"""
+
+    @texture_arithmetic.setter
+    def texture_arithmetic(self, arg: TextureArithmetic, /) -> None: ...
+
+    @property
+    def interpolator(self) -> str:
+        """the programmable interpolation: linear, step, cartoon or posterize"""
+
+    @interpolator.setter
+    def interpolator(self, arg: str, /) -> None: ...
+
+    @property
+    def bands(self) -> int:
+        """cartoon, posterize: 2..256"""
+
+    @bands.setter
+    def bands(self, arg: int, /) -> None: ...
+
+    @property
+    def silhouette(self) -> float:
+        """cartoon: the threshold on <n, to camera> of the dark band, 0..1"""
+
+    @silhouette.setter
+    def silhouette(self, arg: float, /) -> None: ...
+
+    @property
+    def dispatch(self) -> str:
+        """inlined, function_pointer or std_function"""
+
+    @dispatch.setter
+    def dispatch(self, arg: str, /) -> None: ...
+
+class RenderOptions:
+    """The engine's knobs (a part of RenderState)."""
+
+    def __init__(self, fill: TriangleFill = TriangleFill.BARYCENTRIC, cull_back_faces: bool = False, raster: RasterMode = RasterMode.LAB, subpixel_bits: int = 8, shading: ShadingMode = ShadingMode.PER_VERTEX) -> None: ...
+
+    @property
+    def shading(self) -> ShadingMode: ...
+
+    @property
+    def fill(self) -> TriangleFill: ...
+
+    @property
+    def cull_back_faces(self) -> bool: ...
+
+    @property
+    def raster(self) -> RasterMode: ...
+
+    @property
+    def subpixel_bits(self) -> int: ...
+
+    @property
+    def state(self) -> RenderState:
+        """These knobs in a RenderState."""
 
 def interpolate(name: str, c0: Sequence[int], c1: Sequence[int], alpha: float, bands: int = 4, silhouette: float = 0.0) -> tuple[int, int, int]:
     """The variant's lab signature: color operator()(c0, c1, alpha)."""
@@ -253,6 +397,45 @@ class Texture:
 
     def sample(self, u: float, v: float, arithmetic: TextureArithmetic = TextureArithmetic.EXACT) -> tuple[int, int, int]:
         """The filtered texel at (u, v)."""
+
+class ShadingParameters:
+    """
+    The lab's shading_parameters(ambient, diffuse, specular, specular_exponent):
+    ka, kd scale the material colour; ks scales the light colour in 0..1, so it is
+    in colour units (0..255); ns is the specular exponent.
+    """
+
+    def __init__(self, ambient: float, diffuse: float, specular: float, specular_exponent: float) -> None: ...
+
+    @property
+    def ambient(self) -> float: ...
+
+    @property
+    def diffuse(self) -> float: ...
+
+    @property
+    def specular(self) -> float: ...
+
+    @property
+    def specular_exponent(self) -> float: ...
+
+class LightParameters:
+    """
+    A point light in the camera's frame (the lab's: x right, y down, z forward).
+    """
+
+    def __init__(self, position: Sequence[float], color: Sequence[int] = [255, 255, 255]) -> None: ...
+
+    @property
+    def position(self) -> list[float]: ...
+
+    @property
+    def color(self) -> tuple[int, int, int]: ...
+
+def shading(position: Sequence[float], normal: Sequence[float], to_camera: Sequence[float], color: Sequence[int], shading: ShadingParameters, light: LightParameters) -> tuple[float, float, float]:
+    """
+    The lab's Gouraud colour of one vertex (question 8), channels in 0..255, not rounded.
+    """
 
 class ImageDrawable(Image):
     """An image the lab's lines and triangles are drawn into (lab 2.2.6)."""
@@ -354,6 +537,19 @@ class ImageDrawable(Image):
     @property
     def subpixel_bits(self) -> int: ...
 
+    @property
+    def state(self) -> RenderState:
+        """
+        Every knob (a copy; assign a RenderState to change them all, checked). The setters above each write
+        one knob of it.
+        """
+
+    @state.setter
+    def state(self, arg: RenderState, /) -> None: ...
+
+    def set_state(self, state: RenderState) -> None:
+        """Every knob at once (as `image.state = state`)."""
+
 class ImageDrawableZBuffer(ImageDrawable):
     """An image_drawable with the lab's z-buffer (lab 2.2.7, question 6)."""
 
@@ -384,45 +580,6 @@ class ImageDrawableZBuffer(ImageDrawable):
         """
         The z-buffer as a float32 [H, W] view: the view z of the nearest fragment, +inf where none.
         """
-
-class ShadingParameters:
-    """
-    The lab's shading_parameters(ambient, diffuse, specular, specular_exponent):
-    ka, kd scale the material colour; ks scales the light colour in 0..1, so it is
-    in colour units (0..255); ns is the specular exponent.
-    """
-
-    def __init__(self, ambient: float, diffuse: float, specular: float, specular_exponent: float) -> None: ...
-
-    @property
-    def ambient(self) -> float: ...
-
-    @property
-    def diffuse(self) -> float: ...
-
-    @property
-    def specular(self) -> float: ...
-
-    @property
-    def specular_exponent(self) -> float: ...
-
-class LightParameters:
-    """
-    A point light in the camera's frame (the lab's: x right, y down, z forward).
-    """
-
-    def __init__(self, position: Sequence[float], color: Sequence[int] = [255, 255, 255]) -> None: ...
-
-    @property
-    def position(self) -> list[float]: ...
-
-    @property
-    def color(self) -> tuple[int, int, int]: ...
-
-def shading(position: Sequence[float], normal: Sequence[float], to_camera: Sequence[float], color: Sequence[int], shading: ShadingParameters, light: LightParameters) -> tuple[float, float, float]:
-    """
-    The lab's Gouraud colour of one vertex (question 8), channels in 0..255, not rounded.
-    """
 
 class Projection(enum.Enum):
     PERSPECTIVE = 0
@@ -480,33 +637,6 @@ class Camera:
         Window coordinates (x, y) and the view z of a point in the camera's frame.
         """
 
-class ShadingMode(enum.Enum):
-    """Where the lab's lighting model is evaluated."""
-
-    PER_VERTEX = 0
-    """Gouraud: at the vertices (the lab)"""
-
-    PER_FRAGMENT = 1
-    """at every fragment, from interpolated normal and position"""
-
-class RenderOptions:
-    def __init__(self, fill: TriangleFill = TriangleFill.BARYCENTRIC, cull_back_faces: bool = False, raster: RasterMode = RasterMode.LAB, subpixel_bits: int = 8, shading: ShadingMode = ShadingMode.PER_VERTEX) -> None: ...
-
-    @property
-    def shading(self) -> ShadingMode: ...
-
-    @property
-    def fill(self) -> TriangleFill: ...
-
-    @property
-    def cull_back_faces(self) -> bool: ...
-
-    @property
-    def raster(self) -> RasterMode: ...
-
-    @property
-    def subpixel_bits(self) -> int: ...
-
 class Mesh:
     """A triangulated surface read from ASCII OFF (lab 5.4)."""
 
@@ -562,7 +692,19 @@ class RenderEngine:
     z-buffered scanline fill (lab 2.2.8).
     """
 
+    @overload
     def __init__(self, camera: Camera, options: RenderOptions = ...) -> None: ...
+
+    @overload
+    def __init__(self, camera: Camera, state: RenderState) -> None:
+        """
+        An engine drawing with the state's raster, subpixel_bits, fill, cull_back_faces and shading (the image's
+        own state says how depth is tested, in which scalar type, with which program and texture arithmetic).
+        """
+
+    @property
+    def state(self) -> RenderState:
+        """The engine's knobs (a copy)."""
 
     @staticmethod
     def project(x: Sequence[float]) -> list[float]:

@@ -1,9 +1,160 @@
 #include "clip.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace cpu_renderer {
 
+// The lab's clipper. The lab interpolates colour and depth linearly in screen space over the whole triangle, so
+// a new vertex takes the values that interpolation gives at its own projection: clipping changes which pixels
+// are drawn, never their values (GL's noperspective varyings behave so too). The values are taken at the
+// integer pixel the new vertex is drawn at, so the fan's pieces all interpolate the original triangle's one
+// plane. When a vertex lies behind the camera the triangle has no screen-space image to interpolate over; the
+// new vertex then takes the values interpolated in the camera's frame, where the edge is a straight 3D segment.
+namespace {
+// sum_k b_k v[k].attributes for every varying (w stays 1: the caller sets it); v[2] is unused when b2 is 0.
+fragment_attributes weighted(const view_vertex* v, double b0, double b1, double b2) {
+    const double b[3] = {b0, b1, b2};
+    fragment_attributes f;
+    for (int k = 0; k < 3; ++k)
+        if (b[k] != 0.0) add_varyings(f, v[k].attributes, b[k], varying::red);
+    return f;
+}
+
+// The original triangle's values at a point the clipper makes: on its screen-space image (the lab's
+// interpolation) or on its 3D plane (perspective-correct).
+class triangle_interpolant {
+public:
+    triangle_interpolant(const view_clipper& clipper, const std::vector<view_vertex>& polygon)
+        : c_(clipper), original_{polygon[0], polygon[1], polygon[2]} {
+        in_front_ = c_.cam.projection == projection_kind::orthographic;
+        if (!in_front_) {
+            in_front_ = true;
+            for (const view_vertex& v : original_) in_front_ = in_front_ && v.view.z > c_.eye_margin();
+        }
+        if (in_front_) {
+            for (int k = 0; k < 3; ++k) {
+                const screen_point u = c_.raster_position(original_[k].view);
+                sx_[k] = u.x;
+                sy_[k] = u.y;
+            }
+            area_ = (sx_[1] - sx_[0]) * (sy_[2] - sy_[0]) - (sx_[2] - sx_[0]) * (sy_[1] - sy_[0]);
+        }
+        edge1_ = original_[1].view - original_[0].view;
+        edge2_ = original_[2].view - original_[0].view;
+        normal_ = edge1_.cross(edge2_);
+        normal2_ = normal_.dot(normal_);
+    }
+
+    // The lab's screen-space values at the pixel where p will be drawn, so that every piece of the fan
+    // interpolates the one plane of the original triangle; false when the triangle has no screen-space image.
+    bool screen(const v3& p, fragment_attributes* out) const {
+        if (!in_front_ || area_ == 0.0) return false;
+        const screen_point u = c_.raster_position(p);
+        const double x = u.x, y = u.y;
+        const double b1 = ((x - sx_[0]) * (sy_[2] - sy_[0]) - (sx_[2] - sx_[0]) * (y - sy_[0])) / area_;
+        const double b2 = ((sx_[1] - sx_[0]) * (y - sy_[0]) - (x - sx_[0]) * (sy_[1] - sy_[0])) / area_;
+        const double b0 = 1.0 - b1 - b2;
+        const double w = out->w;
+        *out = weighted(original_, b0, b1, b2);
+        out->w = w;
+        return true;
+    }
+
+    // Perspective-correct, that is linear on the triangle's 3D plane: p becomes the point of the plane seen
+    // through the centre of the pixel it is drawn at, with the values interpolated there.
+    void plane(v3* p, fragment_attributes* out) const {
+        if (c_.cam.projection != projection_kind::perspective || !(normal2_ > 0.0)) return;
+        const screen_point u = c_.raster_position(*p);
+        const double f = c_.cam.focal_pixels(c_.height);
+        const v3 ray{(u.x + 0.5 - (0.5 * c_.width + 0.5)) / f, (u.y + 0.5 - (0.5 * c_.height + 0.5)) / f, 1.0};
+        const double along = normal_.dot(ray);
+        if (along == 0.0) return;
+        const double t = normal_.dot(original_[0].view) / along;
+        if (!(t > 0.0) || !std::isfinite(t)) return;
+        const v3 x = ray * t;
+        // Barycentric coordinates of x in the 3D triangle (areas against the normal).
+        const v3 d = x - original_[0].view;
+        const double b1 = d.cross(edge2_).dot(normal_) / normal2_, b2 = edge1_.cross(d).dot(normal_) / normal2_;
+        const double b0 = 1.0 - b1 - b2;
+        *out = weighted(original_, b0, b1, b2);
+        (*out)[varying::depth] = x.z;
+        out->w = x.z;
+        *p = x;
+    }
+
+private:
+    const view_clipper& c_;
+    view_vertex original_[3];
+    bool in_front_ = false;
+    double sx_[3] = {}, sy_[3] = {}, area_ = 0.0;
+    v3 edge1_, edge2_, normal_;
+    double normal2_ = 0.0;
+};
+
+bool inside_every_plane(const std::vector<clip_plane>& planes, const std::vector<view_vertex>& polygon) {
+    bool inside = true;
+    for (const clip_plane& plane : planes)
+        for (const view_vertex& v : polygon) inside = inside && plane.distance(v.view) >= 0.0;
+    return inside;
+}
+}  // namespace
+
+p2d view_clipper::to_pixel(const v3& window) {
+    return {static_cast<int>(std::floor(window.x)), static_cast<int>(std::floor(window.y))};
+}
+
+screen_point view_clipper::raster_position(const v3& view) const {
+    const v3 w = cam.project(view, width, height);
+    if (raster == raster_mode::halfspace) return {w.x - 0.5, w.y - 0.5};
+    const p2d u = to_pixel(w);
+    return {double(u.x), double(u.y)};
+}
+
+void view_clipper::clip_polygon(std::vector<view_vertex>& polygon, bool perspective_fill) const {
+    if (inside_every_plane(planes, polygon)) return;  // most triangles: nothing to do
+    const triangle_interpolant original(*this, polygon);
+    std::vector<view_vertex> next;
+    for (const clip_plane& plane : planes) {
+        if (polygon.empty()) return;
+        next.clear();
+        for (std::size_t i = 0; i < polygon.size(); ++i) {
+            const view_vertex& a = polygon[i];
+            const view_vertex& b = polygon[(i + 1) % polygon.size()];
+            const double da = plane.distance(a.view), db = plane.distance(b.view);
+            if (da >= 0.0) next.push_back(a);
+            if ((da >= 0.0) == (db >= 0.0)) continue;
+            const double t = da / (da - db);
+            const v3 p = a.view + (b.view - a.view) * t;
+            const view_vertex ends[2] = {a, b};
+            fragment_attributes f = weighted(ends, 1.0 - t, t, 0.0);
+            f[varying::depth] = p.z;
+            f.w = cam.projection == projection_kind::perspective ? p.z : 1.0;
+            v3 q = p;
+            if (perspective_fill || !original.screen(p, &f)) original.plane(&q, &f);
+            if (window_depth) f[varying::depth] = cam.window_z(q, width, height);  // exact: a function of the point
+            next.push_back({q, f});
+        }
+        polygon.swap(next);
+    }
+}
+
+bool view_clipper::clip_segment(const v3& a, const v3& b, double* t0, double* t1) const {
+    *t0 = 0.0;
+    *t1 = 1.0;
+    for (const clip_plane& plane : planes) {
+        const double d0 = plane.distance(a), d1 = plane.distance(b);
+        if (d0 < 0.0 && d1 < 0.0)
+            *t0 = 1.0, *t1 = 0.0;
+        else if (d0 < 0.0)
+            *t0 = std::max(*t0, d0 / (d0 - d1));
+        else if (d1 < 0.0)
+            *t1 = std::min(*t1, d0 / (d0 - d1));
+    }
+    return !(*t0 > *t1);
+}
+
+// GL's clipper, as Mesa's.
 namespace {
 // Mesa's planes (draw_context.c): dp = dot(pos, plane) >= 0 inside.
 constexpr float planes[6][4] = {{-1, 0, 0, 1}, {1, 0, 0, 1}, {0, -1, 0, 1}, {0, 1, 0, 1}, {0, 0, 1, 1}, {0, 0, -1, 1}};

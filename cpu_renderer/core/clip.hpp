@@ -1,20 +1,66 @@
-// The clip stage. GL's primitive clipping as Mesa's draw module does it for llvmpipe (draw_pipe_clip.c, do_clip_tri),
-// in float32 and in the same order of operations, so that the half-space rasterizer receives the vertices GL's
-// rasterizer receives. llvmpipe clips x and y at the viewport (no guard band for these shaders) and z at
-// -w <= z <= w.
+// The clip stage (GL spec 13.7), twice: the lab's clipper, in the camera's frame in double against the view
+// volume with a guard band (view_clipper), and GL's primitive clipping as Mesa's draw module does it for
+// llvmpipe (draw_pipe_clip.c, do_clip_tri), in float32 and in the same order of operations, so that the
+// half-space rasterizer receives the vertices GL's rasterizer receives. llvmpipe clips x and y at the viewport
+// (no guard band for these shaders) and z at -w <= z <= w.
 #pragma once
 
 #include <vector>
 
+#include "math.hpp"
+#include "render_state.hpp"
+#include "varyings.hpp"
+#include "vertex.hpp"
+
 namespace cpu_renderer {
 
-// A vertex in clip space with its varyings (colour channels, the lab's view z).
+// A vertex on its way through the lab's clipper: its point in the camera's frame and its varyings.
+struct view_vertex {
+    v3 view;
+    fragment_attributes attributes;
+};
+
+// Where the engine rasterizes a point: the lab's pixel frame, integers at pixel centres.
+struct screen_point {
+    double x, y;
+};
+
+// The lab's clipper for one camera and image size.
+struct view_clipper {
+    camera cam;
+    int width = 0, height = 0;
+    raster_mode raster = raster_mode::lab;
+    bool window_depth = false;  // new vertices take GL's window z rather than the lab's view z
+    std::vector<clip_plane> planes;
+
+    view_clipper() = default;
+    view_clipper(const camera& c, int w, int h, raster_mode r, bool window_z)
+        : cam(c), width(w), height(h), raster(r), window_depth(window_z), planes(view_volume(c, w, h)) {}
+
+    // A vertex nearer the eye plane than this (in view z) has no usable screen-space image: it projects more
+    // than a thousand times further than a vertex on the near plane, up to infinity. Its triangle is
+    // interpolated perspective-correctly, as one with a vertex behind the camera (the GL reference applies the
+    // same margin).
+    double eye_margin() const { return 1e-3 * cam.near; }
+    // The lab's integer pixel of window coordinates (inside the guard band, so the floor fits an int).
+    static p2d to_pixel(const v3& window);
+    // Where a point of the camera's frame is rasterized: the lab's integer pixel, or (half-space) its exact
+    // projection.
+    screen_point raster_position(const v3& view) const;
+
+    // Sutherland-Hodgman against each plane of the view volume (GL spec 13.7); new vertices interpolate the
+    // original triangle (see clip.cpp), perspective-correctly when `perspective_fill`.
+    void clip_polygon(std::vector<view_vertex>& polygon, bool perspective_fill) const;
+    // The parameter interval [t0, t1] of segment a-b inside every plane (GL spec 13.7, lines); false when empty.
+    bool clip_segment(const v3& a, const v3& b, double* t0, double* t1) const;
+};
+
+// A vertex in clip space with its varyings, as floats (GL's vertex shader outputs).
 struct clip_space_vertex {
     float pos[4];  // x, y, z, w
-    static constexpr int attribute_count = 13;
-    // r, g, b in 0..255, depth, then (per-fragment shading) normal and position, texture (u, v), rim
-    float attr[attribute_count];
-    bool original = true;  // false for a vertex the clipper made
+    static constexpr int attribute_count = varying::count;
+    float attr[attribute_count];  // indexed by varying::index
+    bool original = true;         // false for a vertex the clipper made
 };
 
 // The viewport transform (GL spec 13.8) for a W x H viewport at the origin: GL window coordinates, y up.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "interpolate.hpp"
+
 namespace cpu_renderer {
 
 shaded_color shading(const v3& p, const v3& n, const v3& to_camera, const color& c, const shading_parameters& sha,
@@ -17,6 +19,23 @@ shaded_color shading(const v3& p, const v3& n, const v3& to_camera, const color&
         return std::isnan(value) ? 0.0 : std::clamp(value, 0.0, 255.0);
     };
     return {channel(c.r, light.light_color.r), channel(c.g, light.light_color.g), channel(c.b, light.light_color.b)};
+}
+
+color fragment_shader::shade(const fragment_attributes& f) const {
+    color c = rounded(f);
+    if (per_fragment_lighting) {
+        const v3 position{f[varying::position_x], f[varying::position_y], f[varying::position_z]};
+        const v3 normal = v3{f[varying::normal_x], f[varying::normal_y], f[varying::normal_z]}.normalized();
+        const v3 to_camera = orthographic ? v3{0.0, 0.0, -1.0} : (-position).normalized();
+        const shaded_color s = shading(position, normal, to_camera, c, sha, light);
+        c = {to_channel(s.r), to_channel(s.g), to_channel(s.b)};
+    }
+    if (tex != nullptr) {
+        const color t = tex->sample(f[varying::tex_u], f[varying::tex_v], arithmetic);
+        const auto modulate = [](int texel, int channel) { return to_channel(texel * channel / 255.0); };
+        c = {modulate(t.r, c.r), modulate(t.g, c.g), modulate(t.b, c.b)};
+    }
+    return c;
 }
 
 }  // namespace cpu_renderer

@@ -2,8 +2,12 @@
 // fragment; the programmable interpolation (fragment_program.hpp, lab part 6) and the texture (texture.hpp).
 #pragma once
 
+#include <memory>
+
 #include "color.hpp"
 #include "math.hpp"
+#include "texture.hpp"
+#include "varyings.hpp"
 
 namespace cpu_renderer {
 
@@ -35,5 +39,19 @@ struct shaded_color {
 // only; pow(0, 0) is 1.
 shaded_color shading(const v3& p, const v3& n, const v3& to_camera, const color& c, const shading_parameters& sha,
                      const light_parameters& light);
+
+// The fragment stage's colour of a fragment (GL spec 15.2, the fragment shader's output): its interpolated colour,
+// or with per-fragment lighting the lab's model evaluated at its interpolated normal and position; then modulated
+// by the texture (GL_MODULATE on 8-bit values, GL 2.1 spec table 3.22: texel x colour / 255, rounded).
+struct fragment_shader {
+    bool per_fragment_lighting = false;
+    shading_parameters sha{};
+    light_parameters light{};
+    bool orthographic = false;  // the direction to the camera is the view axis, not -position
+    std::shared_ptr<const texture> tex;
+    texture_arithmetic arithmetic = texture_arithmetic::exact;
+
+    color shade(const fragment_attributes& f) const;
+};
 
 }  // namespace cpu_renderer

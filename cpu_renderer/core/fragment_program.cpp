@@ -36,6 +36,25 @@ const char* interpolator_name(interpolator_kind kind) {
     return "?";
 }
 
+program_dispatch dispatch_from_name(const std::string& name) {
+    if (name == "inlined") return program_dispatch::inlined;
+    if (name == "function_pointer") return program_dispatch::function_pointer;
+    if (name == "std_function") return program_dispatch::std_function;
+    throw std::invalid_argument("unknown dispatch '" + name + "'; expected inlined, function_pointer or std_function");
+}
+
+const char* dispatch_name(program_dispatch dispatch) {
+    switch (dispatch) {
+        case program_dispatch::inlined:
+            return "inlined";
+        case program_dispatch::function_pointer:
+            return "function_pointer";
+        case program_dispatch::std_function:
+            return "std_function";
+    }
+    return "?";
+}
+
 namespace {
 double blend_linear(double p, double q, double t) {
     return (1.0 - t) * p + t * q;

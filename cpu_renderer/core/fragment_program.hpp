@@ -35,6 +35,8 @@ struct program_settings {
 void check_program_settings(const program_settings& settings);
 interpolator_kind interpolator_from_name(const std::string& name);  // throws, listing the names
 const char* interpolator_name(interpolator_kind kind);
+program_dispatch dispatch_from_name(const std::string& name);  // throws, listing the names
+const char* dispatch_name(program_dispatch dispatch);
 
 // The per-fragment transforms, shared by the variants and their pointer wrappers (inline, so that the template
 // variants compile them into the pixel loops). `facing` is the interpolated <n, to camera> (1 where the geometry

@@ -1,33 +1,20 @@
-// render_engine: the lab's projective pipeline for 3D triangles, lines and meshes (lab 2.2.8, part III):
-// per vertex, shading (Gouraud) and projection; per triangle, clipping against the view volume and the
-// scanline fill through the z-buffer.
+// render_engine: the lab's facade over the projective pipeline for 3D triangles, lines and meshes (lab 2.2.8,
+// part III): per vertex, shading (fragment) and projection (vertex); per triangle, primitive assembly, culling,
+// clipping (clip) and the fill through the z-buffer (image_drawable's rasterizers).
 #pragma once
 
-#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
 
+#include "clip.hpp"
 #include "fragment.hpp"
 #include "image_drawable.hpp"
 #include "mesh.hpp"
+#include "render_state.hpp"
 #include "vertex.hpp"
 
 namespace cpu_renderer {
-
-// Where the lab's lighting model is evaluated.
-enum class shading_mode {
-    per_vertex,    // Gouraud: at the vertices, colours interpolated (the lab)
-    per_fragment,  // at every fragment, from the interpolated normal and position
-};
-
-struct render_options {
-    triangle_fill fill = triangle_fill::barycentric;
-    bool cull_back_faces = false;  // off by default, as in the lab; front faces wind counter-clockwise
-    raster_mode raster = raster_mode::lab;
-    int subpixel_bits = 8;  // the half-space rasterizer's fixed point (llvmpipe's: 8)
-    shading_mode shading = shading_mode::per_vertex;
-};
 
 // Indexed triangles in world coordinates: positions and normals [vertex_count][3], colours
 // [vertex_count][3]; faces [face_count][3]. `normals` may be null when unlit; `face_colors`
@@ -43,10 +30,10 @@ struct triangle_arrays {
     const double* uvs = nullptr;  // [vertex_count][2] texture coordinates, or null
 };
 
-// A vertex on its way through clipping: its point in the camera's frame and its varyings.
-struct render_engine_clip_vertex {
-    v3 view;
-    fragment_attributes attributes;
+// The lighting of one draw call: the lab's parameters (null: unlit) and its light.
+struct lighting {
+    const shading_parameters* sha = nullptr;
+    light_parameters light{};
 };
 
 class render_engine {
@@ -54,7 +41,10 @@ public:
     // The most vertices a triangle has after clipping by the six planes of the view volume.
     static constexpr std::size_t max_outline = 9;
 
-    render_engine(const camera& cam, const render_options& options);
+    // The engine draws with the state's raster, subpixel_bits, fill, cull_back_faces and shading; the image's own
+    // state says how depth is tested, in which scalar type, with which program and texture arithmetic.
+    explicit render_engine(const camera& cam, const render_state& state = {});
+    const render_state& state() const { return state_; }
 
     // Question 7: the lab's perspective projection u = (x/z, y/z), z kept (for z > 0).
     static v3 project(const v3& x);
@@ -79,29 +69,24 @@ public:
     const std::vector<double>& outlines() const { return outlines_; }
 
 private:
-    using clip_vertex = render_engine_clip_vertex;
-    void clip(std::vector<clip_vertex>& polygon, bool perspective_fill) const;
-    void render_halfspace(image_drawable_zbuffer& im, const std::vector<clip_vertex>& triangle, std::int32_t id);
-    // A vertex nearer the eye plane than this (in view z) has no usable screen-space image: it projects more than
-    // a thousand times further than a vertex on the near plane, up to infinity. Its triangle is interpolated
-    // perspective-correctly, as one with a vertex behind the camera (the GL reference applies the same margin).
-    double eye_margin() const { return 1e-3 * camera_.near; }
-    struct screen_point {
-        double x, y;  // the lab's pixel frame: integers are pixel centres
-    };
-    // Where a point of the camera's frame is rasterized: the lab's integer pixel, or (half-space) its exact
-    // projection.
-    screen_point raster_position(const v3& view) const;
+    void begin(const image_drawable_zbuffer& im);
+    std::vector<view_vertex> vertex_stage(const triangle_arrays& arrays, const lighting& lit, bool per_fragment) const;
+    view_vertex shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
+                             bool per_fragment) const;
+    void assemble_face(const triangle_arrays& arrays, const std::vector<view_vertex>& vertices, std::size_t f,
+                       const lighting& lit, bool per_fragment, std::vector<view_vertex>& polygon) const;
+    bool back_facing(const std::vector<view_vertex>& triangle) const;
+    void draw_lab(image_drawable_zbuffer& im, std::vector<view_vertex>& polygon, std::int32_t id);
+    void draw_halfspace(image_drawable_zbuffer& im, const std::vector<view_vertex>& triangle, std::int32_t id);
+    void draw_line(image_drawable_zbuffer& im, const view_vertex ends[2], std::int32_t id);
+    view_vertex line_point(const view_vertex ends[2], double t, bool in_front) const;
     void add_outline(const std::vector<screen_point>& points);
-    p2d to_pixel(const v3& window) const;
 
     camera camera_;
-    render_options options_;
-    std::vector<clip_plane> planes_;
-    int width_ = 0, height_ = 0;
+    render_state state_;
+    view_clipper clipper_;  // the camera at the current image's size
     std::vector<double> outlines_;
     std::vector<screen_point> outline_;  // scratch, one primitive's
-    bool window_depth_ = false;          // the image tests GL's window z rather than the lab's view z
 };
 
 }  // namespace cpu_renderer
