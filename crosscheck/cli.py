@@ -154,6 +154,14 @@ def command_run(args: argparse.Namespace) -> int:
     if args.junit:
         write_junit(results, args.junit)
     _print_summary(results, references, seconds, index)
+    return exit_code(results)
+
+
+def exit_code(results: list[dict[str, Any]]) -> int:
+    """0: every verdict passed; 1: some verdict failed; 2: some scene or reference could not be judged (it does
+    not load, a reference raised or is broken), whatever else failed."""
+    if any(r["status"] == "error" for r in results):
+        return EXIT_BAD_INPUT
     return EXIT_PASS if all(r["passed"] for r in results) else EXIT_FAIL
 
 
@@ -175,10 +183,13 @@ def _print_summary(results: list[dict[str, Any]], references: tuple[str, ...], s
         table.add_row(*cells)
     console.print(table)
     for r in results:
+        if r.get("error"):
+            console.print(f"[red]ERROR[/red] {r['id']}: {r['error']}", highlight=False)
         if not r["passed"]:
             for ref, o in r["references"].items():
                 if not o.get("passed"):
-                    console.print(f"[red]FAIL[/red] {r['id']} vs {ref}: {o.get('verdict')}")
+                    word = "ERROR" if o.get("status") == "error" else "FAIL"
+                    console.print(f"[red]{word}[/red] {r['id']} vs {ref}: {o.get('verdict')}", highlight=False)
     console.print(f"report: {index}  ({seconds:.1f} s)")
 
 

@@ -4,9 +4,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from crosscheck.knobs import RenderKnobs
+
+if TYPE_CHECKING:
+    from pathlib import Path
+
+    from scenes.model import Scene
 
 
 @dataclass(frozen=True)
@@ -59,9 +64,25 @@ class ReferenceOutcome:
     def skipped_because(reason: str) -> ReferenceOutcome:
         return ReferenceOutcome(passed=True, skipped=reason)
 
+    # "error": the reference could not draw the scene, or the comparison could not be made (not judged).
+    status_error: bool = False
+
     @staticmethod
     def failed(verdict: str, error: str) -> ReferenceOutcome:
         return ReferenceOutcome(passed=False, verdict=verdict, error=error)
+
+    @staticmethod
+    def error_of(message: str) -> ReferenceOutcome:
+        return ReferenceOutcome(passed=False, verdict=f"error: {message}", error=message, status_error=True)
+
+    @property
+    def status(self) -> str:
+        """passed, failed, skipped (the reference does not draw the scene) or error (could not be judged)."""
+        if self.status_error:
+            return "error"
+        if self.skipped is not None:
+            return "skipped"
+        return "passed" if self.passed else "failed"
 
     @property
     def compared(self) -> bool:
@@ -71,7 +92,8 @@ class ReferenceOutcome:
         if self.skipped is not None:
             return {"skipped": self.skipped, "passed": self.passed}
         if not self.compared:
-            return {"passed": self.passed, "verdict": self.verdict, "error": self.error}
+            out = {"passed": self.passed, "verdict": self.verdict, "error": self.error}
+            return out | ({"status": "error"} if self.status_error else {})
         out = dict(self.metrics)
         out.update(passed=self.passed, verdict=self.verdict, timings=self.timings, geometry_only=self.geometry_only)
         if self.geometry_only:
@@ -99,10 +121,40 @@ class SceneResult:
     stem: str
     references: dict[str, ReferenceOutcome] = field(default_factory=dict)
     images: dict[str, str] = field(default_factory=dict)
+    error: str | None = None  # the scene could not be judged at all (it no longer loads, the harness failed)
+
+    @staticmethod
+    def unloadable(path: Path, message: str, scene: Scene | None = None) -> SceneResult:
+        """A scene that could not be cross-checked: its verdict is the error."""
+        stage = scene.stage if scene is not None else path.parent.name
+        scene_id = scene.id if scene is not None else f"{stage}/{path.stem}"
+        return SceneResult(
+            id=scene_id,
+            name=scene.name if scene is not None else path.stem,
+            stage=stage,
+            description=scene.description if scene is not None else "",
+            path=str(path),
+            size=scene.size if scene is not None else (0, 0),
+            primitives=scene.primitive_count if scene is not None else 0,
+            tolerance=ToleranceSummary("none", 0, "not judged", None),
+            interpolator=scene.interpolator if scene is not None else "linear",
+            texture=None,
+            candidate=CandidateOutcome("candidate"),
+            knobs=RenderKnobs(),
+            stem=scene_id.replace("/", "-"),
+            error=message,
+        )
 
     @property
     def passed(self) -> bool:
-        return self.candidate.error is None and all(o.passed for o in self.references.values())
+        return self.error is None and self.candidate.error is None and all(o.passed for o in self.references.values())
+
+    @property
+    def status(self) -> str:
+        """error when the scene or a reference could not be judged, else failed or passed."""
+        if self.error is not None or any(o.status == "error" for o in self.references.values()):
+            return "error"
+        return "passed" if self.passed else "failed"
 
     def to_json(self) -> dict[str, Any]:
         return {
@@ -122,4 +174,6 @@ class SceneResult:
             "images": self.images,
             "stem": self.stem,
             "passed": self.passed,
+            "status": self.status,
+            **({"error": self.error} if self.error is not None else {}),
         }

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 import multiprocessing
+import multiprocessing.util
 import os
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
@@ -12,6 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from cpu_renderer.io import save_image
+from crosscheck.frame import Frame
 from crosscheck.knobs import RenderKnobs
 from crosscheck.renderers import REFERENCES, Renderer, RendererConfig, create_renderer
 from crosscheck.results import CandidateOutcome, ReferenceOutcome, SceneResult, ToleranceSummary
@@ -19,8 +22,11 @@ from reference.context import GLUnavailableError
 from reports.compare import SILHOUETTE_TOLERANCE, Primitives, compare, silhouettes
 from reports.images import class_mask, depth_error_image, heat_map, ssim_image
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
+from scenes.geometry import scene_geometry
 from scenes.loader import load_scene
 from scenes.model import Scene
+
+MESSAGE_LIMIT = 600  # characters of an error kept in a verdict
 
 
 @dataclass(frozen=True)
@@ -51,6 +57,15 @@ class _Worker:
             self.renderers[name] = create_renderer(name, self.options.renderer_config)
         return self.renderers[name]
 
+    def release(self) -> None:
+        """Free every renderer's GL objects and contexts (pyrender's would otherwise be torn down noisily at
+        interpreter exit)."""
+        for renderer in self.renderers.values():
+            # Best effort at the end: pyrender cannot delete a shader program that failed to link.
+            with contextlib.suppress(Exception):
+                renderer.release()
+        self.renderers.clear()
+
     @property
     def candidate(self) -> Renderer:
         return self.renderer("cpu" if self.options.candidate is None else "candidate")
@@ -63,6 +78,8 @@ def _init_worker(options: RunOptions) -> None:
     global _worker
     os.environ["PYOPENGL_PLATFORM"] = options.platform  # before pyrender imports PyOpenGL
     _worker = _Worker(options)
+    if multiprocessing.parent_process() is not None:  # a pool worker: release when the process ends
+        multiprocessing.util.Finalize(None, _worker.release, exitpriority=10)
 
 
 def _texture_summary(scene: Scene) -> dict[str, Any]:
@@ -75,10 +92,40 @@ def _texture_summary(scene: Scene) -> dict[str, Any]:
 
 
 def process_scene(path: Path) -> SceneResult:
-    """Render one scene on every side, compare, write its images."""
+    """Render one scene on every side, compare, write its images. Whatever goes wrong becomes the scene's
+    verdict: a reference that raises is an "error" for that reference (the scene could not be judged), a
+    candidate that fails is a failed verdict; the run goes on."""
     assert _worker is not None, "process_scene runs in an initialised worker"
+    try:
+        scene = load_scene(path)
+    except Exception as error:  # validated before the run; a file changed under it, or unreadable since
+        return SceneResult.unloadable(path, _describe(error))
+    try:
+        if scene.is_3d:
+            scene_geometry(scene)  # the harness's own reading of the scene's meshes: bad input is no verdict
+    except Exception as error:
+        return SceneResult.unloadable(path, _describe(error), scene)
+    try:
+        return _process_scene(path, scene)
+    except Exception as error:  # a bug of the harness on this scene: reported, and the run goes on
+        return SceneResult.unloadable(path, f"{scene.id}: {_describe(error)}", scene)
+
+
+def _describe(error: BaseException) -> str:
+    """The error in one line: bad input's messages name their file and field already; anything else says what
+    it is."""
+    text = str(error) if isinstance(error, (ValueError, OSError)) and str(error) else f"{type(error).__name__}: {error}"
+    # A shader compiler's log can run to pages: the verdict keeps its start.
+    return (
+        text
+        if len(text) <= MESSAGE_LIMIT
+        else text[:MESSAGE_LIMIT] + f" … [{len(text) - MESSAGE_LIMIT} more characters]"
+    )
+
+
+def _process_scene(path: Path, scene: Scene) -> SceneResult:
+    assert _worker is not None
     options = _worker.options
-    scene = load_scene(path)
     stem = scene.id.replace("/", "-")
     image_dir = options.out_dir / "img" / scene.stage
     image_dir.mkdir(parents=True, exist_ok=True)
@@ -131,40 +178,52 @@ def process_scene(path: Path) -> SceneResult:
     if oracle_judged and "oracle" not in references:
         references = (*references, "oracle")
     for name in references:
-        renderer = _worker.renderer(name)
-        support = renderer.supports(scene)
-        if not support.drawn:
-            result.references[name] = ReferenceOutcome.skipped_because(support.reason)
-            continue
-        reference = renderer.render(scene, knobs=options.knobs)
-        geometry_only = support.geometry_only
-        if geometry_only:
-            shapes = silhouettes(candidate, reference)
-            comparison = compare(*shapes, name, scene, SILHOUETTE_TOLERANCE, primitives, math.inf)
-        elif name == "oracle":
-            comparison = compare(candidate, reference, name, scene, ORACLE_TOLERANCE, primitives)
-        else:
-            comparison = compare(candidate, reference, name, scene, tolerance, primitives)
-        outcome = ReferenceOutcome(
-            passed=comparison.passed,
-            verdict=comparison.verdict_reason,
-            metrics=comparison.metrics(),
-            timings=reference.timings,
-            geometry_only=geometry_only,
-            geometry_note=support.reason if geometry_only else None,
-            gl=renderer.info.as_dict(),
-        )
-        outcome.images = {
-            "reference": write(name, reference.color),
-            "diff": write(f"{name}-diff", heat_map(comparison.diff)),
-            "ssim": write(f"{name}-ssim", ssim_image(comparison.ssim_map, reference.color.shape[:2])),
-            "classes": write(f"{name}-classes", class_mask(comparison.class_map, candidate.color)),
-        }
-        if comparison.depth is not None:
-            shape = reference.color.shape[:2]
-            outcome.images["depth"] = write(f"{name}-depth", depth_error_image(comparison.depth.error_map, shape))
-        result.references[name] = outcome
+        try:
+            result.references[name] = _judge_against(name, scene, candidate, primitives, write)
+        except Exception as error:  # the reference could not draw or be compared: not judged
+            result.references[name] = ReferenceOutcome.error_of(f"{name}: {_describe(error)}")
     return result
+
+
+def _judge_against(
+    name: str, scene: Scene, candidate: Frame, primitives: Primitives, write: Callable[[str, Any], str]
+) -> ReferenceOutcome:
+    """Draw the scene with reference `name` and judge the candidate's frame against it."""
+    assert _worker is not None
+    options = _worker.options
+    tolerance = tolerance_for(scene, options.knobs)
+    renderer = _worker.renderer(name)
+    support = renderer.supports(scene)
+    if not support.drawn:
+        return ReferenceOutcome.skipped_because(support.reason)
+    reference = renderer.render(scene, knobs=options.knobs)
+    geometry_only = support.geometry_only
+    if geometry_only:
+        shapes = silhouettes(candidate, reference)
+        comparison = compare(*shapes, name, scene, SILHOUETTE_TOLERANCE, primitives, math.inf)
+    elif name == "oracle":
+        comparison = compare(candidate, reference, name, scene, ORACLE_TOLERANCE, primitives)
+    else:
+        comparison = compare(candidate, reference, name, scene, tolerance, primitives)
+    outcome = ReferenceOutcome(
+        passed=comparison.passed,
+        verdict=comparison.verdict_reason,
+        metrics=comparison.metrics(),
+        timings=reference.timings,
+        geometry_only=geometry_only,
+        geometry_note=support.reason if geometry_only else None,
+        gl=renderer.info.as_dict(),
+    )
+    outcome.images = {
+        "reference": write(name, reference.color),
+        "diff": write(f"{name}-diff", heat_map(comparison.diff)),
+        "ssim": write(f"{name}-ssim", ssim_image(comparison.ssim_map, reference.color.shape[:2])),
+        "classes": write(f"{name}-classes", class_mask(comparison.class_map, candidate.color)),
+    }
+    if comparison.depth is not None:
+        shape = reference.color.shape[:2]
+        outcome.images["depth"] = write(f"{name}-depth", depth_error_image(comparison.depth.error_map, shape))
+    return outcome
 
 
 def run(options: RunOptions, on_result: Callable[[SceneResult], None] | None = None) -> list[SceneResult]:
@@ -172,13 +231,17 @@ def run(options: RunOptions, on_result: Callable[[SceneResult], None] | None = N
     results: dict[Path, SceneResult] = {}
     if options.jobs <= 1 or len(options.scene_paths) <= 1:
         _init_worker(options)
-        # Fail early, with the platform's message, when no GL context can start.
-        for name in options.references:
-            _worker.renderer(name)  # type: ignore[union-attr]
-        for path in options.scene_paths:
-            results[path] = process_scene(path)
-            if on_result:
-                on_result(results[path])
+        assert _worker is not None
+        try:
+            # Fail early, with the platform's message, when no GL context can start.
+            for name in options.references:
+                _worker.renderer(name)
+            for path in options.scene_paths:
+                results[path] = process_scene(path)
+                if on_result:
+                    on_result(results[path])
+        finally:
+            _worker.release()
     else:
         context = multiprocessing.get_context("spawn")  # a GL context must not be inherited through fork
         with ProcessPoolExecutor(
