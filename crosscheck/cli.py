@@ -43,6 +43,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes (default: cores)")
     run.add_argument("--candidate", help='an external renderer under test: "CMD {scene} {out}" ({scene_json} too)')
     run.add_argument("--candidate-timeout", type=float, default=60.0, help="seconds per scene (default 60)")
+    run.add_argument(
+        "--time-limit", type=float, help="seconds for all candidates' runs together; once spent, none is started"
+    )
     _add_knobs(run)
 
     render = sub.add_parser(
@@ -109,6 +112,9 @@ def command_run(args: argparse.Namespace) -> int:
 
     if args.jobs < 1:
         raise UsageError(f"--jobs must be at least 1, got {args.jobs}")
+    for option, value in (("--candidate-timeout", args.candidate_timeout), ("--time-limit", args.time_limit)):
+        if value is not None and not value > 0:
+            raise UsageError(f"{option} must be a positive number of seconds, got {value}")
     if args.candidate:
         from crosscheck.candidate import check_template
 
@@ -127,6 +133,7 @@ def command_run(args: argparse.Namespace) -> int:
         jobs=min(args.jobs, len(paths)),
         candidate=args.candidate,
         candidate_timeout=args.candidate_timeout,
+        deadline=None if args.time_limit is None else time.monotonic() + args.time_limit,
         knobs=_knobs(args),
     )
     started = time.perf_counter()

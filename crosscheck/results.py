@@ -29,18 +29,23 @@ class ToleranceSummary:
 
 @dataclass
 class CandidateOutcome:
-    """The renderer under test on one scene: its name, its timings, or the error it failed with."""
+    """The renderer under test on one scene: its name, its timings, or the error it failed with; for an external
+    program also what it printed, how it failed (`kind`), what it left at {out} and the line that reruns it."""
 
     name: str
     timings: dict[str, float] | None = None
     error: str | None = None
+    kind: str | None = None
+    stdout: str | None = None
+    stderr: str | None = None
+    rerun: str | None = None
+    written: str | None = None
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"name": self.name}
-        if self.error is not None:
-            out["error"] = self.error
-        if self.timings is not None:
-            out["timings"] = self.timings
+        for key in ("error", "kind", "timings", "stdout", "stderr", "rerun", "written"):
+            if getattr(self, key) is not None:
+                out[key] = getattr(self, key)
         return out
 
 

@@ -39,10 +39,17 @@ class RunOptions:
     candidate: str | None = None  # an external command template, or None for the built-in cpu_renderer
     candidate_timeout: float = 60.0
     knobs: RenderKnobs = field(default_factory=RenderKnobs)  # the CPU renderer's; the references follow
+    deadline: float | None = None  # time.monotonic() by which every candidate must have finished (--time-limit)
 
     @property
     def renderer_config(self) -> RendererConfig:
-        return RendererConfig(self.platform, self.candidate, self.candidate_timeout)
+        return RendererConfig(
+            self.platform,
+            self.candidate,
+            self.candidate_timeout,
+            deadline=self.deadline,
+            keep_dir=self.out_dir / "candidates",
+        )
 
 
 @dataclass
@@ -164,12 +171,20 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
         candidate = candidate_renderer.render(scene, knobs=options.knobs)
     except Exception as error:  # a failing candidate is a failed verdict, not a crashed run
         result.candidate.error = f"{type(error).__name__}: {error}"
-        result.references = {
-            name: ReferenceOutcome.failed(f"{candidate_name} failed: {error}", str(error))
-            for name in options.references
-        }
+        _record_candidate_failure(result, error, write)
+        for name in options.references:
+            outcome = ReferenceOutcome.failed(f"{candidate_name} failed: {error}", str(error))
+            with contextlib.suppress(Exception):  # the reference's picture, to show what was expected
+                renderer = _worker.renderer(name)
+                if renderer.supports(scene).drawn:
+                    outcome.images["reference"] = write(name, renderer.render(scene, knobs=options.knobs).color)
+            result.references[name] = outcome
         return result
     result.candidate.timings = candidate.timings
+    last_run = getattr(candidate_renderer, "last_run", None)
+    if last_run is not None:  # an external program: what it printed, and how to run it alone
+        result.candidate.stdout, result.candidate.stderr = last_run.stdout, last_run.stderr
+        result.candidate.rerun = last_run.rerun
     result.images["candidate"] = write(candidate_name, candidate.color)
     primitives = Primitives.from_scene(scene, options.knobs)
 
@@ -183,6 +198,19 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
         except Exception as error:  # the reference could not draw or be compared: not judged
             result.references[name] = ReferenceOutcome.error_of(f"{name}: {_describe(error)}")
     return result
+
+
+def _record_candidate_failure(result: SceneResult, error: Exception, write: Callable[[str, Any], str]) -> None:
+    """What a failed external candidate printed and wrote, and how to rerun it, for the scene's page."""
+    from crosscheck.candidate import CandidateError
+
+    if not isinstance(error, CandidateError):
+        return
+    outcome = result.candidate
+    outcome.kind, outcome.stdout, outcome.stderr = error.kind, error.stdout, error.stderr
+    outcome.rerun, outcome.written = error.rerun, error.written
+    if error.written_pixels is not None:
+        result.images["candidate_written"] = write("candidate-written", error.written_pixels)
 
 
 def _judge_against(
@@ -226,6 +254,17 @@ def _judge_against(
     return outcome
 
 
+def _start(name: str) -> Renderer:
+    """Create reference `name` in this process; one that cannot start ends the run as GL being unavailable."""
+    assert _worker is not None
+    try:
+        return _worker.renderer(name)
+    except GLUnavailableError:
+        raise
+    except Exception as error:  # e.g. its shaders do not compile on this implementation
+        raise GLUnavailableError(f"{name} cannot start on {_worker.options.platform}: {_describe(error)}") from error
+
+
 def run(options: RunOptions, on_result: Callable[[SceneResult], None] | None = None) -> list[SceneResult]:
     """Cross-check every scene; results come back in the order of `options.scene_paths`."""
     results: dict[Path, SceneResult] = {}
@@ -235,7 +274,7 @@ def run(options: RunOptions, on_result: Callable[[SceneResult], None] | None = N
         try:
             # Fail early, with the platform's message, when no GL context can start.
             for name in options.references:
-                _worker.renderer(name)
+                _start(name)
             for path in options.scene_paths:
                 results[path] = process_scene(path)
                 if on_result:

@@ -9,6 +9,7 @@ and a process that never draws with pyrender never imports it.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol, runtime_checkable
 
 if TYPE_CHECKING:
@@ -61,11 +62,15 @@ class Renderer(Protocol):
 
 @dataclass(frozen=True)
 class RendererConfig:
-    """What creating a renderer may need: the GL platform, and for a candidate its command and time limit."""
+    """What creating a renderer may need: the GL platform, and for a candidate its command, name, time limit per
+    scene, the run's deadline (a time.monotonic() instant) and the folder its reruns and leftovers go to."""
 
     platform: str = "egl"
     candidate: str | None = None
     candidate_timeout: float = 60.0
+    candidate_name: str = "candidate"
+    deadline: float | None = None
+    keep_dir: Path | None = None
 
 
 REFERENCES = ("moderngl", "pyrender")
@@ -100,7 +105,9 @@ def create_renderer(name: str, config: RendererConfig | None = None) -> Renderer
 
         if config.candidate is None:
             raise ValueError("the candidate renderer needs a command (--candidate)")
-        return CandidateRenderer(config.candidate, config.candidate_timeout)
+        return CandidateRenderer(
+            config.candidate, config.candidate_timeout, config.candidate_name, config.deadline, config.keep_dir
+        )
     raise ValueError(f"unknown renderer {name!r}; expected one of {', '.join(RENDERERS)}")
 
 

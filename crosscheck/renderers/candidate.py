@@ -3,12 +3,16 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from crosscheck.frame import Frame
 from crosscheck.knobs import DEFAULT_KNOBS, RenderKnobs
 from crosscheck.renderers import Support
 from scenes.model import Scene
+
+if TYPE_CHECKING:
+    from crosscheck.candidate import CandidateRun
 
 
 @dataclass(frozen=True)
@@ -24,21 +28,36 @@ class CandidateRenderer:
 
     name = "candidate"
 
-    def __init__(self, template: str, timeout: float) -> None:
+    def __init__(
+        self,
+        template: str,
+        timeout: float,
+        name: str = "candidate",
+        deadline: float | None = None,
+        keep_dir: Path | None = None,
+    ) -> None:
         from crosscheck.candidate import check_template
 
         check_template(template)
         self.template = template
         self.timeout = timeout
+        self.name = name
+        self.deadline = deadline
+        self.keep_dir = keep_dir
         self.info = CandidateInfo(template)
+        self.last_run: CandidateRun | None = None  # its output and rerun line, for the report
 
     def supports(self, scene: Scene) -> Support:
         return Support.full()
 
     def render(self, scene: Scene, *, knobs: RenderKnobs = DEFAULT_KNOBS) -> Frame:
-        from crosscheck.candidate import run_candidate
+        from crosscheck.candidate import run_candidate_contained
 
-        return run_candidate(self.template, scene, self.timeout)
+        self.last_run = None
+        self.last_run = run_candidate_contained(
+            self.template, scene, self.timeout, deadline=self.deadline, name=self.name, keep_dir=self.keep_dir
+        )
+        return self.last_run.frame
 
     def release(self) -> None:
         pass
