@@ -40,10 +40,11 @@ class CandidateOutcome:
     stderr: str | None = None
     rerun: str | None = None
     written: str | None = None
+    written_size: tuple[int, int] | None = None  # (width, height) of what it wrote, when that decoded
 
     def to_json(self) -> dict[str, Any]:
         out: dict[str, Any] = {"name": self.name}
-        for key in ("error", "kind", "timings", "stdout", "stderr", "rerun", "written"):
+        for key in ("error", "kind", "timings", "stdout", "stderr", "rerun", "written", "written_size"):
             if getattr(self, key) is not None:
                 out[key] = getattr(self, key)
         return out
@@ -97,7 +98,9 @@ class ReferenceOutcome:
         if self.skipped is not None:
             return {"skipped": self.skipped, "passed": self.passed}
         if not self.compared:
-            out = {"passed": self.passed, "verdict": self.verdict, "error": self.error}
+            out: dict[str, Any] = {"passed": self.passed, "verdict": self.verdict, "error": self.error}
+            if self.images:  # the reference's picture beside a failed candidate
+                out.update(images=self.images, gl=self.gl)
             return out | ({"status": "error"} if self.status_error else {})
         out = dict(self.metrics)
         out.update(passed=self.passed, verdict=self.verdict, timings=self.timings, geometry_only=self.geometry_only)

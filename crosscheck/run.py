@@ -170,7 +170,7 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
     try:
         candidate = candidate_renderer.render(scene, knobs=options.knobs)
     except Exception as error:  # a failing candidate is a failed verdict, not a crashed run
-        result.candidate.error = f"{type(error).__name__}: {error}"
+        result.candidate.error = str(error) if type(error).__name__ == "CandidateError" else _describe(error)
         _record_candidate_failure(result, error, write)
         for name in options.references:
             outcome = ReferenceOutcome.failed(f"{candidate_name} failed: {error}", str(error))
@@ -178,6 +178,7 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
                 renderer = _worker.renderer(name)
                 if renderer.supports(scene).drawn:
                     outcome.images["reference"] = write(name, renderer.render(scene, knobs=options.knobs).color)
+                    outcome.gl = renderer.info.as_dict()
             result.references[name] = outcome
         return result
     result.candidate.timings = candidate.timings
@@ -211,6 +212,8 @@ def _record_candidate_failure(result: SceneResult, error: Exception, write: Call
     outcome.rerun, outcome.written = error.rerun, error.written
     if error.written_pixels is not None:
         result.images["candidate_written"] = write("candidate-written", error.written_pixels)
+        height, width = error.written_pixels.shape[:2]
+        outcome.written_size = (width, height)
 
 
 def _judge_against(
