@@ -1,0 +1,174 @@
+"""The real CPU renderer, driven as the zoo's candidates need it: the correct image (gl-exact), a 3D scene drawn
+from geometry the candidate has changed, and a 3D scene drawn one primitive at a time (for the candidates that
+get the depth test wrong). The zoo is candidates, not the judge: it may use the renderer under test freely."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterator
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import numpy.typing as npt
+
+from cpu_renderer._core import (
+    ImageDrawableZBuffer,
+    LightParameters,
+    RenderEngine,
+    ShadingParameters,
+    TextureArithmetic,
+)
+from crosscheck.frame import Frame
+from crosscheck.knobs import MODES, RenderKnobs
+from crosscheck.renderers.cpu import (
+    _enum,
+    make_camera,
+    render_options,
+    render_scene,
+    render_scene_3d,
+    scene_texture,
+    set_program,
+)
+from scenes.model import Scene
+
+if TYPE_CHECKING:
+    from scenes.geometry import SceneGeometry
+
+GL_EXACT = MODES["gl-exact"]
+"""The zoo draws as llvmpipe does: its correct candidate is the project's renderer in gl-exact mode."""
+
+Pixels = npt.NDArray[np.uint8]
+
+
+def correct_image(scene: Scene) -> Pixels:
+    """The correct candidate's image: the CPU renderer in gl-exact mode."""
+    return np.array(render_scene(scene, GL_EXACT).color, np.uint8)
+
+
+def correct_frame(scene: Scene) -> Frame:
+    return render_scene(scene, GL_EXACT)
+
+
+def outlines(scene: Scene) -> npt.NDArray[np.float64]:
+    """The clipped outline of every 3D primitive in pixels [P, 9, 2] (NaN where nothing was drawn)."""
+    return render_scene_3d(scene, GL_EXACT).outlines
+
+
+def _image(scene: Scene, knobs: RenderKnobs) -> ImageDrawableZBuffer:
+    image = ImageDrawableZBuffer(scene.width, scene.height)
+    image.fill(scene.background)
+    image.set_single_precision(knobs.scalar == "float")
+    set_program(image, scene)
+    image.set_texture(
+        scene_texture(scene),
+        TextureArithmetic.LLVMPIPE if knobs.raster == "halfspace" else TextureArithmetic.EXACT,
+    )
+    image.set_depth_model(_enum("depth", knobs.depth), _enum("depth_format", knobs.depth_format), scene.camera.far)
+    return image
+
+
+@dataclass
+class Drawer:
+    """Draws a 3D scene's geometry (possibly changed by a candidate) with the CPU renderer, as render_scene_3d
+    does; `lit=False` draws the geometry's colours as they are (a candidate that shaded them itself)."""
+
+    scene: Scene
+    geometry: SceneGeometry
+    knobs: RenderKnobs = GL_EXACT
+    lit: bool = True
+
+    def engine(self) -> RenderEngine:
+        return RenderEngine(make_camera(self.scene.camera), render_options(self.scene, self.knobs))
+
+    def new_image(self) -> ImageDrawableZBuffer:
+        return _image(self.scene, self.knobs)
+
+    def draw_faces(self, image: ImageDrawableZBuffer, faces: npt.NDArray[np.int32]) -> None:
+        g = self.geometry
+        lighting = self.scene.lighting
+        engine = self.engine()
+        faces = np.ascontiguousarray(faces, np.int32).reshape(-1, 3)
+        if lighting is None or not self.lit:
+            engine.render_triangles(image, g.positions, g.colors, faces, uvs=g.uvs)
+        else:
+            engine.render_triangles(
+                image,
+                g.positions,
+                g.colors,
+                faces,
+                normals=g.normals,
+                shading=ShadingParameters(lighting.ambient, lighting.diffuse, lighting.specular, lighting.exponent),
+                light=LightParameters(lighting.light_position, lighting.light_color),
+                uvs=g.uvs,
+            )
+
+    def draw_lines(self, image: ImageDrawableZBuffer, which: slice | None = None) -> None:
+        g = self.geometry
+        positions, colors = g.line_positions, g.line_colors
+        if which is not None:
+            positions, colors = positions[which], colors[which]
+        self.engine().render_lines(image, np.ascontiguousarray(positions), np.ascontiguousarray(colors))
+
+    def image(self) -> Pixels:
+        image = self.new_image()
+        self.draw_faces(image, self.geometry.faces)
+        self.draw_lines(image)
+        return np.array(image.pixels, np.uint8)
+
+
+def geometry_of(scene: Scene) -> SceneGeometry:
+    """A private copy of the scene's geometry (scene_geometry caches per process: never change its arrays)."""
+    from scenes.geometry import scene_geometry  # trimesh: imported only for 3D scenes
+
+    g = scene_geometry(scene)
+    return dataclasses.replace(
+        g,
+        positions=g.positions.copy(),
+        normals=g.normals.copy(),
+        colors=g.colors.copy(),
+        faces=g.faces.copy(),
+        line_positions=g.line_positions.copy(),
+        line_colors=g.line_colors.copy(),
+        uvs=None if g.uvs is None else g.uvs.copy(),
+    )
+
+
+@dataclass(frozen=True)
+class Fragments:
+    """What one primitive draws alone: where (a mask inside the window rows, cols), its colours and depths."""
+
+    primitive: int
+    rows: slice
+    cols: slice
+    mask: npt.NDArray[np.bool_]
+    color: Pixels
+    depth: npt.NDArray[np.float32]
+
+
+def primitive_fragments(drawer: Drawer) -> Iterator[Fragments]:
+    """Every primitive of the scene (faces in order, then lines) drawn alone through the CPU renderer: its
+    fragments as it would write them into an empty buffer. One image is reused, cleared only where the primitive
+    drew (its outline's bounding box, as the full render reports it)."""
+    scene = drawer.scene
+    image = drawer.new_image()
+    depth, ids, pixels = image.depth, image.primitive_ids, image.pixels
+    background = np.array(scene.background, np.uint8)
+    full = (slice(0, scene.height), slice(0, scene.width))
+    g = drawer.geometry
+    count = len(g.faces) + len(g.line_positions)
+    for k in range(count):
+        if k < len(g.faces):
+            drawer.draw_faces(image, g.faces[k : k + 1])
+        else:
+            drawer.draw_lines(image, slice(k - len(g.faces), k - len(g.faces) + 1))
+        drawn = ids[full] != -1
+        if drawn.any():
+            rows_any, cols_any = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
+            rows = slice(int(rows_any[0]), int(rows_any[-1]) + 1)
+            cols = slice(int(cols_any[0]), int(cols_any[-1]) + 1)
+            mask = drawn[rows, cols]
+            yield Fragments(k, rows, cols, mask, pixels[rows, cols].copy(), depth[rows, cols].copy())
+            pixels[rows, cols] = background
+            depth[rows, cols] = np.inf
+            ids[rows, cols] = -1
