@@ -9,7 +9,7 @@ Candidates are students' programs, so nothing about them is trusted:
 - stdin is /dev/null; stdout and stderr are drained while it runs, each kept up to a cap (its head and its
   tail), decoded with errors="replace" and stripped of control characters, so they are safe in XML and HTML;
 - `{out}` is read only if it is a regular file under a size cap, and its header is checked against the scene's
-  size before any pixel is decoded (see `crosscheck.image_guard`).
+  size before any pixel is decoded (see `scenes.image_files`).
 
 `run_candidate_contained` returns a `CandidateRun` or raises a `CandidateError`; both carry the captured output,
 the exact argv and a shell-quoted command line that reruns the candidate alone. `run_candidate` is the old
@@ -37,7 +37,7 @@ import numpy as np
 import numpy.typing as npt
 
 from crosscheck.frame import Frame
-from crosscheck.image_guard import MAX_IMAGE_BYTES, WRONG_SIZE_PIXEL_BUDGET, ImageRefused, read_written_image
+from scenes.image_files import MAX_IMAGE_BYTES, WRONG_SIZE_PIXEL_BUDGET, ImageRefused, read_written_image
 from scenes.model import Scene
 
 PLACEHOLDERS = ("{scene}", "{out}", "{scene_json}")

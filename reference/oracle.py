@@ -11,15 +11,16 @@ against GL by the lines and triangles stages) and computes every colour here, in
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 
 import numpy as np
 import numpy.typing as npt
 
-from cpu_renderer._core import bresenham, triangle_scanline
 from crosscheck.frame import Frame
 from crosscheck.knobs import DEFAULT_KNOBS, RenderKnobs
 from crosscheck.renderers import Support
 from reference.context import GLInfo, cpu_name
+from reports.geometry_oracle import bresenham_pixels
 from scenes.model import Scene
 
 
@@ -28,6 +29,35 @@ def _step(
 ) -> npt.NDArray[np.int64]:
     """The lab's step per pixel: c1 where alpha > 1/2 (NaN never is), else c0."""
     return np.where((alpha > 0.5)[..., None], c1, c0)
+
+
+def _alphas(pixels: npt.NDArray[np.integer], start: Sequence[int], end: Sequence[int]) -> npt.NDArray[np.float64]:
+    """The lab's alpha of each pixel on a segment: ||u - start|| / ||end - start||, at most 1 (0 for a point)."""
+    length = float(np.hypot(end[0] - start[0], end[1] - start[1]))
+    if length == 0.0:
+        return np.zeros(len(pixels))
+    distance = np.hypot(pixels[:, 0] - start[0], pixels[:, 1] - start[1]) / length
+    return np.asarray(np.minimum(1.0, distance), np.float64)
+
+
+def _lab_columns(vertices: list[tuple[int, int]], first: int, last: int) -> dict[int, list[tuple[int, float, int]]]:
+    """The lab's scanline buffer (question 3) for columns first..last: per column its (y, alpha, edge) at y_min
+    and at y_max over the pixels of the three Bresenham edges (edge k from vertex k to k + 1), the first edge
+    keeping a tie."""
+    columns: dict[int, list[tuple[int, float, int]]] = {}
+    for edge in range(3):
+        start, end = vertices[edge], vertices[(edge + 1) % 3]
+        pixels = bresenham_pixels(start, end)
+        alphas = _alphas(pixels, start, end)
+        for (x, y), alpha in zip(pixels.tolist(), alphas.tolist(), strict=True):
+            if not first <= x <= last:
+                continue
+            column = columns.setdefault(x, [(y, alpha, edge), (y, alpha, edge)])
+            if y < column[0][0]:
+                column[0] = (y, alpha, edge)
+            if y > column[1][0]:
+                column[1] = (y, alpha, edge)
+    return columns
 
 
 class OracleRenderer:
@@ -62,17 +92,13 @@ class OracleRenderer:
             xs = [u0[0], u1[0], u2[0]]
             first, last = max(0, min(xs)), min(width - 1, max(xs))
             if first <= last:
-                columns = triangle_scanline(u0, u1, u2, first, last)
-                for k, (low, high) in enumerate(columns):
-                    if low.line_index < 0:
-                        continue
-                    x = first + k
+                columns = _lab_columns([u0, u1, u2], first, last)
+                for x, (low, high) in sorted(columns.items()):
                     # The column's ends: the step along their edges.
                     ends = []
-                    for end in (low, high):
-                        edge = end.line_index
-                        ends.append(_step(colors[edge], colors[(edge + 1) % 3], np.array(end.alpha)))
-                    y0, y1 = low.u[1], high.u[1]
+                    for _, alpha, edge in (low, high):
+                        ends.append(_step(colors[edge], colors[(edge + 1) % 3], np.array(alpha, np.float64)))
+                    y0, y1 = low[0], high[0]
                     ys = np.arange(max(0, y0), min(height - 1, y1) + 1)
                     if len(ys) == 0:
                         continue
@@ -81,13 +107,10 @@ class OracleRenderer:
                     ids[ys, x] = next_id
             next_id += 1
         for line in scene.lines:
-            pixels = bresenham(line.start, line.end, (0, 0, width - 1, height - 1))
-            if pixels:
-                us = np.array([p.u for p in pixels], np.int64)
-                alpha = np.array([p.alpha for p in pixels], np.float64)
-                alpha = np.clip(np.nan_to_num(alpha, nan=0.0), 0.0, 1.0)
+            us = bresenham_pixels(line.start, line.end, size=(width, height)).astype(np.int64)
+            if len(us):
                 c0, c1 = (np.array(c, np.int64) for c in line.colors)
-                color[us[:, 1], us[:, 0]] = _step(c0, c1, alpha)
+                color[us[:, 1], us[:, 0]] = _step(c0, c1, _alphas(us, line.start, line.end))
                 ids[us[:, 1], us[:, 0]] = next_id
             next_id += 1
         return Frame(

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -40,15 +41,11 @@ class Primitives:
 
     @staticmethod
     def from_scene(scene: Scene, knobs: RenderKnobs | None = None) -> Primitives:
+        """The scene's own outlines, from the geometry oracle (never from the renderer being judged): in the
+        lab's frame, with the lab's snapped vertices under the lab's raster and the exact ones otherwise."""
         if scene.is_3d:
-            from crosscheck.knobs import DEFAULT_KNOBS
-            from crosscheck.renderers.cpu import render_scene_3d
-
-            # The CPU renderer's own projection and clipping give each primitive's outline in pixels.
-            outlines = render_scene_3d(scene, knobs or DEFAULT_KNOBS).outlines
-            from scenes.geometry import scene_geometry
-
-            return Primitives.from_outlines(outlines, scene_geometry(scene).triangle_count)
+            exact = knobs is not None and knobs.raster != "lab"
+            return Primitives.from_outlines(*scene_outlines(scene, "none" if exact else "lab"))
         tri_xy, _ = scene.triangle_arrays()
         line_xy, _ = scene.line_arrays()
         tri = tri_xy.astype(np.float64)
@@ -59,9 +56,12 @@ class Primitives:
 
     @staticmethod
     def from_outlines(outlines: npt.NDArray[np.float64], triangle_count: int) -> Primitives:
-        """Closed outlines [P, K, 2] (NaN where nothing was drawn, kept far away); the first triangle_count are
-        triangles, the rest segments (whose outline is the segment there and back)."""
-        starts = np.where(np.isfinite(outlines), outlines, 1e12)
+        """Closed outlines [P, K, 2] (NaN-padded: a polygon of fewer corners repeats its first; a primitive with no
+        corner at all is kept far away); the first triangle_count are triangles, the rest segments (whose outline
+        is the segment there and back)."""
+        finite: npt.NDArray[np.bool_] = np.asarray(np.isfinite(outlines).all(axis=2), bool)
+        first = np.where(finite[:, :1, None], outlines[:, :1], 1e12)
+        starts = np.where(finite[..., None], outlines, first)
         ends = np.roll(starts, -1, axis=1)
         is_line = np.arange(len(outlines)) >= triangle_count
         return Primitives(starts, ends, is_line)
@@ -104,6 +104,83 @@ class Primitives:
             gap = np.abs(points[unknown][:, None, :] - ends[None, :, :]).max(axis=2).min(axis=1)
             result[unknown] = gap <= 1
         return np.asarray(result)
+
+
+def scene_outlines(scene: Scene, snap: Literal["lab", "none"]) -> tuple[npt.NDArray[np.float64], int]:
+    """The outline of every primitive of a 3D scene in the lab's frame, from the harness's own geometry: the
+    oracle's projected triangles and lines, and for a triangle the near or far plane cuts, its part between them
+    (clipped in the camera's frame, as GL clips, and projected without snapping). Returns [P, K, 2] NaN-padded
+    outlines and the number of triangles."""
+    from reports.geometry_oracle import GeometryOracle, to_view, window_positions
+    from scenes.geometry import scene_geometry
+
+    oracle = GeometryOracle.from_scene(scene, snap)
+    outlines = oracle.outlines
+    spec = scene.camera
+    geometry = scene_geometry(scene)
+    view = to_view(geometry.positions, spec)
+    z = view[:, 2]
+    faces = geometry.faces
+    cut = ((z[faces] < spec.near) | (z[faces] > spec.far)).any(axis=1) if len(faces) else np.zeros(0, bool)
+    if not cut.any():
+        return outlines, oracle.triangle_count
+    polygons: dict[int, npt.NDArray[np.float64]] = {}
+    for index in np.flatnonzero(cut).tolist():
+        face = faces[index]
+        polygon = _clip_depth(view[face], spec.near, spec.far)
+        exact = window_positions(polygon, spec, scene.width, scene.height) - 0.5
+        if snap == "lab" and len(exact):
+            # Where a clipping-made corner lies in the lab's snapped world is not the lab's to say: GL clips
+            # between the corners already snapped to their pixel centres. The outline is both, the exact polygon
+            # and that one, joined at their first corners.
+            snapped = _clip_depth(_snap_in_view(view[face], scene), spec.near, spec.far)
+            if len(snapped):
+                moved = window_positions(snapped, spec, scene.width, scene.height) - 0.5
+                exact = np.concatenate([exact, exact[:1], moved, moved[:1]])
+        polygons[index] = exact
+    corners = max(3, *(len(p) for p in polygons.values()))
+    padded = np.full((len(outlines), corners, 2), np.nan)
+    padded[:, :3] = outlines
+    for i, polygon in polygons.items():
+        padded[i] = np.nan
+        padded[i, : len(polygon)] = polygon
+    return padded, oracle.triangle_count
+
+
+def _snap_in_view(corners: npt.NDArray[np.float64], scene: Scene) -> npt.NDArray[np.float64]:
+    """Corners [3, 3] in the camera's frame, those in front of the eye moved (at their depth) to the centre of the
+    lab's pixel they project into, as the lab-mode reference snaps them before GL clips."""
+    from reports.geometry_oracle import focal_pixels, window_positions
+
+    spec = scene.camera
+    window = window_positions(corners, spec, scene.width, scene.height)
+    centre = np.array([0.5 * scene.width + 0.5, 0.5 * scene.height + 0.5])
+    f = focal_pixels(spec, scene.height)
+    out = corners.copy()
+    for k in range(len(corners)):
+        if np.isfinite(window[k]).all():
+            scale = 1.0 if spec.projection == "orthographic" else corners[k, 2]
+            out[k, :2] = (np.floor(window[k]) + 0.5 - centre) * scale / f
+    return out
+
+
+def _clip_depth(polygon: npt.NDArray[np.float64], near: float, far: float) -> npt.NDArray[np.float64]:
+    """A convex polygon [N, 3] in the camera's frame clipped to near <= z <= far (Sutherland-Hodgman)."""
+    points = [np.asarray(p, np.float64) for p in polygon]
+    for plane, sign in ((near, 1.0), (far, -1.0)):  # kept: sign * (z - plane) >= 0
+        clipped: list[npt.NDArray[np.float64]] = []
+        for k, current in enumerate(points):
+            previous = points[k - 1]
+            inside, was_inside = sign * (current[2] - plane) >= 0, sign * (previous[2] - plane) >= 0
+            if inside != was_inside:
+                t = (plane - previous[2]) / (current[2] - previous[2])
+                clipped.append(previous + t * (current - previous))
+            if inside:
+                clipped.append(current)
+        points = clipped
+        if not points:
+            break
+    return np.asarray(points, np.float64).reshape(-1, 3)
 
 
 def primitive_ids(frame: Frame, background: tuple[int, int, int]) -> npt.NDArray[np.int32]:

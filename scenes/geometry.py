@@ -11,7 +11,7 @@ import functools
 import io
 import math
 import re
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -251,8 +251,50 @@ def auto_scale(vertices: npt.NDArray[np.float64], size: float) -> npt.NDArray[np
     return np.asarray((vertices - centre) * scale, np.float64)
 
 
-def _mesh_arrays(
+# How a mesh instance becomes vertices (auto-scaled when the instance asks), faces and vertex normals, before the
+# scene's placement: the lab's load_off, auto_scale and compute_normal. The harness's own (`harness_mesh`) feeds
+# the references and the oracle; the CPU renderer's adapter passes the renderer's own `Mesh`, so that a bug in
+# the renderer's mesh stage shows as a difference instead of being shared by both sides.
+MeshResolver = Callable[[MeshInstance], tuple[npt.NDArray[np.float64], npt.NDArray[np.int32], npt.NDArray[np.float64]]]
+
+
+def procedural_mesh(instance: MeshInstance) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]:
+    """The vertices and faces of a procedural mesh instance (sphere, torus or cube), unscaled."""
+    if instance.procedural == "sphere":
+        vertices, faces, _ = meshes.sphere(instance.segments)
+    elif instance.procedural == "torus":
+        vertices, faces, _ = meshes.torus(instance.segments, instance.radii)
+    else:
+        vertices, faces, _ = meshes.cube()
+    return np.asarray(vertices, np.float64), np.asarray(faces, np.int32)
+
+
+def harness_mesh(
     instance: MeshInstance,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32], npt.NDArray[np.float64]]:
+    """The harness's own reading of a mesh instance: read_off (or the procedural mesh), auto_scale, normals."""
+    if instance.path is not None:
+        vertices, faces = read_off(instance.path)
+    else:
+        vertices, faces = procedural_mesh(instance)
+    if instance.auto_scale is not None:
+        vertices = auto_scale(vertices, instance.auto_scale)
+    return vertices, faces, vertex_normals(vertices, faces)
+
+
+def _patches(instance: MeshInstance, face_count: int) -> npt.NDArray[np.int32]:
+    """The patch of each face: a file's faces are each their own; a procedural mesh says."""
+    if instance.path is not None:
+        return np.arange(face_count, dtype=np.int32)
+    if instance.procedural == "sphere":
+        return np.asarray(meshes.sphere(instance.segments)[2], np.int32)
+    if instance.procedural == "torus":
+        return np.asarray(meshes.torus(instance.segments, instance.radii)[2], np.int32)
+    return np.asarray(meshes.cube()[2], np.int32)
+
+
+def _mesh_arrays(
+    instance: MeshInstance, resolve: MeshResolver
 ) -> tuple[
     npt.NDArray[np.float64],
     npt.NDArray[np.float64],
@@ -262,20 +304,7 @@ def _mesh_arrays(
 ]:
     """Vertices, normals, colours and faces of one placed mesh (the lab's load_off, compute_normal,
     fill_color and auto_scale, then the scene's rotation and translation)."""
-    if instance.path is not None:
-        vertices, faces = read_off(instance.path)
-        patches = np.arange(len(faces), dtype=np.int32)
-    else:
-        if instance.procedural == "sphere":
-            vertices, faces, patches = meshes.sphere(instance.segments)
-        elif instance.procedural == "torus":
-            vertices, faces, patches = meshes.torus(instance.segments, instance.radii)
-        else:
-            vertices, faces, patches = meshes.cube()
-        vertices, faces = np.asarray(vertices, np.float64), np.asarray(faces, np.int32)
-    if instance.auto_scale is not None:
-        vertices = auto_scale(vertices, instance.auto_scale)
-    normals = vertex_normals(vertices, faces)
+    vertices, faces, normals = resolve(instance)
     uvs = None if instance.uv is None else mesh_uvs(vertices, instance.uv)
     r = rotation(instance.rotate)
     positions: npt.NDArray[np.float64] = np.asarray(vertices @ r.T + np.array(instance.translate), np.float64)
@@ -283,17 +312,19 @@ def _mesh_arrays(
     colors: npt.NDArray[np.uint8] = np.tile(np.array(instance.color, np.uint8), (len(positions), 1))
     if instance.patches:
         # One colour per patch: every face gets its own three vertices (normals kept from the shared ones).
+        patches = _patches(instance, len(faces))
         corners = faces.reshape(-1)
         positions, normals = positions[corners], normals[corners]
         uvs = None if uvs is None else uvs[corners]
-        colors = np.repeat(meshes.patch_colors(patches), 3, axis=0)
+        colors = np.repeat(meshes.patch_colors(patches[: len(faces)]), 3, axis=0)
         faces = np.arange(len(corners), dtype=np.int32).reshape(-1, 3)
     return positions, normals, colors, faces, uvs
 
 
 @functools.lru_cache(maxsize=8)
-def scene_geometry(scene: Scene) -> SceneGeometry:
-    """Resolve a 3D scene once per process (renderers on both sides call this with the same scene)."""
+def scene_geometry(scene: Scene, resolve_mesh: MeshResolver = harness_mesh) -> SceneGeometry:
+    """Resolve a 3D scene once per process and resolver (the references and the oracle share the harness's;
+    the CPU renderer's adapter passes its own, see MeshResolver)."""
     positions: list[npt.NDArray[np.float64]] = []
     normals: list[npt.NDArray[np.float64]] = []
     colors: list[npt.NDArray[np.uint8]] = []
@@ -318,7 +349,7 @@ def scene_geometry(scene: Scene) -> SceneGeometry:
         )
         count = 3 * len(v)
     for instance in scene.meshes:
-        p, n, c, f, uv = _mesh_arrays(instance)
+        p, n, c, f, uv = _mesh_arrays(instance, resolve_mesh)
         uvs.append(uv if uv is not None else np.zeros((len(p), 2)))
         positions.append(p)
         normals.append(n)

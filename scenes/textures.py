@@ -1,5 +1,5 @@
-"""The pixels of a scene's texture: an image file (PNG through Pillow, PPM through the C++ reader) or one of
-scikit-image's bundled images by name. Both renderers sample these very bytes."""
+"""The pixels of a scene's texture: a PNG or PPM file (its header checked against a pixel budget before decoding,
+scenes.image_files) or one of scikit-image's bundled images by name. Both renderers sample these very bytes."""
 
 from __future__ import annotations
 
@@ -25,12 +25,12 @@ def texture_pixels(spec: TextureSpec) -> npt.NDArray[np.uint8]:
         pixels = np.asarray(getattr(skimage.data, spec.skimage)())
         where = f"skimage:{spec.skimage}"
     else:
-        from cpu_renderer.io import load_image
+        from scenes.image_files import read_image_file
 
         assert spec.path is not None
         where = str(spec.path)
         try:
-            pixels = load_image(spec.path)
+            pixels = read_image_file(spec.path)
         except FileNotFoundError as error:
             raise TextureError(f"{where}: no such texture file") from error
         except (ValueError, OSError) as error:

@@ -35,7 +35,7 @@ from crosscheck.candidate import (
     substitute,
 )
 from crosscheck.frame import Frame
-from crosscheck.image_guard import ImageRefused, parse_header, read_written_image
+from scenes.image_files import ImageRefused, parse_header, read_written_image
 from scenes.loader import load_scene
 from scenes.model import Scene
 

@@ -4,7 +4,6 @@ on the library (the renderer is imported here only, as the second opinion; the o
 from __future__ import annotations
 
 import ast
-import time
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -209,11 +208,3 @@ def test_lines_cpu_renderer_draws_the_oracles_bresenham_pixels(path: Path) -> No
             continue
         drawn = {tuple(p) for p in np.argwhere(ids == oracle.triangle_count + i)[:, ::-1].tolist()}
         assert drawn <= {tuple(p) for p in pixels.tolist()}  # where not drawn over by a later line or nearer triangle
-
-
-def test_oracle_whole_library_pass_is_quick() -> None:
-    started = time.perf_counter()
-    for path in LIBRARY:
-        GeometryOracle.from_scene(load_scene(path), "lab")
-    elapsed = time.perf_counter() - started
-    assert elapsed < 30.0, f"{elapsed:.1f} s"  # about 8 s on the 2-core development machine

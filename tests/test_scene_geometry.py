@@ -15,8 +15,18 @@ import numpy.typing as npt
 import pytest
 
 from cpu_renderer._core import Mesh
+from crosscheck.renderers.cpu import cpu_mesh
 from scenes import meshes
-from scenes.geometry import OffError, SceneGeometry, _mesh_arrays, _trimesh_off, read_off, rotation, scene_geometry
+from scenes.geometry import (
+    OffError,
+    SceneGeometry,
+    _mesh_arrays,
+    _trimesh_off,
+    harness_mesh,
+    read_off,
+    rotation,
+    scene_geometry,
+)
 from scenes.loader import library_paths, load_scene
 from scenes.model import MeshInstance
 
@@ -76,8 +86,12 @@ def test_mesh_geometry_module_does_not_import_the_renderer() -> None:
 def test_mesh_scene_geometry_equals_the_renderers_mesh(path: Path) -> None:
     scene = load_scene(path)
     for instance in scene.meshes:
-        ours = _mesh_arrays(instance)
+        ours = _mesh_arrays(instance, harness_mesh)
         theirs = _cpp_mesh_arrays(instance)
+        # The CPU renderer's adapter resolves the same instance with the renderer's own Mesh.
+        adapter = _mesh_arrays(instance, cpu_mesh)
+        for mine, cpp in zip(adapter[:4], theirs, strict=True):
+            assert np.array_equal(mine, cpp)
         assert _relative_error(ours[0], theirs[0]) <= RELATIVE  # positions
         assert _relative_error(ours[1], theirs[1]) <= RELATIVE  # normals (unit, or zero)
         assert np.array_equal(ours[2], theirs[2])  # colours

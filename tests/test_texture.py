@@ -196,6 +196,15 @@ def _png(tmp_path: Path, name: str, data: bytes) -> str:
     return f'[texture]\nimage = "{name}"'
 
 
+def _png_header(width: int, height: int) -> bytes:
+    import struct
+    import zlib
+
+    ihdr = struct.pack(">IIBBBBB", width, height, 8, 2, 0, 0, 0)
+    chunk = struct.pack(">I", 13) + b"IHDR" + ihdr + struct.pack(">I", zlib.crc32(b"IHDR" + ihdr))
+    return b"\x89PNG\r\n\x1a\n" + chunk
+
+
 def test_texture_scene_errors_name_the_file_and_key(tmp_path: Path) -> None:
     from PIL import Image
 
@@ -204,8 +213,14 @@ def test_texture_scene_errors_name_the_file_and_key(tmp_path: Path) -> None:
     cases = [
         (_png(tmp_path, "cut.png", whole[: len(whole) // 2]), r"texture.image: .*cut.png: not a readable image"),
         (_png(tmp_path, "magic.png", b"GIF89a" + whole[6:]), r"texture.image: .*magic.png: not a readable image"),
-        (_png(tmp_path, "zero.ppm", b"P3\n0 0\n255\n"), r"texture.image: .*zero.ppm:2: width 0 is outside 1..16384"),
-        (_png(tmp_path, "short.ppm", b"P6\n2 2\n255\nabc"), r"texture.image: .*short.ppm"),
+        (
+            _png(tmp_path, "zero.ppm", b"P3\n0 0\n255\n"),
+            r"zero.ppm: not a readable image: a P3 PPM declaring 0x0",
+        ),
+        (_png(tmp_path, "short.ppm", b"P6\n2 2\n255\nabc"), r"texture.image: .*short.ppm: not a readable image"),
+        # Declared sizes past the budget are refused from the header, before anything is decoded.
+        (_png(tmp_path, "huge.ppm", b"P6\n16384 16384\n255\n"), r"huge.ppm: declares 16384x16384 pixels, over the"),
+        (_png(tmp_path, "bomb.png", _png_header(100_000, 100_000)), r"bomb.png: declares 100000x100000 pixels"),
         ('[texture]\nimage = "nowhere.png"', r"texture.image: no such texture file: .*nowhere.png"),
         ('[texture]\nimage = "t.toml"', r"texture.image: expected a PNG or PPM file, got t.toml"),
         ('[texture]\nimage = "skimage:moon_landing"', r"texture.image: unknown scikit-image image 'moon_landing'"),

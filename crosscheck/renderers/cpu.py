@@ -16,6 +16,7 @@ from cpu_renderer._core import (
     ImageDrawable,
     ImageDrawableZBuffer,
     LightParameters,
+    Mesh,
     Projection,
     RenderEngine,
     RenderOptions,
@@ -29,7 +30,8 @@ from cpu_renderer._core import (
 from crosscheck.frame import Frame
 from crosscheck.knobs import DEFAULT_KNOBS, RenderKnobs, cpp_value
 from crosscheck.renderers import Support
-from scenes.model import CameraSpec, Scene
+from scenes.geometry import procedural_mesh, scene_geometry
+from scenes.model import CameraSpec, MeshInstance, Scene
 
 
 def _enum(knob: str, value: Any) -> Any:
@@ -141,12 +143,32 @@ class Drawing3D:
     outlines: npt.NDArray[np.float64]
 
 
+def cpu_mesh(
+    instance: MeshInstance,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32], npt.NDArray[np.float64]]:
+    """The renderer's own mesh stage (the lab's Mesh: load_off, auto_scale, compute_normal) on a mesh instance:
+    what the CPU side draws, so that its bugs are not shared with the references (they read meshes with the
+    harness's own code)."""
+    mesh = Mesh()
+    if instance.path is not None:
+        mesh.load_off(str(instance.path))
+    else:
+        vertices, faces = procedural_mesh(instance)
+        mesh = Mesh.from_arrays(np.ascontiguousarray(vertices), np.ascontiguousarray(faces))
+    if instance.auto_scale is not None:
+        mesh.auto_scale(instance.auto_scale)
+    mesh.compute_normal()
+    return (
+        np.asarray(mesh.vertices, np.float64),
+        np.asarray(mesh.faces, np.int32),
+        np.asarray(mesh.normals, np.float64),
+    )
+
+
 def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined") -> Drawing3D:
     """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer."""
-    from scenes.geometry import scene_geometry
-
     started = time.perf_counter()
-    geometry = scene_geometry(scene)
+    geometry = scene_geometry(scene, cpu_mesh)
     resolved = time.perf_counter()
     image = ImageDrawableZBuffer(scene.width, scene.height)
     image.fill(scene.background)

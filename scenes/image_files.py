@@ -341,3 +341,39 @@ def _file_type(mode: int) -> str:
     if stat.S_ISSOCK(mode):
         return "a socket"
     return "a special file"
+
+
+MAX_TEXTURE_PIXELS = 4096 * 4096
+"""The largest texture a scene may load (64 MiB of RGB): a header declaring more is refused before decoding."""
+
+
+def read_image_file(path: Path, *, max_pixels: int = MAX_TEXTURE_PIXELS) -> npt.NDArray[np.uint8]:
+    """A PNG or PPM file's uint8 [H, W, 3] pixels, its header checked before decoding: `ValueError` naming the file
+    when it is not a regular readable file, too large on disk, malformed, or declares more than `max_pixels`."""
+    max_bytes = max(MAX_IMAGE_BYTES, 6 * max_pixels + 4096)  # a 16-bit P6 at the budget
+    try:
+        info = os.stat(path)  # a scene's own file: a link to it is fine, a FIFO or a folder is not
+    except FileNotFoundError:
+        raise
+    except OSError as error:
+        raise ValueError(f"{path}: {error.strerror}") from None
+    if not stat.S_ISREG(info.st_mode):
+        raise ValueError(f"{path}: {_file_type(info.st_mode)}, not an image file")
+    if info.st_size > max_bytes:
+        raise ValueError(f"{path}: {info.st_size} bytes, more than the {max_bytes} a texture file may take")
+    with open(path, "rb") as file:
+        data = file.read(max_bytes + 1)
+    try:
+        header = parse_header(data)
+    except ValueError as error:
+        raise ValueError(f"{path}: not a readable image: {error}") from None
+    if header.width * header.height > max_pixels:
+        raise ValueError(
+            f"{path}: declares {header.width}x{header.height} pixels, over the {max_pixels}-pixel texture budget"
+        )
+    try:
+        return decode(data, header)
+    except ValueError as error:
+        # Pillow names the in-memory file it was handed: no use to the reader.
+        message = re.sub(r" <_io\.BytesIO object at 0x[0-9a-f]+>", "", str(error))
+        raise ValueError(f"{path}: not a readable image: {message}") from None
