@@ -8,9 +8,12 @@ import os
 import platform as platform_module
 from collections import deque
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import moderngl
+
+if TYPE_CHECKING:
+    from reference.profile import DriverProfile
 
 PLATFORMS = ("egl", "osmesa")
 
@@ -27,7 +30,8 @@ class GLUnavailableError(RuntimeError):
 
 @dataclass(frozen=True)
 class GLInfo:
-    """What every result records about the OpenGL implementation it was compared against."""
+    """What every result records about the OpenGL implementation it was compared against; `profile` where it
+    was measured (the moderngl reference's own context: reference.profile)."""
 
     platform: str
     vendor: str
@@ -35,9 +39,10 @@ class GLInfo:
     version: str
     lp_variables: dict[str, str]
     cpu: str
+    profile: DriverProfile | None = None
 
     def as_dict(self) -> dict[str, Any]:
-        return {
+        info: dict[str, Any] = {
             "platform": self.platform,
             "vendor": self.vendor,
             "renderer": self.renderer,
@@ -45,6 +50,9 @@ class GLInfo:
             "lp_variables": dict(self.lp_variables),
             "cpu": self.cpu,
         }
+        if self.profile is not None:
+            info["profile"] = self.profile.as_dict()
+        return info
 
 
 def cpu_name() -> str:
@@ -164,7 +172,7 @@ def _context_from_loader(loader: _OSMesaLoader) -> moderngl.Context:
     return ctx  # type: ignore[no-any-return]
 
 
-def gl_info(ctx: moderngl.Context, platform: str) -> GLInfo:
+def gl_info(ctx: moderngl.Context, platform: str, profile: DriverProfile | None = None) -> GLInfo:
     info = ctx.info
     return GLInfo(
         platform=platform,
@@ -173,4 +181,5 @@ def gl_info(ctx: moderngl.Context, platform: str) -> GLInfo:
         version=str(info["GL_VERSION"]),
         lp_variables=mesa_variables(),
         cpu=cpu_name(),
+        profile=profile,
     )

@@ -7,6 +7,12 @@ What GL does here as the lab does, on purpose:
 - colours: `noperspective` varyings, the lab's interpolation in screen space;
 - depth: the lab's view z interpolated in screen space (`noperspective`), written as gl_FragDepth scaled to
   [0, 1] by near and far, and tested with GL_LESS; the view z itself is read back from a float32 attachment.
+
+Two paths, chosen per context by its GLSL version (reference.profile): GLSL 4.10 transforms and snaps the
+vertices in double in the vertex shader (llvmpipe, zink, GPU drivers); GLSL 3.30 has no doubles (softpipe), so
+the reference transforms and snaps them in numpy float64 itself and uploads float32 clip coordinates and view
+positions. Both give GL the same float32 gl_Position. The 3.30 path also passes the primitive id from the
+geometry shader as a flat varying rather than through gl_PrimitiveID (softpipe's fragment stage loses it).
 """
 
 from __future__ import annotations
@@ -14,6 +20,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import moderngl
 import numpy as np
@@ -107,12 +114,53 @@ void main() {
 }
 """
 
+# GLSL 3.30 (no doubles): the reference computed the transform, the lab's snapping and the normals' rotation in
+# float64 (transform_vertices); the shader gets float32 gl_Position, view position and view-space normal, as the
+# 4.10 shader rounds its double results.
+VERTEX_3D_330 = """
+#version 330 core
+uniform bool orthographic;
+uniform bool lit;
+uniform vec4 shading;        // ka, kd, ks, ns
+uniform vec3 light_position; // in the lab's frame
+uniform vec3 light_color;    // 0..255
+uniform bool per_fragment;   // the lighting is evaluated in the fragment shader
+in vec4 in_clip;             // the final position: the lab's snapped vertex, or the CPU renderer's own
+in vec3 in_view;             // the position in the lab's camera frame
+in vec3 in_normal;           // the normal rotated into the lab's camera frame
+in vec3 in_color;            // 0..255
+in vec2 in_uv;
+out vec3 vs_color;
+out vec2 vs_uv;
+out float vs_rim;
+out float vs_view_z;
+out vec3 vs_normal;
+out vec3 vs_position;
+
+#pragma lab_shading
+
+void main() {
+    vec3 p = in_view;
+    vec3 color = in_color;
+    vec3 normal = safe_normalize(in_normal);
+    if (lit && !per_fragment) color = gouraud(p, normal, in_color);
+    vec3 to_camera = orthographic ? vec3(0.0, 0.0, -1.0) : safe_normalize(-p);
+    vs_rim = lit ? 1.0 - dot(normal, to_camera) : 0.0;
+    vs_uv = in_uv;
+    vs_normal = normal;
+    vs_position = p;
+    gl_Position = in_clip;
+    vs_color = color / 255.0;
+    vs_view_z = p.z;
+}
+"""
+
 # A primitive with a vertex behind the eye (w <= 0) has no window-space image, and GL leaves its noperspective
 # varyings undefined there (Mesa's clipper gives NaN or far-off values, which would fail the depth test). Such a
 # primitive takes its smooth (perspective-correct) varyings instead: the values the lab's clipping gives at its
 # new vertices on the near plane. The geometry shader sees the whole primitive, so it can tell.
 GEOMETRY_3D = """
-#version 410 core
+#version {version} core
 layout({kind}) in;
 layout({strip}, max_vertices = {count}) out;
 in vec3 vs_color[];
@@ -135,7 +183,7 @@ smooth out vec3 s_color;
 smooth out float s_view_z;
 smooth out vec3 s_normal;
 smooth out vec3 s_position;
-flat out int behind_eye;
+flat out int behind_eye;{primitive_out}
 // The original primitive, for noperspective values computed in the fragment shader: Mesa's clipper computes
 // them at new vertices with a screen-space parameter that is 0/0 (NaN) when two ends share x/w.
 flat out vec2 corner_window[3];
@@ -163,7 +211,7 @@ void main() {{
     }}
     for (int i = 0; i < {count}; ++i) {{
         gl_Position = gl_in[i].gl_Position;
-        gl_PrimitiveID = gl_PrimitiveIDIn;
+        {primitive_write}
         v_color = vs_color[i];
         v_view_z = vs_view_z[i];
         s_color = vs_color[i];
@@ -182,8 +230,17 @@ void main() {{
     EndPrimitive();
 }}
 """
-GEOMETRY_TRIANGLES = GEOMETRY_3D.format(kind="triangles", strip="triangle_strip", count=3)
-GEOMETRY_LINES = GEOMETRY_3D.format(kind="lines", strip="line_strip", count=2)
+_GL_PRIMITIVE_ID = {"version": "410", "primitive_out": "", "primitive_write": "gl_PrimitiveID = gl_PrimitiveIDIn;"}
+# softpipe draws nothing when the fragment shader reads gl_PrimitiveID: the id travels as a flat varying.
+_FLAT_PRIMITIVE_ID = {
+    "version": "330",
+    "primitive_out": "\nflat out int primitive;",
+    "primitive_write": "primitive = gl_PrimitiveIDIn;",
+}
+GEOMETRY_TRIANGLES = GEOMETRY_3D.format(kind="triangles", strip="triangle_strip", count=3, **_GL_PRIMITIVE_ID)
+GEOMETRY_LINES = GEOMETRY_3D.format(kind="lines", strip="line_strip", count=2, **_GL_PRIMITIVE_ID)
+GEOMETRY_TRIANGLES_330 = GEOMETRY_3D.format(kind="triangles", strip="triangle_strip", count=3, **_FLAT_PRIMITIVE_ID)
+GEOMETRY_LINES_330 = GEOMETRY_3D.format(kind="lines", strip="line_strip", count=2, **_FLAT_PRIMITIVE_ID)
 
 FRAGMENT_3D = """
 #version 410 core
@@ -296,7 +353,26 @@ void main() {
 }
 """
 VERTEX_3D = VERTEX_3D.replace("#pragma lab_shading\n", LAB_SHADING_GLSL)
+VERTEX_3D_330 = VERTEX_3D_330.replace("#pragma lab_shading\n", LAB_SHADING_GLSL)
 FRAGMENT_3D = FRAGMENT_3D.replace("#pragma lab_shading\n", LAB_SHADING_GLSL)
+
+
+def _replace_once(text: str, old: str, new: str) -> str:
+    # The 3.30 fragment shader is the 4.10 one with these lines changed: fail loudly if one of them moved.
+    if text.count(old) != 1:
+        raise AssertionError(f"the 4.10 fragment shader no longer has exactly one {old!r}")
+    return text.replace(old, new)
+
+
+FRAGMENT_3D_330 = _replace_once(
+    _replace_once(
+        _replace_once(FRAGMENT_3D, "#version 410 core", "#version 330 core"),
+        "flat in int behind_eye;",
+        "flat in int behind_eye;\nflat in int primitive;",
+    ),
+    "f_primitive = gl_PrimitiveID + primitive_offset + 1;",
+    "f_primitive = primitive + primitive_offset + 1;",
+)
 
 
 def camera_basis(spec: CameraSpec) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
@@ -338,17 +414,97 @@ def projection_matrix(spec: CameraSpec, width: int, height: int) -> npt.NDArray[
     )
 
 
-def compile_programs(ctx: moderngl.Context) -> tuple[moderngl.Program, moderngl.Program]:
-    """The programs for triangles and for lines (they differ only in the geometry shader's primitive)."""
-    return (
-        ctx.program(vertex_shader=VERTEX_3D, geometry_shader=GEOMETRY_TRIANGLES, fragment_shader=FRAGMENT_3D),
-        ctx.program(vertex_shader=VERTEX_3D, geometry_shader=GEOMETRY_LINES, fragment_shader=FRAGMENT_3D),
+def transform_vertices(
+    scene: Scene, eye: npt.NDArray[np.float64], rows: npt.NDArray[np.float64], positions: npt.NDArray[np.float64]
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]]:
+    """The 4.10 vertex shader's double arithmetic in numpy float64: (clip [V, 4], view [V, 3]), the clip
+    coordinates snapped to the centre of the lab's pixel floor(window) where w > 0 (row 0 at the top)."""
+    view = (np.asarray(positions, np.float64) - eye) @ rows.T
+    gl_eye = np.hstack([view * np.array([1.0, -1.0, -1.0]), np.ones((len(view), 1))])
+    clip = gl_eye @ projection_matrix(scene.camera, scene.width, scene.height).T
+    viewport = np.array([scene.width, scene.height], np.float64)
+    front = clip[:, 3] > 0.0
+    w = clip[front, 3:4]
+    # Huge or non-finite inputs overflow here as they do in the shader (to inf or NaN, which GL clips away).
+    with np.errstate(over="ignore", invalid="ignore"):
+        window = (clip[front, :2] / w * 0.5 + 0.5) * viewport
+        row = np.floor(viewport[1] - window[:, 1]) + 0.5
+        window = np.stack([np.floor(window[:, 0]) + 0.5, viewport[1] - row], axis=1)
+        clip[front, :2] = (window / viewport * 2.0 - 1.0) * w
+    return clip, view
+
+
+@dataclass(frozen=True)
+class Programs3D:
+    """The programs for triangles and for lines (they differ only in the geometry shader's primitive).
+
+    doubles: the GLSL 4.10 programs, which transform in double themselves; otherwise the 3.30 ones, fed
+    positions the reference transformed in float64 (transform_vertices).
+    """
+
+    triangles: moderngl.Program
+    lines: moderngl.Program
+    doubles: bool
+
+    def release(self) -> None:
+        self.triangles.release()
+        self.lines.release()
+
+
+def compile_programs(ctx: moderngl.Context, doubles: bool = True) -> Programs3D:
+    """The 3D programs in GLSL 4.10 (`doubles`) or 3.30, as the context supports (reference.profile)."""
+    if doubles:
+        vertex, geometry, fragment = VERTEX_3D, (GEOMETRY_TRIANGLES, GEOMETRY_LINES), FRAGMENT_3D
+    else:
+        vertex, geometry, fragment = VERTEX_3D_330, (GEOMETRY_TRIANGLES_330, GEOMETRY_LINES_330), FRAGMENT_3D_330
+    triangles, lines = (
+        ctx.program(vertex_shader=vertex, geometry_shader=shader, fragment_shader=fragment) for shader in geometry
     )
+    return Programs3D(triangles, lines, doubles)
+
+
+def _vertex_data(
+    programs: Programs3D,
+    scene: Scene,
+    positions: npt.NDArray[np.float64],
+    normals: npt.NDArray[np.float64],
+    colors: npt.NDArray[np.uint8],
+    clip: npt.NDArray[np.float32] | None,
+    uvs: npt.NDArray[np.float64] | None,
+) -> tuple[bytes, str, tuple[str, ...]]:
+    """The vertex buffer, its moderngl format and attribute names, for the programs' path."""
+    if programs.doubles:
+        record = np.dtype(
+            [
+                ("clip", "<f4", 4),
+                ("position", "<f8", 3),
+                ("normal", "<f4", 3),
+                ("color", "<f4", 3),
+                ("uv", "<f4", 2),
+            ]
+        )
+        data = np.empty(len(positions), record)
+        data["position"], data["normal"], data["color"] = positions, normals, colors
+        data["clip"] = clip if clip is not None else 0.0
+        data["uv"] = uvs if uvs is not None else 0.0
+        return data.tobytes(), "4f4 3f8 3f4 3f4 2f4", ("in_clip", "in_position", "in_normal", "in_color", "in_uv")
+    eye, rows = camera_basis(scene.camera)
+    snapped, view = transform_vertices(scene, eye, rows, positions)
+    record = np.dtype(
+        [("clip", "<f4", 4), ("view", "<f4", 3), ("normal", "<f4", 3), ("color", "<f4", 3), ("uv", "<f4", 2)]
+    )
+    data = np.empty(len(positions), record)
+    # As the 4.10 shader: the float32 normal rotated in double, then rounded to float32.
+    data["normal"] = np.asarray(normals, np.float32).astype(np.float64) @ rows.T
+    data["clip"] = clip if clip is not None else snapped
+    data["view"], data["color"] = view, colors
+    data["uv"] = uvs if uvs is not None else 0.0
+    return data.tobytes(), "4f4 3f4 3f4 3f4 2f4", ("in_clip", "in_view", "in_normal", "in_color", "in_uv")
 
 
 def render_3d(
     ctx: moderngl.Context,
-    programs: tuple[moderngl.Program, moderngl.Program],
+    programs: Programs3D,
     scene: Scene,
     knobs: RenderKnobs = DEFAULT_KNOBS,
     clip_source: ClipSource | None = None,
@@ -392,7 +548,7 @@ def render_3d(
         if texture is not None:
             resources.append(texture)
             texture.use(0)
-        for program in programs:
+        for program in (programs.triangles, programs.lines):
             set_uniforms(program, scene, eye, rows, knobs)
 
         def draw(
@@ -409,20 +565,8 @@ def render_3d(
         ) -> None:
             if len(positions) == 0:
                 return
-            record = np.dtype(
-                [
-                    ("clip", "<f4", 4),
-                    ("position", "<f8", 3),
-                    ("normal", "<f4", 3),
-                    ("color", "<f4", 3),
-                    ("uv", "<f4", 2),
-                ]
-            )
-            data = np.empty(len(positions), record)
-            data["position"], data["normal"], data["color"] = positions, normals, colors
-            data["clip"] = clip if clip is not None else 0.0
-            data["uv"] = uvs if uvs is not None else 0.0
-            vbo = ctx.buffer(data.tobytes())
+            data, layout, names = _vertex_data(programs, scene, positions, normals, colors, clip, uvs)
+            vbo = ctx.buffer(data)
             resources.append(vbo)
             ibo = None
             if indices is not None:
@@ -430,7 +574,7 @@ def render_3d(
                 resources.append(ibo)
             vao = ctx.vertex_array(
                 program,
-                [(vbo, "4f4 3f8 3f4 3f4 2f4", "in_clip", "in_position", "in_normal", "in_color", "in_uv")],
+                [(vbo, layout, *names)],
                 index_buffer=ibo,
                 index_element_size=4,
             )
@@ -440,14 +584,15 @@ def render_3d(
             for name in ("per_fragment",):  # lines are unlit
                 if name in program:
                     program[name].value = lit and knobs.shading == "fragment"  # type: ignore[union-attr]
-            program["use_clip"].value = clip is not None  # type: ignore[union-attr]
+            if "use_clip" in program:  # the 4.10 path; the 3.30 one is handed its final positions
+                program["use_clip"].value = clip is not None  # type: ignore[union-attr]
             program["is_triangle"].value = mode == moderngl.TRIANGLES  # type: ignore[union-attr]
             if "textured" in program:
                 program["textured"].value = texture is not None and mode == moderngl.TRIANGLES  # type: ignore[union-attr]
             vao.render(mode)
 
         draw(
-            programs[0],
+            programs.triangles,
             geometry.positions,
             geometry.normals,
             geometry.colors,
@@ -460,7 +605,7 @@ def render_3d(
         )
         lines = geometry.line_positions.reshape(-1, 3)
         draw(
-            programs[1],
+            programs.lines,
             lines,
             np.zeros_like(lines),
             geometry.line_colors.reshape(-1, 3),

@@ -1,4 +1,10 @@
-"""The OpenGL reference drawn with moderngl: GLSL computing the same model as the CPU renderer."""
+"""The OpenGL reference drawn with moderngl: GLSL computing the same model as the CPU renderer.
+
+The implementation is profiled once when the renderer starts (reference.profile), and the shaders follow what it
+supports: GLSL 4.10 doubles for the 3D transform where it has them (reference.moderngl_3d), and gl_PrimitiveID in
+the fragment shader where reading it there draws (softpipe's fragment stage drops such draws: the 2D id then
+travels as a flat vertex attribute).
+"""
 
 from __future__ import annotations
 
@@ -13,6 +19,7 @@ from crosscheck.knobs import DEFAULT_KNOBS, RenderKnobs
 from crosscheck.renderers import Support
 from reference.context import GLInfo, create_context, gl_info
 from reference.moderngl_3d import ClipSource, compile_programs, render_3d
+from reference.profile import DriverProfile, measure_profile
 from scenes.model import Scene
 
 # 2D stages: the lab's integer pixel (x, y), x right and y down, is the centre of pixel (x, y), i.e. window
@@ -41,6 +48,13 @@ void main() {{
     f_primitive = gl_PrimitiveID + primitive_offset + 1;
 }}
 """
+# The same with the primitive's index (0, 1, ... within the draw) as a flat attribute of each of its vertices.
+_VERTEX_2D_FLAT_ID = _VERTEX_2D.replace(
+    "in vec3 in_color;\n", "in vec3 in_color;\nin int in_primitive;\nflat out int v_primitive;\n"
+).replace("    v_color = in_color;\n", "    v_color = in_color;\n    v_primitive = in_primitive;\n")
+_FRAGMENT_2D_FLAT_ID = _FRAGMENT_2D.replace(
+    "{qualifier} in vec3 v_color;\n", "{qualifier} in vec3 v_color;\nflat in int v_primitive;\n"
+).replace("gl_PrimitiveID + primitive_offset", "v_primitive + primitive_offset")
 
 
 class ModernGLRenderer:
@@ -52,17 +66,25 @@ class ModernGLRenderer:
         self.platform = platform
         self.clip_source = clip_source
         self.ctx = create_context(platform)
-        self.info: GLInfo = gl_info(self.ctx, platform)
+        # The new context is current; the probe's and the programs' GL calls need it so (leaving `with ctx`
+        # would make no context current on EGL).
+        self.profile: DriverProfile = measure_profile(self.ctx)
+        self.info: GLInfo = gl_info(self.ctx, platform, self.profile)
+        # Where the fragment shader cannot read gl_PrimitiveID, each vertex carries its primitive's index.
+        self._flat_ids = not self.profile.fragment_primitive_id
         self._programs: dict[str, moderngl.Program] = {}
         for qualifier in ("flat", "noperspective"):  # compiled now, so that timings measure drawing only
             self._program(qualifier)
-        self._programs_3d = compile_programs(self.ctx)
+        self._programs_3d = compile_programs(self.ctx, doubles=self.profile.doubles)
 
     def _program(self, qualifier: str) -> moderngl.Program:
         if qualifier not in self._programs:
+            vertex, fragment = (
+                (_VERTEX_2D_FLAT_ID, _FRAGMENT_2D_FLAT_ID) if self._flat_ids else (_VERTEX_2D, _FRAGMENT_2D)
+            )
             self._programs[qualifier] = self.ctx.program(
-                vertex_shader=_VERTEX_2D.format(qualifier=qualifier),
-                fragment_shader=_FRAGMENT_2D.format(qualifier=qualifier),
+                vertex_shader=vertex.format(qualifier=qualifier),
+                fragment_shader=fragment.format(qualifier=qualifier),
             )
         return self._programs[qualifier]
 
@@ -138,8 +160,16 @@ class ModernGLRenderer:
         if len(positions) == 0:
             return
         vertices = np.hstack([positions.astype(np.float32), colors.astype(np.float32) / 255.0]).astype(np.float32)
-        vbo = self.ctx.buffer(vertices.tobytes())
-        vao = self.ctx.vertex_array(program, [(vbo, "2f 3f", "in_position", "in_color")])
+        if self._flat_ids:
+            per_primitive = 3 if mode == moderngl.TRIANGLES else 2
+            record = np.dtype([("vertex", "<f4", 5), ("primitive", "<i4")])
+            data = np.empty(len(vertices), record)
+            data["vertex"], data["primitive"] = vertices, np.arange(len(vertices)) // per_primitive
+            vbo = self.ctx.buffer(data.tobytes())
+            vao = self.ctx.vertex_array(program, [(vbo, "2f 3f 1i", "in_position", "in_color", "in_primitive")])
+        else:
+            vbo = self.ctx.buffer(vertices.tobytes())
+            vao = self.ctx.vertex_array(program, [(vbo, "2f 3f", "in_position", "in_color")])
         try:
             _uniform(program, "viewport").value = (float(scene.width), float(scene.height))
             _uniform(program, "primitive_offset").value = primitive_offset
@@ -152,8 +182,7 @@ class ModernGLRenderer:
         for program in self._programs.values():
             program.release()
         self._programs.clear()
-        for program in self._programs_3d:
-            program.release()
+        self._programs_3d.release()
         self.ctx.release()
 
 

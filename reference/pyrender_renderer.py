@@ -4,6 +4,12 @@ pyrender draws with its own shaders, camera and buffers. Two of its defaults dif
 and are set here, openly: it renders with 4x multisampling (we sample once per pixel, at its centre), so
 GL_MULTISAMPLE stays disabled; and it depth-tests every draw (we paint in order), so each primitive is placed
 nearer the orthographic camera than the one drawn before it, which reproduces the painter's order exactly.
+
+Two of its requests are more than some implementations give, and are lowered there only (llvmpipe gives both,
+so its images do not change): its EGL context asks for GL 4.1, which softpipe (GL 3.3) refuses, while its
+shaders need only GLSL 3.30, so a refused 4.1 context is asked again as 3.3 core; and its multisampled
+renderbuffers ask for 4 samples, more than softpipe's GL_MAX_SAMPLES of 1, so they are made single-sampled
+there (with GL_MULTISAMPLE off, 4 samples resolve to the one at the centre anyway).
 """
 
 from __future__ import annotations
@@ -11,6 +17,8 @@ from __future__ import annotations
 import os
 import sys
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
@@ -47,7 +55,49 @@ def _import_pyrender(platform: str) -> Any:
 
         single_sample_enable._single_sample = True  # type: ignore[attr-defined]
         pyrender.renderer.glEnable = single_sample_enable
+    storage = pyrender.renderer.glRenderbufferStorageMultisample
+    if not getattr(storage, "_within_max_samples", False):
+        from OpenGL.GL import GL_MAX_SAMPLES, glGetIntegerv
+
+        def storage_within_max_samples(target: int, samples: int, *args: Any) -> None:
+            # Zero samples is a plain renderbuffer (GL 4.5 9.2.4), which the resolving blit copies as it is.
+            storage(target, samples if samples <= int(glGetIntegerv(GL_MAX_SAMPLES)) else 0, *args)
+
+        storage_within_max_samples._within_max_samples = True  # type: ignore[attr-defined]
+        pyrender.renderer.glRenderbufferStorageMultisample = storage_within_max_samples
     return pyrender
+
+
+@contextmanager
+def _egl_context_down_to_33(platform: str) -> Iterator[None]:
+    """While pyrender makes its EGL context: a refused GL 4.1 request is made again for 3.3 core (pyrender's
+    EGL platform imports eglCreateContext from OpenGL.EGL when it runs, so the wrapper is seen there)."""
+    if platform != "egl":  # pyrender's OSMesa platform asks for 3.3 already
+        yield
+        return
+    import OpenGL.EGL as egl
+
+    create = egl.eglCreateContext
+
+    def create_or_33(display: Any, config: Any, share: Any, attributes: Any) -> Any:
+        try:
+            return create(display, config, share, attributes)
+        except egl.EGLError:
+            from OpenGL import arrays
+
+            core_33 = [
+                egl.EGL_CONTEXT_MAJOR_VERSION, 3,
+                egl.EGL_CONTEXT_MINOR_VERSION, 3,
+                egl.EGL_CONTEXT_OPENGL_PROFILE_MASK, egl.EGL_CONTEXT_OPENGL_CORE_PROFILE_BIT,
+                egl.EGL_NONE,
+            ]  # fmt: skip
+            return create(display, config, share, arrays.GLintArray.asArray(core_33))
+
+    egl.eglCreateContext = create_or_33
+    try:
+        yield
+    finally:
+        egl.eglCreateContext = create
 
 
 class PyrenderRenderer:
@@ -94,7 +144,8 @@ class PyrenderRenderer:
     def _offscreen(self, size: tuple[int, int]) -> Any:
         if self._renderer is None:
             try:
-                self._renderer = self._pyrender.OffscreenRenderer(*size)
+                with _egl_context_down_to_33(self.platform):
+                    self._renderer = self._pyrender.OffscreenRenderer(*size)
             except Exception as error:
                 raise GLUnavailableError(
                     f"pyrender cannot create an offscreen context on {self.platform} ({error}); "
