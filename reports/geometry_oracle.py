@@ -87,6 +87,14 @@ _ORIENT_BOUND = 4.0 * 2.0**-53
 _EXACT_INTEGER = float(2**26)
 # Pairs (primitive, pixel) evaluated at once: bounds the memory of one chunk to about 200 MB.
 _CHUNK = 1 << 19
+# Samples of one block of small boxes evaluated at once (a block's arrays stay within the caches).
+_BLOCK = 1 << 15
+# Boxes (widened by the distance radius) above this many samples get their distances along each edge's band.
+_LARGE_BOX = 1 << 10
+# Squares of distances within this relative amount of the least may have the least hypot (see `_closest`); below
+# _TINY, squares lose relative precision to underflow, and all count as equal.
+_CLOSE = 1e-12
+_TINY = 1e-290
 
 IntArray = npt.NDArray[np.int32]
 FloatArray = npt.NDArray[np.float64]
@@ -348,43 +356,24 @@ def _orient(
     return sign, value
 
 
-def _segment_distance(a: FloatArray, b: FloatArray, p: FloatArray) -> FloatArray:
-    ab = b - a
-    ap = p - a
-    length2 = ab[:, 0] * ab[:, 0] + ab[:, 1] * ab[:, 1]
-    t = np.where(length2 > 0, (ap[:, 0] * ab[:, 0] + ap[:, 1] * ab[:, 1]) / np.where(length2 > 0, length2, 1), 0.0)
-    t = np.clip(t, 0.0, 1.0)
-    d = p - (a + t[:, None] * ab)
-    return np.asarray(np.hypot(d[:, 0], d[:, 1]), np.float64)
-
-
-def _pairs(lo: IntArray, hi: IntArray) -> Iterator[tuple[IntArray, IntArray, IntArray]]:
-    """(primitive, x, y) for every pixel of every primitive's box lo..hi [P, 2] (inclusive, clipped), in chunks."""
-    span = np.maximum(hi - lo + 1, 0).astype(np.int64)
-    count = span[:, 0] * span[:, 1]
-    ids = np.nonzero(count > 0)[0]
-    start = 0
-    while start < len(ids):
-        # As many primitives as fit one chunk (at least one, however large its box).
-        total = np.cumsum(count[ids[start:]])
-        stop = start + max(1, int(np.searchsorted(total, _CHUNK, side="right")))
-        chosen = ids[start:stop]
-        n = count[chosen]
-        primitive = np.repeat(chosen, n)
-        offset = np.arange(int(n.sum()), dtype=np.int64) - np.repeat(np.cumsum(n) - n, n)
-        bw = span[primitive, 0]
-        x = lo[primitive, 0] + offset % bw
-        y = lo[primitive, 1] + offset // bw
-        yield primitive.astype(np.int32), x.astype(np.int32), y.astype(np.int32)
-        start = stop
-
-
 def _boxes(points: FloatArray, margin: float, width: int, height: int) -> tuple[IntArray, IntArray]:
     """Integer sample ranges [P, 2] (inclusive) of boxes around points [P, K, 2], clipped to the image."""
+    return _boxes_of(_extent(points), margin, width, height)
+
+
+def _extent(points: FloatArray) -> tuple[BoolArray, FloatArray, FloatArray]:
+    """Which of points [P, K, 2] are all finite, and their least and greatest coordinates [P, 2] (0 if not)."""
     finite: BoolArray = np.asarray(np.isfinite(points).all(axis=(1, 2)), bool)
     safe = np.where(finite[:, None, None], points, 0.0)
-    low = safe.min(axis=1) - margin
-    high = safe.max(axis=1) + margin
+    return finite, safe.min(axis=1), safe.max(axis=1)
+
+
+def _boxes_of(
+    extent: tuple[BoolArray, FloatArray, FloatArray], margin: float, width: int, height: int
+) -> tuple[IntArray, IntArray]:
+    finite, least, greatest = extent
+    low = least - margin
+    high = greatest + margin
     limit = np.array([width - 1, height - 1], np.float64)
     lo = np.clip(np.ceil(np.where(finite[:, None], low, 1.0)), 0, limit + 1)
     hi = np.clip(np.floor(np.where(finite[:, None], high, -1.0)), -1, limit)
@@ -392,25 +381,346 @@ def _boxes(points: FloatArray, margin: float, width: int, height: int) -> tuple[
 
 
 # --- the per-pixel pass -----------------------------------------------------------------------------------------
+#
+# Every fact below is a count, a minimum or a maximum over (triangle, sample) pairs, so the pairs may be visited in
+# any order: triangles are taken in blocks of boxes of one size class, each block one dense array [rows, columns,
+# n] over which the edge functions and distances are evaluated by broadcasting (a sample's column and row enter
+# separately), with the very float64 operations of the definitions (`_orient`, `_segment_offsets` and np.hypot),
+# so that the values are the same bits. Coverage is evaluated over each triangle's own box (no sample outside it
+# is inside or on the triangle). Distances are evaluated over the same boxes first, which bounds each sample's
+# least distance, then over the rest of the boxes widened by the radius only where a triangle may come within that
+# bound (`_ring_distances`); a large box's distances are evaluated only along each edge's band
+# (`_band_distances`). A sample's distance is the least over every triangle whose widened box holds it, the
+# nearest primitive the highest id at that distance, a line only when strictly nearer (the definitions' order).
 
 
-def _shared_edge_mask(triangles: FloatArray, usable: BoolArray) -> BoolArray:
-    """[T, 3]: edge k of each usable triangle has the same two endpoints as an edge of another one."""
+def _size_class(span: npt.NDArray[np.int64]) -> npt.NDArray[np.int64]:
+    """Box sides rounded up to a few sizes (every size up to 8, then four an octave), so that blocks are few."""
+    s = np.maximum(span, 1)
+    octave = np.floor(np.log2(np.maximum(s - 1, 1))).astype(np.int64)
+    step = np.where(s > 8, np.left_shift(np.int64(1), np.maximum(octave - 2, 0)), 1)
+    return np.asarray(-(-s // step) * step, np.int64)
+
+
+@dataclass(frozen=True)
+class _Block:
+    """Triangles whose boxes share a size class, as arrays [rows, columns, n] over the class's size (the triangles
+    last, so that numpy's inner loops run over them): triangle i's samples are columns x0[i] + c and rows
+    y0[i] + r; `valid` masks the samples beyond the box's own size (None: no triangle of the block has any)."""
+
+    ids: npt.NDArray[np.int64]  # [n] triangle ids
+    x0: npt.NDArray[np.int64]  # [n]
+    y0: npt.NDArray[np.int64]  # [n]
+    px: FloatArray  # [1, columns, n] sample columns
+    py: FloatArray  # [rows, 1, n] sample rows
+    valid: BoolArray | None  # [rows, columns, n]
+    exact: bool  # the block's edge functions are exact in float64
+    ox: npt.NDArray[np.int64]  # [1, columns, 1] the class's columns
+    oy: npt.NDArray[np.int64]  # [rows, 1, 1] and rows
+
+    def edges(self, triangles: FloatArray) -> list[tuple[FloatArray, FloatArray, FloatArray, FloatArray]]:
+        """Per edge k, its start (ax, ay) and direction (abx, aby), each [n]."""
+        corners = triangles[self.ids]
+        out = []
+        for k in range(3):
+            ax, ay = corners[:, k, 0], corners[:, k, 1]
+            out.append((ax, ay, corners[:, (k + 1) % 3, 0] - ax, corners[:, (k + 1) % 3, 1] - ay))
+        return out
+
+    def where(self, mask: BoolArray) -> tuple[npt.NDArray[np.int64], ...]:
+        """The samples of `mask` [rows, columns, n] within the boxes: flat indices into the block's arrays, their
+        triangle (position in the block), column and row."""
+        if self.valid is not None:
+            mask &= self.valid
+        _, columns, n = mask.shape
+        at = np.flatnonzero(mask)
+        sample, box = np.divmod(at, n)
+        r, c = np.divmod(sample, columns)
+        return at, box, self.x0[box] + c, self.y0[box] + r
+
+
+def _blocks(ids: npt.NDArray[np.int64], lo: IntArray, hi: IntArray, exact: BoolArray) -> Iterator[_Block]:
+    span = (hi[ids] - lo[ids] + 1).astype(np.int64)
+    keep = (span > 0).all(axis=1)
+    ids, span = ids[keep], span[keep]
+    if not len(ids):
+        return
+    columns, rows = _size_class(span[:, 0]), _size_class(span[:, 1])
+    key = (rows * (int(columns.max()) + 1) + columns) * 2 + exact[ids]
+    order = np.argsort(key)  # any order within a class: every reduction is a count, a minimum or a maximum
+    ids, span, columns, rows, key = ids[order], span[order], columns[order], rows[order], key[order]
+    starts = np.flatnonzero(np.concatenate([[True], key[1:] != key[:-1]]))
+    ends = np.concatenate([starts[1:], [len(ids)]])
+    for start, end in zip(starts.tolist(), ends.tolist(), strict=True):
+        w, h = int(columns[start]), int(rows[start])
+        per = max(1, _BLOCK // (w * h))
+        ox = np.arange(w, dtype=np.int64)[None, :, None]
+        oy = np.arange(h, dtype=np.int64)[:, None, None]
+        for i in range(start, end, per):
+            j = min(i + per, end)
+            chosen = ids[i:j]
+            x0 = lo[chosen, 0].astype(np.int64)
+            y0 = lo[chosen, 1].astype(np.int64)
+            bw, bh = span[i:j, 0], span[i:j, 1]
+            valid = (ox < bw) & (oy < bh) if bool((bw != w).any() or (bh != h).any()) else None
+            px = (x0 + ox).astype(np.float64)
+            py = (y0 + oy).astype(np.float64)
+            yield _Block(chosen, x0, y0, px, py, valid, bool(exact[chosen[0]]), ox, oy)
+
+
+def _exact_sign(a: FloatArray, b: FloatArray, px: float, py: float) -> int:
+    ax, ay, bx, by, x, y = (Fraction(float(v)) for v in (a[0], a[1], b[0], b[1], px, py))
+    exact = (bx - ax) * (y - ay) - (by - ay) * (x - ax)
+    return (exact > 0) - (exact < 0)
+
+
+@dataclass(frozen=True)
+class _Coverage:
+    flat: npt.NDArray[np.int64]  # [N] samples strictly inside a triangle
+    primitive: IntArray  # [N]
+    values: FloatArray  # [N, 3] the edge functions there
+    tie_x: IntArray  # [M] samples on a triangle's boundary and nowhere outside, by triangle, row, column
+    tie_y: IntArray
+    tie_primitive: IntArray
+    tie_on: BoolArray  # [M, 3] the edges through the sample
+
+
+def _coverage(
+    triangles: FloatArray,
+    ids: npt.NDArray[np.int64],
+    lo: IntArray,
+    hi: IntArray,
+    exact: BoolArray,
+    orientation: npt.NDArray[np.int8],
+    width: int,
+) -> _Coverage:
+    """The samples inside or on the boundary of the triangles `ids` (the counted ones: finite, oriented), within
+    their boxes lo..hi."""
+    inside_rows: list[tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], FloatArray]] = []
+    tie_rows: list[tuple[npt.NDArray[np.int64], ...]] = []
+    for block in _blocks(ids, lo, hi, exact):
+        o = orientation[block.ids].astype(np.float64)
+        values: list[FloatArray] = []
+        signed: list[FloatArray] = []
+        for k, (ax, ay, abx, aby) in enumerate(block.edges(triangles)):
+            left = abx * (block.py - ay)
+            right = aby * (block.px - ax)
+            value = left - right
+            sign = value * o  # the sign of the edge function with the triangle turned counter-clockwise
+            if not block.exact:
+                unsure = np.abs(value) <= _ORIENT_BOUND * (np.abs(left) + np.abs(right))
+                if block.valid is not None:
+                    unsure &= block.valid
+                for r, c, t in zip(*np.nonzero(unsure), strict=True):
+                    a = triangles[block.ids[t], k]
+                    b = triangles[block.ids[t], (k + 1) % 3]
+                    sign[r, c, t] = _exact_sign(a, b, block.px[0, c, t], block.py[r, 0, t]) * o[t]
+            values.append(value.reshape(-1))
+            signed.append(sign)
+        least = np.minimum(np.minimum(signed[0], signed[1]), signed[2])
+        at, box, x, y = block.where(least > 0)
+        inside_rows.append((y * width + x, block.ids[box], np.stack([v[at] for v in values], axis=1)))
+        at, box, x, y = block.where(least == 0)  # nowhere outside, somewhere on the boundary
+        on = np.stack([s.reshape(-1)[at] == 0 for s in signed], axis=1)
+        tie_rows.append((x, y, block.ids[box], on))
+    if not inside_rows:
+        none = np.zeros(0, np.int32)
+        return _Coverage(none.astype(np.int64), none, np.zeros((0, 3)), none, none, none, np.zeros((0, 3), bool))
+    flat = np.concatenate([row[0] for row in inside_rows])
+    primitive = np.concatenate([row[1] for row in inside_rows]).astype(np.int32)
+    values_at = np.concatenate([row[2] for row in inside_rows])
+    tx, ty, tp, on = (np.concatenate(column) for column in zip(*tie_rows, strict=True))
+    order = np.argsort((tp * (int(ty.max(initial=0)) + 1) + ty) * width + tx)  # by triangle, row, column
+    return _Coverage(
+        flat,
+        primitive,
+        values_at,
+        tx[order].astype(np.int32),
+        ty[order].astype(np.int32),
+        tp[order].astype(np.int32),
+        on[order],
+    )
+
+
+def _near_limit(radius: float) -> float:
+    """A squared distance beyond which float64 distances exceed `radius` for certain (see `_closest`)."""
+    return radius * radius * (1.0 + _CLOSE) + _TINY
+
+
+def _closest(offsets: list[tuple[FloatArray, FloatArray, FloatArray]], radius: float) -> tuple[FloatArray, BoolArray]:
+    """The least np.hypot over edges k of their offsets (dx_k, dy_k) from the sample, given with the squares
+    s_k = dx_k^2 + dy_k^2 in float64, and where it is within `radius`. hypot is costly, so it is computed only for
+    the edges whose square is within a relative 1e-12 of the least: float64's squares and hypot are both within
+    1e-15 of the exact values, so the others have larger hypots, and the least is the same bits."""
+    least = offsets[0][2]
+    for _, _, square in offsets[1:]:
+        least = np.minimum(least, square)
+    bound = least * (1.0 + _CLOSE) + _TINY
+    best = np.full(len(least), np.inf)
+    for dx, dy, square in offsets:
+        candidate = np.flatnonzero(square <= bound)
+        best[candidate] = np.minimum(best[candidate], np.hypot(dx[candidate], dy[candidate]))
+    return best, best <= radius
+
+
+def _block_distances(
+    triangles: FloatArray, block: _Block, radius: float, width: int
+) -> tuple[npt.NDArray[np.int64], FloatArray, npt.NDArray[np.int64]]:
+    """(sample, distance, triangle) where the distance to the triangle's edges is within `radius`: the float64
+    operations of `_segment_offsets` and np.hypot, broadcast over the block."""
+    offsets: list[tuple[FloatArray, FloatArray, FloatArray]] = []
+    least: FloatArray | None = None
+    for ax, ay, abx, aby in block.edges(triangles):
+        length2 = abx * abx + aby * aby
+        t = (block.px - ax) * abx + (block.py - ay) * aby
+        t /= np.where(length2 > 0, length2, 1.0)
+        if not (length2 > 0).all():
+            t = np.where(length2 > 0, t, 0.0)
+        np.maximum(t, 0.0, out=t)
+        np.minimum(t, 1.0, out=t)
+        dx = block.px - (ax + t * abx)
+        dy = block.py - (ay + t * aby)
+        square = dx * dx
+        square += dy * dy
+        offsets.append((dx, dy, square))
+        least = square if least is None else np.minimum(least, square)
+    assert least is not None
+    at, box, x, y = block.where(least <= _near_limit(radius))
+    distance, near = _closest(
+        [(dx.reshape(-1)[at], dy.reshape(-1)[at], q.reshape(-1)[at]) for dx, dy, q in offsets], radius
+    )
+    return (y * width + x)[near], distance[near], block.ids[box[near]]
+
+
+def _ring_distances(
+    triangles: FloatArray,
+    block: _Block,
+    least: FloatArray,
+    greatest: FloatArray,
+    bound: FloatArray,
+    slack: float,
+    radius: float,
+    width: int,
+) -> tuple[npt.NDArray[np.int64], FloatArray, npt.NDArray[np.int64]]:
+    """`_block_distances` for the samples of the block's boxes outside the triangles' own boxes (corners
+    least..greatest [T, 2]) that may come within `bound` [pixels] of them: a sample whose distance to a box
+    exceeds its bound + slack (float64's error on distances) is farther than the bound from the triangle's
+    edges, so the triangle neither is nor ties the nearest there. The others are evaluated one by one, by the
+    same float64 operations."""
+    low, high = least[block.ids], greatest[block.ids]
+    gap = np.maximum(
+        np.maximum(low[:, 0] - block.px, block.px - high[:, 0]), np.maximum(low[:, 1] - block.py, block.py - high[:, 1])
+    )  # Chebyshev distance to the box; > 0 exactly outside it
+    flat = np.minimum((block.y0 + block.oy) * width + (block.x0 + block.ox), len(bound) - 1)  # padding: any
+    at, box, x, y = block.where((gap > 0) & (gap <= bound[flat] + slack))
+    if not len(at):
+        none = np.zeros(0, np.int64)
+        return none, np.zeros(0), none
+    corners = triangles[block.ids[box]]
+    px, py = x.astype(np.float64), y.astype(np.float64)
+    offsets: list[tuple[FloatArray, FloatArray, FloatArray]] = []
+    for k in range(3):
+        ax, ay = corners[:, k, 0], corners[:, k, 1]
+        abx, aby = corners[:, (k + 1) % 3, 0] - ax, corners[:, (k + 1) % 3, 1] - ay
+        length2 = abx * abx + aby * aby
+        t = (px - ax) * abx + (py - ay) * aby
+        t /= np.where(length2 > 0, length2, 1.0)
+        t = np.where(length2 > 0, t, 0.0)
+        np.maximum(t, 0.0, out=t)
+        np.minimum(t, 1.0, out=t)
+        dx = px - (ax + t * abx)
+        dy = py - (ay + t * aby)
+        offsets.append((dx, dy, dx * dx + dy * dy))
+    square = np.minimum(np.minimum(offsets[0][2], offsets[1][2]), offsets[2][2])
+    close = np.flatnonzero(square <= _near_limit(radius))
+    distance, near = _closest([(dx[close], dy[close], q[close]) for dx, dy, q in offsets], radius)
+    keep = close[near]
+    return (y * width + x)[keep], distance[near], block.ids[box[keep]]
+
+
+def _segment_offsets(a: FloatArray, b: FloatArray, p: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The offset (dx, dy) from the nearest point of segments a -> b [N, 2] to points p [N, 2], and its float64
+    square. The distance is np.hypot(dx, dy): these operations, in this order, define the oracle's distances."""
+    ab = b - a
+    ap = p - a
+    length2 = ab[:, 0] * ab[:, 0] + ab[:, 1] * ab[:, 1]
+    t = np.where(length2 > 0, (ap[:, 0] * ab[:, 0] + ap[:, 1] * ab[:, 1]) / np.where(length2 > 0, length2, 1), 0.0)
+    t = np.clip(t, 0.0, 1.0)
+    d = p - (a + t[:, None] * ab)
+    return d[:, 0], d[:, 1], d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1]
+
+
+def _band_distances(
+    starts: FloatArray,
+    stops: FloatArray,
+    owner: npt.NDArray[np.int64],
+    lo: IntArray,
+    hi: IntArray,
+    radius: float,
+    width: int,
+) -> tuple[npt.NDArray[np.int64], FloatArray, npt.NDArray[np.int64]]:
+    """(sample, distance, owner) for segments [E, 2] -> [E, 2], where the distance is within `radius`, over the
+    samples of the boxes lo..hi [E, 2] that lie within radius + 1 of the segment's rows and columns (a superset
+    of the samples within `radius`)."""
+    reach = radius + 1.0
+    ay, by = starts[:, 1], stops[:, 1]
+    y_lo = np.maximum(lo[:, 1], np.ceil(np.minimum(ay, by) - reach)).astype(np.int64)
+    y_hi = np.minimum(hi[:, 1], np.floor(np.maximum(ay, by) + reach)).astype(np.int64)
+    count = np.maximum(y_hi - y_lo + 1, 0)
+    edge = np.repeat(np.arange(len(starts)), count)
+    y = y_lo[edge] + np.arange(int(count.sum()), dtype=np.int64) - np.repeat(np.cumsum(count) - count, count)
+    a, b = starts[edge], stops[edge]
+    dy = b[:, 1] - a[:, 1]
+    level = dy == 0
+    safe = np.where(level, 1.0, dy)
+    s0 = np.where(level, 0.0, np.clip((y - reach - a[:, 1]) / safe, 0.0, 1.0))
+    s1 = np.where(level, 1.0, np.clip((y + reach - a[:, 1]) / safe, 0.0, 1.0))
+    xa, xb = a[:, 0] + s0 * (b[:, 0] - a[:, 0]), a[:, 0] + s1 * (b[:, 0] - a[:, 0])
+    x_lo = np.maximum(lo[edge, 0], np.ceil(np.minimum(xa, xb) - reach)).astype(np.int64)
+    x_hi = np.minimum(hi[edge, 0], np.floor(np.maximum(xa, xb) + reach)).astype(np.int64)
+    span = np.maximum(x_hi - x_lo + 1, 0)
+    flats, distances, owners = [], [], []
+    row_ids = np.arange(len(y))
+    row_start = 0
+    limit = _near_limit(radius)
+    while row_start < len(y):
+        total = np.cumsum(span[row_start:])
+        row_stop = row_start + max(1, int(np.searchsorted(total, _CHUNK, side="right")))
+        rows, n = row_ids[row_start:row_stop], span[row_start:row_stop]
+        row = np.repeat(rows, n)
+        x = x_lo[row] + np.arange(int(n.sum()), dtype=np.int64) - np.repeat(np.cumsum(n) - n, n)
+        p = np.stack([x, y[row]], axis=1).astype(np.float64)
+        dx, dy, square = _segment_offsets(a[row], b[row], p)
+        close = np.flatnonzero(square <= limit)
+        d = np.hypot(dx[close], dy[close])
+        near = close[d <= radius]
+        flats.append(y[row[near]] * width + x[near])
+        distances.append(d[d <= radius])
+        owners.append(owner[edge[row[near]]])
+        row_start = row_stop
+    if not flats:
+        return np.zeros(0, np.int64), np.zeros(0), np.zeros(0, np.int64)
+    return np.concatenate(flats), np.concatenate(distances), np.concatenate(owners)
+
+
+def _shared_edges(triangles: FloatArray, usable: BoolArray) -> tuple[BoolArray, FloatArray]:
+    """[T, 3]: edge k of each usable triangle has the same two endpoints as an edge of another one; and those
+    edges [S, 2, 2], each once, in the order of their first appearance, endpoints in (x, y) order."""
     count = len(triangles)
     if count == 0:
-        return np.zeros((0, 3), bool)
+        return np.zeros((0, 3), bool), np.zeros((0, 2, 2))
     a = triangles
     b = np.roll(triangles, -1, axis=1)
     swap = (a[..., 0] > b[..., 0]) | ((a[..., 0] == b[..., 0]) & (a[..., 1] > b[..., 1]))
     first = np.where(swap[..., None], b, a)
     second = np.where(swap[..., None], a, b)
-    keys = np.ascontiguousarray(np.concatenate([first, second], axis=2).reshape(-1, 4))
-    rows = keys.view(np.dtype((np.void, 32))).reshape(-1)
-    valid = np.repeat(usable, 3)
-    _, inverse, counts = np.unique(rows[valid], return_inverse=True, return_counts=True)
+    keys = np.concatenate([first, second], axis=2).reshape(-1, 4)
+    valid = np.flatnonzero(np.repeat(usable, 3))
+    inverse, counts, first_row = _equal_rows(keys[valid])
     shared = np.zeros(3 * count, bool)
     shared[valid] = counts[inverse] >= 2
-    return shared.reshape(count, 3)
+    edges = keys[valid[np.sort(first_row[counts >= 2])]].reshape(-1, 2, 2)
+    return shared.reshape(count, 3), np.asarray(edges, np.float64)
 
 
 def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) -> GeometryOracle:
@@ -425,98 +735,138 @@ def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) ->
     orientation, doubled_area = _orient(np.nan_to_num(a), np.nan_to_num(b), np.nan_to_num(c), exact_float)
     degenerate = finite & (orientation == 0)
     counted = projected.judged & ~projected.culled & ~degenerate  # triangles whose coverage the oracle counts
-    shared = _shared_edge_mask(triangles, counted)
+    shared, shared_lines = _shared_edges(triangles, counted)
     # Each edge's direction with the triangle turned so that its interior lies left of every edge (lab frame).
     ends = np.roll(triangles, -1, axis=1)
     direction = (ends - triangles) * orientation[:, None, None]
     left_edge = direction[..., 1] < 0
     takes_gl = left_edge | ((direction[..., 1] == 0) & (direction[..., 0] < 0))
     takes_d3d = left_edge | ((direction[..., 1] == 0) & (direction[..., 0] > 0))
+    finite_triangles = np.where(finite[:, None, None], triangles, np.nan)
 
+    # Coverage: interiors and ties.
+    extent = _extent(finite_triangles)
+    lo, hi = _boxes_of(extent, 0.0, width, height)
+    cover = _coverage(finite_triangles, np.flatnonzero(counted), lo, hi, exact_float, orientation, width)
     inside_count = np.zeros(pixels, np.int32)
-    tie_count = np.zeros(pixels, np.int32)
-    covered = {"gl": np.zeros(pixels, np.int32), "d3d": np.zeros(pixels, np.int32)}
-    last = {"gl": np.full(pixels, -1, np.int32), "d3d": np.full(pixels, -1, np.int32)}
+    _count(inside_count, cover.flat)
     first_inside = np.full(pixels, np.iinfo(np.int32).max, np.int32)
     last_inside = np.full(pixels, -1, np.int32)
+    np.minimum.at(first_inside, cover.flat, cover.primitive)
+    np.maximum.at(last_inside, cover.flat, cover.primitive)
+    tie_flat = cover.tie_y.astype(np.int64) * width + cover.tie_x
+    tie_count = np.zeros(pixels, np.int32)
+    _count(tie_count, tie_flat)
+    on = [cover.tie_on[:, k] for k in range(3)]
+    mask = (on[0] * np.uint8(1) + on[1] * np.uint8(2) + on[2] * np.uint8(4)).astype(np.uint8)
+    covered: dict[str, IntArray] = {}
+    last: dict[str, IntArray] = {}
+    taken: dict[str, BoolArray] = {}
+    for rule, takes in (("gl", takes_gl), ("d3d", takes_d3d)):
+        refused = ~takes[cover.tie_primitive]
+        taken[rule] = ~((on[0] & refused[:, 0]) | (on[1] & refused[:, 1]) | (on[2] & refused[:, 2]))
+        covered[rule] = inside_count.copy()
+        _count(covered[rule], tie_flat[taken[rule]])
+        last[rule] = last_inside.copy()
+        np.maximum.at(last[rule], tie_flat[taken[rule]], cover.tie_primitive[taken[rule]])
+    through = shared[cover.tie_primitive]
+    on_shared = (on[0] & through[:, 0]) | (on[1] & through[:, 1]) | (on[2] & through[:, 2])
+    ties = TieEdges(
+        cover.tie_x, cover.tie_y, cover.tie_primitive, mask, taken["gl"], taken["d3d"], np.asarray(on_shared, bool)
+    )
+    depths = projected.depths
+    depth_rows: tuple[npt.NDArray[np.int64], IntArray, FloatArray] | None = None
+    if depths is not None:
+        # The lab's depth: view z interpolated linearly in screen space. Edge k's function over the doubled area
+        # is the barycentric weight of the opposite corner, k + 2.
+        area = doubled_area[cover.primitive]
+        weights = cover.values[:, [1, 2, 0]] / np.where(area != 0, area, 1.0)[:, None]
+        z = (weights * depths[cover.primitive]).sum(axis=1)
+        depth_rows = (cover.flat, cover.primitive, z)
+
+    # Distances to the triangles' edges, then to the lines. First over the triangles' own boxes (the samples
+    # nearest them), which bounds each sample's least distance; then over the rest of the boxes widened by the
+    # radius, where only the samples that may come within that bound are evaluated.
+    wide_lo, wide_hi = _boxes_of(extent, radius, width, height)
+    area_of_box = np.maximum(wide_hi - wide_lo + 1, 0).astype(np.int64).prod(axis=1)
+    small = np.flatnonzero(finite & (area_of_box > 0) & (area_of_box <= _LARGE_BOX))
+    large = np.flatnonzero(finite & (area_of_box > _LARGE_BOX))
+    found = [_block_distances(finite_triangles, block, radius, width) for block in _blocks(small, lo, hi, exact_float)]
+    bound = np.full(pixels, radius)
+    for flat, d, _ in found:
+        np.minimum.at(bound, flat, d)
+    bound[tie_flat] = 0.0
+    magnitude = float(np.abs(extent[1]).max(initial=0.0)) + float(np.abs(extent[2]).max(initial=0.0))
+    slack = 1e-9 * (1.0 + magnitude + width + height)
+    found += [
+        _ring_distances(finite_triangles, block, extent[1], extent[2], bound, slack, radius, width)
+        for block in _blocks(small, wide_lo, wide_hi, exact_float)
+    ]
+    lo, hi = wide_lo, wide_hi
+    if len(large):
+        edge_starts = triangles[large].reshape(-1, 2)
+        edge_stops = np.roll(triangles[large], -1, axis=1).reshape(-1, 2)
+        owner_of_edge = np.repeat(large, 3)
+        found.append(
+            _band_distances(edge_starts, edge_stops, owner_of_edge, lo[owner_of_edge], hi[owner_of_edge], radius, width)
+        )
+    found.append((tie_flat, np.zeros(len(tie_flat)), cover.tie_primitive.astype(np.int64)))  # ties: distance 0
+    near_flat = np.concatenate([f[0] for f in found])
+    near_distance = np.concatenate([f[1] for f in found])
+    near_id = np.concatenate([f[2] for f in found]).astype(np.int32)
     best = np.full(pixels, np.inf)
     nearest = np.full(pixels, -1, np.int32)
-    tie_rows: list[tuple[IntArray, ...]] = []
-    depths = projected.depths
-    depth_rows: list[tuple[npt.NDArray[np.int64], IntArray, FloatArray]] = []
-
-    lo, hi = _boxes(np.where(finite[:, None, None], triangles, np.nan), radius, width, height)
-    for primitive, x, y in _pairs(lo, hi):
-        flat = y.astype(np.int64) * width + x
-        p = np.stack([x, y], axis=1).astype(np.float64)
-        signs = np.empty((len(x), 3), np.int8)
-        weights = np.empty((len(x), 3))
-        distance = np.full(len(x), np.inf)
-        for k in range(3):
-            start, stop = triangles[primitive, k], triangles[primitive, (k + 1) % 3]
-            sign, value = _orient(start, stop, p, exact_float[primitive])
-            signs[:, k] = sign * orientation[primitive]
-            # Edge k's function over the doubled area is the barycentric weight of the opposite corner, k + 2.
-            weights[:, (k + 2) % 3] = value / np.where(doubled_area[primitive] != 0, doubled_area[primitive], 1.0)
-            distance = np.minimum(distance, _segment_distance(start, stop, p))
-        usable = counted[primitive]
-        inside = usable & (signs > 0).all(axis=1)
-        on = signs == 0
-        tie = usable & (signs >= 0).all(axis=1) & on.any(axis=1)
-        distance[tie] = 0.0
-        _count(inside_count, flat[inside])
-        if depths is not None:
-            # The lab's depth: view z interpolated linearly in screen space.
-            z = (weights[inside] * depths[primitive[inside]]).sum(axis=1)
-            depth_rows.append((flat[inside], primitive[inside], z))
-        np.minimum.at(first_inside, flat[inside], primitive[inside])
-        np.maximum.at(last_inside, flat[inside], primitive[inside])
-        _count(tie_count, flat[tie])
-        mask = (on[tie] * np.array([1, 2, 4], np.uint8)).sum(axis=1).astype(np.uint8)
-        taken = {}
-        for rule, takes in (("gl", takes_gl), ("d3d", takes_d3d)):
-            taken[rule] = ~(on[tie] & ~takes[primitive[tie]]).any(axis=1)
-            cover = np.concatenate([flat[inside], flat[tie][taken[rule]]])
-            cover_id = np.concatenate([primitive[inside], primitive[tie][taken[rule]]])
-            _count(covered[rule], cover)
-            np.maximum.at(last[rule], cover, cover_id)
-        on_shared = (on[tie] & shared[primitive[tie]]).any(axis=1)
-        tie_rows.append((x[tie], y[tie], primitive[tie], mask, taken["gl"], taken["d3d"], on_shared))
-        near = distance <= radius
-        np.minimum.at(best, flat[near], distance[near])
-        winner = near & (distance == best[flat])
-        nearest[flat[winner]] = primitive[winner]
+    np.minimum.at(best, near_flat, near_distance)
+    winner = near_distance == best[near_flat]
+    np.maximum.at(nearest, near_flat[winner], near_id[winner])  # equal distances: the highest id
 
     line_pixels = tuple(
         bresenham_pixels(tuple(s), tuple(e), size=(width, height)) for s, e in projected.lines.astype(np.int64)
     )
     line_cover = np.zeros(pixels, np.int32)
-    for i, line in enumerate(line_pixels):
-        flat = line[:, 1].astype(np.int64) * width + line[:, 0]
-        _count(line_cover, flat)
-        _line_distance(best, nearest, projected.lines[i].astype(np.float64), tri_count + i, radius, width, height)
+    for line in line_pixels:
+        _count(line_cover, line[:, 1].astype(np.int64) * width + line[:, 0])
+    if line_count:
+        segments = projected.lines.astype(np.float64)
+        line_lo, line_hi = _boxes(segments, radius, width, height)
+        flat, d, which = _band_distances(
+            segments[:, 0], segments[:, 1], np.arange(line_count), line_lo, line_hi, radius, width
+        )
+        line_best = np.full(pixels, np.inf)
+        np.minimum.at(line_best, flat, d)
+        line_first = np.full(pixels, line_count, np.int64)
+        won = d == line_best[flat]
+        np.minimum.at(line_first, flat[won], which[won])  # equal distances: the first line
+        closer = line_best < best  # equal to a triangle's: the triangle
+        best[closer] = line_best[closer]
+        nearest[closer] = tri_count + line_first[closer]
 
     uncertain = np.zeros(pixels, bool)
     if projected.whole_image_uncertain:
         uncertain[:] = True
-    loose_lo, loose_hi = _boxes(np.where(finite[:, None, None], triangles, np.nan), 1.0, width, height)
-    for t in np.nonzero(~projected.judged & finite)[0]:
-        box = np.zeros((height, width), bool)
-        box[loose_lo[t, 1] : loose_hi[t, 1] + 1, loose_lo[t, 0] : loose_hi[t, 0] + 1] = True
-        uncertain |= box.reshape(-1)
+    loose_lo, loose_hi = _boxes_of(extent, 1.0, width, height)
+    unjudged = np.flatnonzero(~projected.judged & finite & (loose_lo <= loose_hi).all(axis=1))
+    if len(unjudged):
+        marks = np.zeros((height + 1, width + 1), np.int64)
+        x0, y0 = loose_lo[unjudged, 0], loose_lo[unjudged, 1]
+        x1, y1 = loose_hi[unjudged, 0] + 1, loose_hi[unjudged, 1] + 1
+        np.add.at(marks, (y0, x0), 1)
+        np.add.at(marks, (y0, x1), -1)
+        np.add.at(marks, (y1, x0), -1)
+        np.add.at(marks, (y1, x1), 1)
+        uncertain |= (marks.cumsum(axis=0).cumsum(axis=1)[:height, :width] > 0).reshape(-1)
     if (~projected.lines_judged).any():
         uncertain[:] = True  # a segment the renderers clip may end anywhere along its projection
 
-    front, depth_gap = _depth_order(depth_rows, last_inside, inside_count, depths is not None)
-    ties = _tie_edges(tie_rows)
+    front, depth_gap = _depth_order(depth_rows, last_inside, inside_count)
     on_shared_edge = np.zeros(pixels, bool)
-    on_shared_edge[ties.y[ties.shared].astype(np.int64) * width + ties.x[ties.shared]] = True
+    on_shared_edge[tie_flat[ties.shared]] = True
     owner = np.where(inside_count == 1, last_inside, np.where(inside_count > 1, -2, -1)).astype(np.int32)
     first_inside[inside_count == 0] = -1
     best[best > radius] = np.inf
     nearest[~np.isfinite(best)] = -1
     outlines = np.full((tri_count + line_count, 3, 2), np.nan)
-    outlines[:tri_count] = np.where(finite[:, None, None], triangles, np.nan)
+    outlines[:tri_count] = finite_triangles
     segment = projected.lines.astype(np.float64)
     outlines[tri_count:] = np.stack([segment[:, 0], segment[:, 1], segment[:, 0]], axis=1).reshape(-1, 3, 2)
     if scene.is_3d:
@@ -526,13 +876,12 @@ def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) ->
     def image(values: npt.NDArray[_Cell]) -> npt.NDArray[_Cell]:
         return values.reshape(height, width)
 
-    shared_lines = _shared_edge_list(triangles, shared)
     return GeometryOracle(
         scene_id=scene.id,
         snap=snap,
         width=width,
         height=height,
-        triangles=np.asarray(np.where(finite[:, None, None], triangles, np.nan), np.float64),
+        triangles=np.asarray(finite_triangles, np.float64),
         judged=np.concatenate([projected.judged, projected.lines_judged]),
         culled=projected.culled,
         degenerate=np.asarray(degenerate, bool),
@@ -560,31 +909,31 @@ def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) ->
 
 
 def _depth_order(
-    rows: list[tuple[npt.NDArray[np.int64], IntArray, FloatArray]],
+    rows: tuple[npt.NDArray[np.int64], IntArray, FloatArray] | None,
     last_inside: IntArray,
     inside_count: IntArray,
-    has_depth: bool,
 ) -> tuple[IntArray, FloatArray]:
     """Per pixel, the triangle nearest the camera among those strictly containing the centre (in 2D the last
-    drawn, which overwrites the others) and the relative gap (z2 - z1) / |z1| to the next one."""
+    drawn, which overwrites the others) and the relative gap (z2 - z1) / |z1| to the next one; equal depths go
+    by id."""
     pixels = len(last_inside)
     front = np.where(inside_count > 0, last_inside, -1).astype(np.int32)
     gap = np.full(pixels, np.inf)
-    if not has_depth or not rows:
+    if rows is None or not len(rows[0]):
         return front, gap
-    flat = np.concatenate([r[0] for r in rows])
-    ids = np.concatenate([r[1] for r in rows])
-    z = np.concatenate([r[2] for r in rows])
-    order = np.lexsort((ids, z, flat))  # by pixel, then depth (then id, so that equal depths are stable)
-    flat, ids, z = flat[order], ids[order], z[order]
-    starts = np.ones(len(flat), bool)
-    starts[1:] = flat[1:] != flat[:-1]
-    first = np.nonzero(starts)[0]
-    front[flat[first]] = ids[first]
-    second = first + 1
-    has_second = (second < len(flat)) & ~starts[np.minimum(second, len(flat) - 1)]
-    one, two = first[has_second], second[has_second]
-    gap[flat[one]] = (z[two] - z[one]) / np.maximum(np.abs(z[one]), 1e-300)
+    flat, ids, z = rows
+    nearest_z = np.full(pixels, np.inf)
+    np.minimum.at(nearest_z, flat, z)
+    level = z == nearest_z[flat]
+    first = np.full(pixels, np.iinfo(np.int32).max, np.int32)
+    np.minimum.at(first, flat[level], ids[level])
+    seen = np.bincount(flat, minlength=pixels) > 0
+    front[seen] = first[seen]
+    rest = ids != first[flat]
+    next_z = np.full(pixels, np.inf)
+    np.minimum.at(next_z, flat[rest], z[rest])
+    two = np.flatnonzero(seen & (inside_count > 1))
+    gap[two] = (next_z[two] - nearest_z[two]) / np.maximum(np.abs(nearest_z[two]), 1e-300)
     return front, gap
 
 
@@ -593,46 +942,38 @@ def _count(counter: IntArray, flat: npt.NDArray[np.int64]) -> None:
         counter += np.bincount(flat, minlength=len(counter)).astype(np.int32)
 
 
-def _tie_edges(rows: list[tuple[IntArray, ...]]) -> TieEdges:
-    if not rows:
-        empty, flag = np.zeros(0, np.int32), np.zeros(0, bool)
-        return TieEdges(empty, empty, empty, np.zeros(0, np.uint8), flag, flag, flag)
-    x, y, primitive, mask, gl, d3d, shared = (np.concatenate(column) for column in zip(*rows, strict=True))
-    return TieEdges(
-        x.astype(np.int32),
-        y.astype(np.int32),
-        primitive.astype(np.int32),
-        mask.astype(np.uint8),
-        gl.astype(bool),
-        d3d.astype(bool),
-        shared.astype(bool),
-    )
+def _mix(word: npt.NDArray[np.uint64]) -> npt.NDArray[np.uint64]:
+    """SplitMix64's finaliser: every bit of the word reaches every bit of the hash."""
+    word = (word ^ (word >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    word = (word ^ (word >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return np.asarray(word ^ (word >> np.uint64(31)), np.uint64)
 
 
-def _shared_edge_list(triangles: FloatArray, shared: BoolArray) -> FloatArray:
-    if not shared.any():
-        return np.zeros((0, 2, 2))
-    t, k = np.nonzero(shared)
-    a, b = triangles[t, k], triangles[t, (k + 1) % 3]
-    swap = (a[:, 0] > b[:, 0]) | ((a[:, 0] == b[:, 0]) & (a[:, 1] > b[:, 1]))
-    edges = np.stack([np.where(swap[:, None], b, a), np.where(swap[:, None], a, b)], axis=1)
-    keyed = np.ascontiguousarray(edges.reshape(-1, 4))
-    _, unique = np.unique(keyed.view(np.dtype((np.void, 32))).reshape(-1), return_index=True)
-    return np.asarray(edges[np.sort(unique)], np.float64)
-
-
-def _line_distance(
-    best: FloatArray, nearest: IntArray, segment: FloatArray, primitive: int, radius: float, width: int, height: int
-) -> None:
-    lo, hi = _boxes(segment[None], radius, width, height)
-    for ids, x, y in _pairs(lo, hi):
-        del ids
-        p = np.stack([x, y], axis=1).astype(np.float64)
-        d = _segment_distance(np.repeat(segment[:1], len(p), 0), np.repeat(segment[1:], len(p), 0), p)
-        flat = y.astype(np.int64) * width + x
-        closer = d < best[flat]
-        best[flat[closer]] = d[closer]
-        nearest[flat[closer]] = primitive
+def _equal_rows(rows: FloatArray) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """Groups of rows [N, 4] equal as bytes: each row's group, each group's size and its first row (the groups in
+    no particular order). Rows are sorted by a hash of their bytes, then neighbours compared; a collision between
+    different rows (never seen) falls back to np.unique."""
+    bits = np.ascontiguousarray(rows, np.float64).view(np.uint64)
+    if not len(bits):
+        none = np.zeros(0, np.int64)
+        return none, none, none
+    code = _mix(bits[:, 0])
+    for column in range(1, 4):
+        code = _mix(code ^ bits[:, column])
+    order = np.argsort(code)
+    code, bits = code[order], bits[order]
+    new = np.ones(len(code), bool)
+    new[1:] = code[1:] != code[:-1]
+    if not (new[1:] | (bits[1:] == bits[:-1]).all(axis=1)).all():
+        void = np.ascontiguousarray(rows, np.float64).view(np.dtype((np.void, 32))).reshape(-1)
+        _, first, inverse, counts = np.unique(void, return_index=True, return_inverse=True, return_counts=True)
+        return inverse.astype(np.int64), counts.astype(np.int64), first.astype(np.int64)
+    group = np.cumsum(new) - 1
+    inverse = np.empty(len(code), np.int64)
+    inverse[order] = group
+    starts = np.flatnonzero(new)
+    counts = np.diff(np.append(starts, len(code)))
+    return inverse, counts, np.minimum.reduceat(order, starts)
 
 
 # --- lines ------------------------------------------------------------------------------------------------------
