@@ -65,6 +65,7 @@ class ReferenceOutcome:
     geometry_note: str | None = None
     gl: dict[str, Any] = field(default_factory=dict)
     images: dict[str, str] = field(default_factory=dict)
+    geometry: dict[str, Any] | None = None  # the reference's own image against the scene's geometry
 
     @staticmethod
     def skipped_because(reason: str) -> ReferenceOutcome:
@@ -99,14 +100,16 @@ class ReferenceOutcome:
             return {"skipped": self.skipped, "passed": self.passed}
         if not self.compared:
             out: dict[str, Any] = {"passed": self.passed, "verdict": self.verdict, "error": self.error}
-            if self.images:  # the reference's picture beside a failed candidate
+            if self.images:  # the reference's picture beside a failed candidate, or a broken reference's
                 out.update(images=self.images, gl=self.gl)
+            if self.geometry is not None:
+                out["geometry"] = self.geometry
             return out | ({"status": "error"} if self.status_error else {})
         out = dict(self.metrics)
         out.update(passed=self.passed, verdict=self.verdict, timings=self.timings, geometry_only=self.geometry_only)
         if self.geometry_only:
             out["geometry_note"] = self.geometry_note or ""
-        out.update(gl=self.gl, images=self.images)
+        out.update(gl=self.gl, images=self.images, geometry=self.geometry)
         return out
 
 
@@ -130,6 +133,7 @@ class SceneResult:
     references: dict[str, ReferenceOutcome] = field(default_factory=dict)
     images: dict[str, str] = field(default_factory=dict)
     error: str | None = None  # the scene could not be judged at all (it no longer loads, the harness failed)
+    geometry: dict[str, Any] | None = None  # the candidate's image against the scene's geometry (GeometryVerdict)
 
     @staticmethod
     def unloadable(path: Path, message: str, scene: Scene | None = None) -> SceneResult:
@@ -154,8 +158,13 @@ class SceneResult:
         )
 
     @property
+    def geometry_passed(self) -> bool:
+        return self.geometry is None or bool(self.geometry["passed"])
+
+    @property
     def passed(self) -> bool:
-        return self.error is None and self.candidate.error is None and all(o.passed for o in self.references.values())
+        references = all(o.passed for o in self.references.values())
+        return self.error is None and self.candidate.error is None and self.geometry_passed and references
 
     @property
     def status(self) -> str:
@@ -178,6 +187,7 @@ class SceneResult:
             "texture": self.texture,
             "candidate": self.candidate.to_json(),
             "knobs": self.knobs.as_dict(),
+            "geometry": self.geometry,
             "references": {name: o.to_json() for name, o in self.references.items()},
             "images": self.images,
             "stem": self.stem,

@@ -20,6 +20,7 @@ from crosscheck.renderers import REFERENCES, Renderer, RendererConfig, create_re
 from crosscheck.results import CandidateOutcome, ReferenceOutcome, SceneResult, ToleranceSummary
 from reference.context import GLUnavailableError
 from reports.compare import SILHOUETTE_TOLERANCE, Primitives, compare, silhouettes
+from reports.geometry_judge import judge_geometry, judge_geometry_any, oracle_for, snap_for
 from reports.images import class_mask, depth_error_image, heat_map, ssim_image
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
 from scenes.geometry import scene_geometry
@@ -188,6 +189,13 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
         result.candidate.rerun = last_run.rerun
     result.images["candidate"] = write(candidate_name, candidate.color)
     primitives = Primitives.from_scene(scene, options.knobs)
+    # The candidate against the geometry first: an external program may snap its vertices as the lab does or
+    # keep GL's exact ones (either is legal); the CPU renderer by its own mode's.
+    mode_oracle = oracle_for(scene, snap_for(options.knobs.raster))
+    oracles = [mode_oracle] if options.candidate is None else [oracle_for(scene, "lab"), oracle_for(scene, "none")]
+    geometry = judge_geometry_any(scene, oracles, candidate)
+    result.geometry = geometry.to_json()
+    ties_legal = geometry.passed and geometry.tie_rule in ("gl", "d3d", "none")
 
     # Variants GL cannot draw (the lab's step) are judged against the numpy oracle, exactly; GL says why not.
     references = options.references
@@ -195,7 +203,7 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
         references = (*references, "oracle")
     for name in references:
         try:
-            result.references[name] = _judge_against(name, scene, candidate, primitives, write)
+            result.references[name] = _judge_against(name, scene, candidate, primitives, write, ties_legal)
         except Exception as error:  # the reference could not draw or be compared: not judged
             result.references[name] = ReferenceOutcome.error_of(f"{name}: {_describe(error)}")
     return result
@@ -217,9 +225,15 @@ def _record_candidate_failure(result: SceneResult, error: Exception, write: Call
 
 
 def _judge_against(
-    name: str, scene: Scene, candidate: Frame, primitives: Primitives, write: Callable[[str, Any], str]
+    name: str,
+    scene: Scene,
+    candidate: Frame,
+    primitives: Primitives,
+    write: Callable[[str, Any], str],
+    ties_legal: bool,
 ) -> ReferenceOutcome:
-    """Draw the scene with reference `name` and judge the candidate's frame against it."""
+    """Draw the scene with reference `name`, judge its image against the geometry (a broken reference judges
+    nothing: an error), then the candidate's frame against it."""
     assert _worker is not None
     options = _worker.options
     tolerance = tolerance_for(scene, options.knobs)
@@ -228,14 +242,31 @@ def _judge_against(
     if not support.drawn:
         return ReferenceOutcome.skipped_because(support.reason)
     reference = renderer.render(scene, knobs=options.knobs)
+    # GL's own vertices: snapped to the lab's pixels by the moderngl reference in the lab's mode, exact otherwise
+    # (the half-space modes, and pyrender always).
+    snap = snap_for(options.knobs.raster) if name in ("moderngl", "oracle") else "none"
+    # pyrender places its vertices by its own camera, unsnapped: its edges may lie half a pixel's diagonal off.
+    slack = math.sqrt(0.5) if name == "pyrender" and scene.is_3d else 0.0
+    reference_geometry = judge_geometry(scene, oracle_for(scene, snap), reference, slack=slack)
+    if not reference_geometry.passed:
+        outcome = ReferenceOutcome.error_of(f"{name} is a broken reference here: {reference_geometry.summary}")
+        outcome.images = {"reference": write(name, reference.color)}
+        outcome.gl = renderer.info.as_dict()
+        outcome.geometry = reference_geometry.to_json()
+        return outcome
     geometry_only = support.geometry_only
+    oracle = oracle_for(scene, snap_for(options.knobs.raster))
     if geometry_only:
         shapes = silhouettes(candidate, reference)
-        comparison = compare(*shapes, name, scene, SILHOUETTE_TOLERANCE, primitives, math.inf)
+        comparison = compare(
+            *shapes, name, scene, SILHOUETTE_TOLERANCE, primitives, math.inf, oracle=oracle, ties_legal=ties_legal
+        )
     elif name == "oracle":
         comparison = compare(candidate, reference, name, scene, ORACLE_TOLERANCE, primitives)
     else:
-        comparison = compare(candidate, reference, name, scene, tolerance, primitives)
+        comparison = compare(
+            candidate, reference, name, scene, tolerance, primitives, oracle=oracle, ties_legal=ties_legal
+        )
     outcome = ReferenceOutcome(
         passed=comparison.passed,
         verdict=comparison.verdict_reason,
@@ -244,6 +275,7 @@ def _judge_against(
         geometry_only=geometry_only,
         geometry_note=support.reason if geometry_only else None,
         gl=renderer.info.as_dict(),
+        geometry=reference_geometry.to_json(),
     )
     outcome.images = {
         "reference": write(name, reference.color),

@@ -5,17 +5,20 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 import numpy.typing as npt
 
 from crosscheck.frame import Frame
+
+if TYPE_CHECKING:
+    from reports.geometry_oracle import GeometryOracle
 from crosscheck.knobs import RenderKnobs
 from scenes.model import Scene
 
 # Classes of differing pixels, in the order the report lists them.
-CLASSES = ("coverage", "endpoint", "edge", "depth_order", "shading")
+CLASSES = ("coverage", "tie", "endpoint", "edge", "depth_order", "shading")
 
 CLASS_INDEX = {name: i for i, name in enumerate(CLASSES)}
 
@@ -111,10 +114,11 @@ def scene_outlines(scene: Scene, snap: Literal["lab", "none"]) -> tuple[npt.NDAr
     oracle's projected triangles and lines, and for a triangle the near or far plane cuts, its part between them
     (clipped in the camera's frame, as GL clips, and projected without snapping). Returns [P, K, 2] NaN-padded
     outlines and the number of triangles."""
-    from reports.geometry_oracle import GeometryOracle, to_view, window_positions
+    from reports.geometry_judge import oracle_for
+    from reports.geometry_oracle import to_view, window_positions
     from scenes.geometry import scene_geometry
 
-    oracle = GeometryOracle.from_scene(scene, snap)
+    oracle = oracle_for(scene, snap)
     outlines = oracle.outlines
     spec = scene.camera
     geometry = scene_geometry(scene)
@@ -198,16 +202,22 @@ def classify(
     background: tuple[int, int, int],
     has_depth: bool,
     edge_distance: float = EDGE_DISTANCE,
+    *,
+    oracle: GeometryOracle | None = None,
+    scene: Scene | None = None,
 ) -> npt.NDArray[np.int8]:
     """A class for every differing pixel (see CLASSES); -1 elsewhere. A pixel within `edge_distance` of a
-    primitive's edge is an edge pixel."""
+    primitive's edge is an edge pixel; with the geometry `oracle`, a centre exactly on an edge (and inside no
+    primitive) is a tie, and a side that reports no primitive ids is told apart by the scene's colours (flat 2D
+    scenes) or by the geometry (a differing pixel where several primitives overlap is a depth-order pixel)."""
     class_map = np.full(differs.shape, -1, dtype=np.int8)
     ys, xs = np.nonzero(differs)
     if len(ys) == 0:
         return class_map
-    id_maps = (primitive_ids(candidate, background), primitive_ids(reference, background))
+    id_maps = (_ids_of(candidate, background, scene), _ids_of(reference, background, scene))
     a = id_maps[0][ys, xs].astype(np.int64)
     b = id_maps[1][ys, xs].astype(np.int64)
+    unreported = (a == UNKNOWN_PRIMITIVE) | (b == UNKNOWN_PRIMITIVE)
     # An unreported primitive matches whatever the other side drew there.
     a = np.where((a == UNKNOWN_PRIMITIVE) & (b >= 0), b, a)
     b = np.where((b == UNKNOWN_PRIMITIVE) & (a >= 0), a, b)
@@ -220,7 +230,10 @@ def classify(
             out[known] = primitives.edge_distance(points[known], ids[known]) <= edge_distance
         unknown = mask & (ids < 0)
         if unknown.any():
-            if len(primitives) <= 256:
+            if oracle is not None and edge_distance <= oracle_radius(oracle):
+                # The geometry's own distance to the nearest edge of any primitive.
+                out[unknown] = oracle.edge_distance[ys[unknown], xs[unknown]] <= edge_distance
+            elif len(primitives) <= 256:
                 out[unknown] = primitives.nearest_edge_distance(points[unknown]) <= edge_distance
             else:  # a large mesh: the primitives either side drew around the pixel are the candidates
                 out[unknown] = _near_neighbour_edge(
@@ -237,12 +250,40 @@ def classify(
     both_drawn = rest & ~edge & (a != -1) & (b != -1)
     if has_depth:
         classes[both_drawn] = CLASS_INDEX["depth_order"]
+        if oracle is not None:
+            # A side without ids drew "the same primitive" by default: where the geometry says several overlap,
+            # a different colour away from edges is a different primitive winning the depth test.
+            contest = oracle.inside_count[ys, xs] >= 2
+            far = oracle.edge_distance[ys, xs] > edge_distance
+            classes[same & unreported & contest & far] = CLASS_INDEX["depth_order"]
+    if oracle is not None:
+        tie = (oracle.tie_count[ys, xs] > 0) & (oracle.inside_count[ys, xs] == 0) & (oracle.line_cover[ys, xs] == 0)
+        classes[tie & rest] = CLASS_INDEX["tie"]
     one_sided = rest & ((a == -1) != (b == -1))
     drawn_id = np.where(a != -1, a, b)
     endpoint = one_sided & primitives.near_line_endpoint(points, drawn_id)
     classes[endpoint] = CLASS_INDEX["endpoint"]
     class_map[ys, xs] = classes
     return class_map
+
+
+def oracle_radius(oracle: GeometryOracle) -> float:
+    """How far the oracle's edge distances are exact (beyond, they read +inf)."""
+    from reports.geometry_oracle import DISTANCE_RADIUS
+
+    return DISTANCE_RADIUS
+
+
+def _ids_of(frame: Frame, background: tuple[int, int, int], scene: Scene | None) -> npt.NDArray[np.int32]:
+    """A frame's primitive ids; for one that reports none, those its colours tell (a flat 2D scene), else
+    UNKNOWN_PRIMITIVE wherever it drew."""
+    if frame.primitive_id is None and scene is not None:
+        from reports.geometry_judge import ids_by_colour
+
+        by_colour = ids_by_colour(scene, frame)
+        if by_colour is not None:
+            return by_colour
+    return primitive_ids(frame, background)
 
 
 def _near_neighbour_edge(

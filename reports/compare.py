@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 import numpy.typing as npt
@@ -26,6 +26,9 @@ from reports.judge import judge
 from reports.metrics import DepthComparison, compare_depth, silhouettes, ssim
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE
 from scenes.model import Scene, Tolerance
+
+if TYPE_CHECKING:
+    from reports.geometry_oracle import GeometryOracle
 
 
 @dataclass
@@ -90,9 +93,15 @@ def compare(
     tolerance: Tolerance,
     primitives: Primitives | None = None,
     depth_tolerance: float | None = None,
+    *,
+    oracle: GeometryOracle | None = None,
+    ties_legal: bool = False,
 ) -> Comparison:
     """Compare two frames under `tolerance`; depth (3D scenes) within `depth_tolerance` relative, by default
-    the tolerance's own or the stage-independent DEPTH_RELATIVE_TOLERANCE."""
+    the tolerance's own or the stage-independent DEPTH_RELATIVE_TOLERANCE. With the scene's geometry `oracle`,
+    centres exactly on an edge are told apart as ties (excused where edges are; under the coverage model only
+    when `ties_legal`: the candidate follows another legal tie rule consistently, by its geometry verdict), and a
+    side without primitive ids is classified by the scene's colours or the geometry."""
     if candidate.color.shape != reference.color.shape:
         raise ValueError(
             f"{scene.id}: image shapes differ: candidate {candidate.color.shape}, "
@@ -106,13 +115,16 @@ def compare(
     error = diff.max(axis=2)
     differs = error > 0
     edge_distance = SILHOUETTE_EDGE_DISTANCE if tolerance.model == "silhouette" else EDGE_DISTANCE
-    class_map = classify(candidate, reference, differs, primitives, scene.background, scene.needs_depth, edge_distance)
+    class_map = classify(
+        candidate, reference, differs, primitives, scene.background, scene.needs_depth, edge_distance,
+        oracle=oracle, scene=scene,
+    )  # fmt: skip
     mse = float((diff.astype(np.float64) ** 2).mean())
     ssim_value, ssim_map = ssim(a, b)
     ties = depth_ties(candidate, reference, class_map, depth_tolerance) if scene.needs_depth else None
     lines = line_pixels_of(candidate, reference, primitives, scene.background)
     texel_tie_pixels = texel_ties(candidate, scene)
-    passed, reason = judge(tolerance, error, class_map, a, b, ties, lines, texel_tie_pixels)
+    passed, reason = judge(tolerance, error, class_map, a, b, ties, lines, texel_tie_pixels, ties_legal)
     if texel_tie_pixels is not None and tolerance.model != "texel":
         reason += f"; {int((texel_tie_pixels & (error > tolerance.lsb)).sum())} texel-boundary pixels excused"
     depth = compare_depth(candidate, reference, depth_tolerance) if scene.needs_depth else None

@@ -10,6 +10,7 @@ from reports.compare import CLASSES
 # One colour per class of differing pixel; chosen to stay distinct for colour-blind readers.
 CLASS_COLORS: dict[str, tuple[int, int, int]] = {
     "coverage": (230, 25, 75),
+    "tie": (70, 240, 240),
     "endpoint": (245, 130, 48),
     "edge": (0, 130, 200),
     "depth_order": (145, 30, 180),

@@ -42,6 +42,7 @@ class Evidence:
     depth_ties: npt.NDArray[np.bool_] | None
     line_pixels: npt.NDArray[np.bool_] | None
     texel_ties: npt.NDArray[np.bool_] | None
+    ties_legal: bool = False  # the candidate follows one legal tie rule consistently (its geometry verdict)
 
     @property
     def name(self) -> str:
@@ -63,7 +64,9 @@ class Evidence:
 
     @property
     def edge_like(self) -> npt.NDArray[np.bool_]:
-        return self.is_class("edge", "endpoint")
+        """Pixels where two legal rules sample a boundary differently: edges, line ends and centres exactly on an
+        edge (ties)."""
+        return self.is_class("edge", "endpoint", "tie")
 
     def none(self) -> npt.NDArray[np.bool_]:
         return np.zeros(self.class_map.shape, bool)
@@ -90,7 +93,7 @@ def _judge_edge(e: Evidence) -> Verdict:
     bad = int((over & ~excused).sum())
     if bad:
         return False, f"{e.name}: {bad} pixels beyond ±{e.tolerance.lsb} away from edges and endpoints"
-    return True, f"{e.name}: {int((over & excused).sum())} edge/endpoint pixels excused, the rest within"
+    return True, f"{e.name}: {int((over & excused).sum())} edge/endpoint/tie pixels excused, the rest within"
 
 
 def _judge_coverage(e: Evidence) -> Verdict:
@@ -98,6 +101,8 @@ def _judge_coverage(e: Evidence) -> Verdict:
     lines = e.line_pixels if e.line_pixels is not None else e.none()
     ties = e.depth_ties if e.depth_ties is not None else e.none()
     other = (e.class_map >= 0) & (e.class_map != CLASS_INDEX["shading"]) & ~ties
+    if e.ties_legal:  # another legal tie rule than llvmpipe's, followed consistently: its ties are its own
+        other &= ~e.is_class("tie")
     wrong_primitive = int((other & ~lines).sum())
     wrong_colour = int((e.over & ~other & ~lines & ~ties).sum())
     wrong_line = int((lines & (e.error > max(e.tolerance.lsb, 2)) & ~e.edge_like).sum())
@@ -173,9 +178,12 @@ def judge(
     depth_ties: npt.NDArray[np.bool_] | None = None,
     line_pixels: npt.NDArray[np.bool_] | None = None,
     texel_tie_pixels: npt.NDArray[np.bool_] | None = None,
+    ties_legal: bool = False,
 ) -> Verdict:
     """Apply a tolerance model; the reason names the model and what decided it."""
     if tolerance.model not in JUDGES:
         raise ValueError(f"unknown tolerance model {tolerance.model!r}")
-    evidence = Evidence(tolerance, error, class_map, candidate, reference, depth_ties, line_pixels, texel_tie_pixels)
+    evidence = Evidence(
+        tolerance, error, class_map, candidate, reference, depth_ties, line_pixels, texel_tie_pixels, ties_legal
+    )
     return JUDGES[tolerance.model](evidence)

@@ -244,12 +244,17 @@ def changed_pixels(scene: Scene, rule: str) -> tuple[npt.NDArray[np.int64], dict
 
 
 def _nearest_in_column(mask: npt.NDArray[np.bool_], row: int, col: int) -> tuple[int, int] | None:
-    """The pixel of `mask` nearest to (row, col) in its column, else in its row."""
+    """The pixel of `mask` nearest to (row, col) in its column, else in its row, else anywhere (a triangle that
+    gains a lone vertex pixel may cover nothing else in that row or column)."""
     for line, at, index in ((mask[:, col], row, lambda r: (r, col)), (mask[row, :], col, lambda c: (row, c))):
         where = np.flatnonzero(line)
         if len(where):
             return index(int(where[np.argmin(np.abs(where - at))]))
-    return None
+    rows, cols = np.nonzero(mask)
+    if len(rows) == 0:
+        return None
+    nearest = int(np.argmin(np.abs(rows - row) + np.abs(cols - col)))
+    return int(rows[nearest]), int(cols[nearest])
 
 
 def retie(scene: Scene, rule: str) -> Pixels:

@@ -1,0 +1,394 @@
+"""Every image judged against the scene's own geometry before it is compared with anything: the CPU renderer's,
+each OpenGL reference's, a candidate's (DESIGN.md 4b).
+
+The facts come from the geometric oracle (reports.geometry_oracle), computed by the harness alone. The rules
+hold whichever legal fill convention drew the image:
+
+- *crack*: a pixel whose centre every legal rule covers (strictly inside a triangle, or on an edge where both
+  llvmpipe's and D3D's tie rules give it to some triangle: the interior of the union of a surface) left undrawn.
+  GL 4.5 14.6.1: a centre on an edge shared by two polygons belongs to exactly one of them, never to neither.
+- *outside*: a pixel drawn though no primitive comes within `OUTSIDE_DISTANCE` of its centre.
+- *half-pixel shift*: coverage that matches the geometry sampled half a pixel off (at pixel corners, the classic
+  bug of sampling (i, j) instead of (i + 1/2, j + 1/2)) far better than at the centres, even though every pixel
+  it gets wrong lies within a pixel of an edge.
+- *tie rule*: where the two legal rules disagree, which one the image follows (gl, d3d, both — the lab's
+  Bresenham edges draw every edge pixel —, or neither consistently); reported, and used by the comparison to
+  excuse tie pixels of a renderer that follows another legal rule than the reference's.
+
+A reference that fails these (nothing drawn where the geometry says something must be, or drawing far outside
+it) is a broken reference: its comparisons would judge nothing.
+"""
+
+from __future__ import annotations
+
+import functools
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from crosscheck.frame import Frame
+from reports.geometry_oracle import GeometryOracle, Snap
+from scenes.model import Scene
+
+# A pixel drawn farther than this from every primitive's edge (and not inside one) is drawn outside the geometry:
+# the lab's Bresenham edge pixels lie within half a pixel of the edge along the minor axis (at most 0.71 px
+# away), GL's diamond-exit line pixels within a pixel of the segment; 1.5 px leaves a margin for unsnapped
+# references (pyrender) and a guard for float32 vertices, and no more.
+OUTSIDE_DISTANCE = 1.5
+# Under the half-space modes the renderers snap vertices to 1/256 pixel (llvmpipe's 8 subpixel bits), the oracle
+# keeps the exact positions: a centre this close to an edge may fall either way.
+SNAP_UNCERTAINTY = 2.0**-7
+# A shift is diagnosed when sampling half a pixel off explains the coverage this much better than the centres
+# (mismatching pixels at the shift at most this share of those at the centres) and the centres leave at least
+# SHIFT_MIN_PIXELS unexplained: the lab's Bresenham edges (a superset of centre coverage on every side) stay far
+# from it, a renderer sampling corners comes to ~0 (measured on the library, tests/test_geometry_judge.py).
+SHIFT_RATIO = 0.25
+SHIFT_MIN_PIXELS = 8
+SHIFTS: tuple[tuple[float, float], ...] = tuple(
+    (dx, dy) for dx in (-0.5, 0.0, 0.5) for dy in (-0.5, 0.0, 0.5) if (dx, dy) != (0.0, 0.0)
+)
+
+
+@functools.lru_cache(maxsize=8)
+def oracle_for(scene: Scene, snap: Snap) -> GeometryOracle:
+    """The scene's oracle, computed once per process for each vertex model (the classifier's outlines and every
+    image's geometry verdict share it)."""
+    return GeometryOracle.from_scene(scene, snap)
+
+
+def snap_for(raster: str) -> Snap:
+    """The vertex model of a rasterizer: the lab's integer pixels, or GL's exact positions (half-space)."""
+    return "lab" if raster == "lab" else "none"
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One way an image breaks the geometry: its kind, how many pixels, a sentence, and a few of the pixels."""
+
+    kind: str  # crack | outside | blank | shift | tie-rule
+    pixels: int
+    message: str
+    where: list[tuple[int, int]] = field(default_factory=list)  # (x, y), up to 8
+
+    def to_json(self) -> dict[str, Any]:
+        return {"kind": self.kind, "pixels": self.pixels, "message": self.message, "where": self.where}
+
+
+@dataclass(frozen=True)
+class GeometryVerdict:
+    """An image against the scene's geometry."""
+
+    passed: bool
+    problems: list[Problem]
+    tie_rule: str  # gl | d3d | both | neither | mixed | none (no tie the rules disagree on)
+    must_draw: int  # pixels every legal rule covers (judged, certain)
+    drawn: int
+    judged: bool  # False when the oracle judges no pixel of this scene (e.g. a vertex behind the eye)
+    tie_mask: npt.NDArray[np.bool_] = field(repr=False)  # pixels where the two legal rules disagree
+    shift: tuple[float, float] | None = None
+
+    @property
+    def summary(self) -> str:
+        if not self.judged:
+            return "geometry: not judged (the oracle does not model this scene's clipping)"
+        if self.passed:
+            rule = {"gl": "llvmpipe's (GL)", "d3d": "D3D's top-left", "both": "both (every edge pixel drawn)"}
+            tie = f"; ties by {rule[self.tie_rule]} rule" if self.tie_rule in rule else ""
+            return f"geometry: every centre inside drawn, nothing drawn outside{tie}"
+        return "geometry: " + "; ".join(p.message for p in self.problems)
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "passed": self.passed,
+            "judged": self.judged,
+            "summary": self.summary,
+            "tie_rule": self.tie_rule,
+            "must_draw": self.must_draw,
+            "drawn": self.drawn,
+            "shift": list(self.shift) if self.shift else None,
+            "problems": [p.to_json() for p in self.problems],
+        }
+
+
+def drawn_mask(frame: Frame, background: tuple[int, int, int]) -> npt.NDArray[np.bool_]:
+    """Where a frame drew: its primitive ids where it reports them, else every pixel not of the background
+    colour (a candidate's image)."""
+    if frame.primitive_id is not None:
+        return np.asarray(frame.primitive_id != -1)
+    return np.asarray(np.any(frame.color != np.array(background, np.uint8), axis=2))
+
+
+def _where(mask: npt.NDArray[np.bool_]) -> list[tuple[int, int]]:
+    ys, xs = np.nonzero(mask)
+    return [(int(x), int(y)) for y, x in zip(ys[:8], xs[:8], strict=True)]
+
+
+def judge_geometry(
+    scene: Scene,
+    oracle: GeometryOracle,
+    frame: Frame,
+    *,
+    background_ambiguous: npt.NDArray[np.bool_] | None = None,
+    slack: float = 0.0,
+) -> GeometryVerdict:
+    """Judge one image against the geometry (see the module's rules).
+
+    slack: pixels this close to an edge may go either way (and no shift is diagnosed): a renderer whose vertices
+        may lie that far from the oracle's (pyrender places them by its own camera, unsnapped: half a pixel's
+        diagonal, as reports.classify.SILHOUETTE_EDGE_DISTANCE allows).
+    background_ambiguous: pixels where undrawn cannot be told from drawn in the background colour (a candidate
+        without primitive ids, where the reference also shows the background colour there): not counted as
+        cracks.
+    """
+    drawn = drawn_mask(frame, scene.background)
+    certain = ~oracle.uncertain
+    if oracle.snap == "none" or slack > 0:  # llvmpipe's 1/256 snapping, or the renderer's own vertex placement
+        certain &= ~(oracle.edge_distance < max(SNAP_UNCERTAINTY, slack))
+    judged = bool(certain.any()) and bool(oracle.judged.any())
+    both_rules = (oracle.covered_gl > 0) & (oracle.covered_d3d > 0)
+    must = (oracle.inside_count > 0) | (both_rules & ~_clipped_ties(oracle))
+    must &= certain
+    rules_differ = ((oracle.covered_gl > 0) != (oracle.covered_d3d > 0)) & certain & (oracle.inside_count == 0)
+    problems: list[Problem] = []
+    if not judged:
+        return GeometryVerdict(True, [], "none", 0, int(drawn.sum()), False, rules_differ)
+
+    missing = must & ~drawn
+    if background_ambiguous is not None:
+        missing &= ~background_ambiguous
+    count = int(missing.sum())
+    if must.any() and count == int(must.sum()):
+        problems.append(Problem("blank", count, f"blank: nothing drawn where the geometry covers {count} pixels"))
+    elif count:
+        where = "along shared edges" if bool((missing & oracle.on_shared_edge).any()) else "inside the primitives"
+        problems.append(
+            Problem(
+                "crack",
+                count,
+                f"crack: {count} pixels {where} drawn by no primitive, though every legal fill rule covers them",
+                _where(missing),
+            )
+        )
+
+    near = (oracle.edge_distance <= OUTSIDE_DISTANCE + slack) | (oracle.inside_count > 0) | (oracle.tie_count > 0)
+    near |= oracle.line_cover > 0
+    outside = drawn & ~near & certain
+    count = int(outside.sum())
+    if count:
+        problems.append(
+            Problem(
+                "outside",
+                count,
+                f"outside: {count} pixels drawn more than {OUTSIDE_DISTANCE:g} px from every primitive",
+                _where(outside),
+            )
+        )
+
+    tie_rule = _tie_rule(drawn, oracle, rules_differ)
+    ids = frame.primitive_id if frame.primitive_id is not None else ids_by_colour(scene, frame)
+    if ids is not None and not scene.is_3d:  # on shared edges both rules cover: who owns the tie tells the rule
+        owners_differ = (oracle.last_gl != oracle.last_d3d) & certain & (oracle.inside_count == 0)
+        owners_differ &= oracle.line_cover == 0
+        if owners_differ.any() and tie_rule in ("none", "gl", "d3d"):
+            by_owner = _tie_rule_by_owner(ids, oracle, owners_differ)
+            tie_rule = by_owner if tie_rule in ("none", by_owner) else "mixed"
+    # A renderer sampling half a pixel off leaves centres inside undrawn on one side (and draws outside them on
+    # the other): only where some are missing can the coverage be a shift (the lab's Bresenham edges only add).
+    shift = _shift(oracle, drawn, certain) if missing.any() and slack == 0 else None
+    if shift is not None:
+        problems = [p for p in problems if p.kind != "crack"]
+        problems.insert(
+            0,
+            Problem(
+                "shift",
+                int(missing.sum()),
+                f"half-pixel shift: the coverage is the geometry sampled {_direction(shift)} of each pixel centre "
+                f"(at pixel corners), not at the centre: {int(missing.sum())} centres inside left undrawn",
+                _where(missing),
+            ),
+        )
+    return GeometryVerdict(
+        not problems, problems, tie_rule, int(must.sum()), int(drawn.sum()), True, rules_differ, shift
+    )
+
+
+def _clipped_ties(oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
+    """Tie pixels of triangles that cross the viewport's border: GL's clipper cuts them there (Mesa's in float32,
+    llvmpipe measured on triangles/off_image) and its new corners move the other edges by rounding, so a centre
+    exactly on such an edge may fall either way (dEQP's verifier counts such pixels as weak)."""
+    triangles = oracle.triangles
+    low = np.array([-0.5, -0.5])
+    high = np.array([oracle.width - 0.5, oracle.height - 0.5])
+    with np.errstate(invalid="ignore"):
+        crosses = ((triangles < low) | (triangles > high)).any(axis=(1, 2))
+    crosses_border: npt.NDArray[np.bool_] = np.asarray(crosses, bool).reshape(-1)
+    weak = np.zeros((oracle.height, oracle.width), bool)
+    ties = oracle.tie_edges
+    if len(ties):
+        primitive = np.asarray(ties.primitive, np.int64)
+        mine = primitive < len(crosses_border)
+        hit = np.zeros(len(primitive), bool)
+        hit[mine] = crosses_border[primitive[mine]]
+        weak[np.asarray(ties.y)[hit], np.asarray(ties.x)[hit]] = True
+    return weak
+
+
+def ids_by_colour(scene: Scene, frame: Frame) -> npt.NDArray[np.int32] | None:
+    """A 2D scene of flat triangles in distinct colours tells its triangles apart by colour: the id of the triangle
+    whose colour each pixel shows (-1 background, -2 no triangle's); None for any other scene."""
+    if scene.is_3d or not scene.triangles or not all(t.flat for t in scene.triangles):
+        return None
+    colours = [tuple(t.colors[0]) for t in scene.triangles]
+    if len(set(colours)) != len(colours) or tuple(scene.background) in colours:
+        return None
+    ids = np.full(frame.color.shape[:2], -2, np.int32)
+    ids[np.all(frame.color == np.array(scene.background, np.uint8), axis=2)] = -1
+    for index, colour in enumerate(colours):
+        ids[np.all(frame.color == np.array(colour, np.uint8), axis=2)] = index
+    return ids
+
+
+def _tie_rule_by_owner(ids: npt.NDArray[np.int32], oracle: GeometryOracle, differ: npt.NDArray[np.bool_]) -> str:
+    """Which rule's owner each tie pixel shows, where the two rules give it to different triangles."""
+    got = ids[differ]
+    gl, d3d = got == oracle.last_gl[differ], got == oracle.last_d3d[differ]
+    if gl.all():
+        return "gl"
+    if d3d.all():
+        return "d3d"
+    return "mixed"
+
+
+def _tie_rule(drawn: npt.NDArray[np.bool_], oracle: GeometryOracle, differ: npt.NDArray[np.bool_]) -> str:
+    """Which legal rule the drawn ties follow, where the rules disagree."""
+    if not differ.any():
+        return "none"
+    gl = oracle.covered_gl[differ] > 0
+    got = drawn[differ]
+    if np.array_equal(got, gl):
+        return "gl"
+    if np.array_equal(got, ~gl):
+        return "d3d"
+    if got.all():
+        return "both"
+    if not got.any():
+        return "neither"
+    return "mixed"
+
+
+def _direction(shift: tuple[float, float]) -> str:
+    dx, dy = shift
+    parts = []
+    if dy:
+        parts.append("above" if dy < 0 else "below")
+    if dx:
+        parts.append("left" if dx < 0 else "right")
+    return "half a pixel " + " and ".join(parts)
+
+
+def _shift(
+    oracle: GeometryOracle, drawn: npt.NDArray[np.bool_], certain: npt.NDArray[np.bool_]
+) -> tuple[float, float] | None:
+    """The half-pixel offset whose samples explain the drawn triangles' coverage far better than the centres."""
+    triangles = oracle.triangles[oracle.judged[: oracle.triangle_count] & ~oracle.culled & ~oracle.degenerate]
+    triangles = triangles[np.isfinite(triangles).all(axis=(1, 2))]
+    if len(triangles) == 0:
+        return None
+    region = certain & (oracle.line_cover == 0)  # lines are judged by their own rules
+    inside0, tie0 = coverage_at(triangles, oracle.width, oracle.height, (0.0, 0.0))
+    base = int(((drawn != inside0) & region & ~tie0).sum())
+    if base < SHIFT_MIN_PIXELS:
+        return None
+    best: tuple[int, tuple[float, float]] | None = None
+    for offset in SHIFTS:
+        inside, tie = coverage_at(triangles, oracle.width, oracle.height, offset)
+        mismatch = int(((drawn != inside) & region & ~tie).sum())
+        if best is None or mismatch < best[0]:
+            best = (mismatch, offset)
+    assert best is not None
+    return best[1] if best[0] <= SHIFT_RATIO * base else None
+
+
+def coverage_at(
+    triangles: npt.NDArray[np.float64], width: int, height: int, offset: tuple[float, float]
+) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.bool_]]:
+    """Whether the sample (x + dx, y + dy) of each pixel (lab frame: integer points are the centres) lies strictly
+    inside some triangle [T, 3, 2], and whether it lies exactly on one's edge (either way under a rule). Float64
+    edge functions: ties are exact for the integer and half-integer coordinates this is asked about."""
+    inside = np.zeros(height * width, bool)
+    tie = np.zeros(height * width, bool)
+    dx, dy = offset
+    a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
+    area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
+    keep = area != 0
+    triangles, area = triangles[keep], area[keep]
+    low = np.floor(triangles.min(axis=1) - np.array([dx, dy])).astype(np.int64)
+    high = np.ceil(triangles.max(axis=1) - np.array([dx, dy])).astype(np.int64)
+    low = np.maximum(low, 0)
+    high = np.minimum(high, np.array([width - 1, height - 1]))
+    spans = np.maximum(high - low + 1, 0)
+    size = spans.max(axis=1)
+    visible = (spans > 0).all(axis=1)
+    smaller = 0
+    for side in (4, 16, 64):
+        chosen = np.flatnonzero(visible & (size > smaller) & (size <= side))
+        smaller = side
+        step = max(1, (1 << 18) // (side * side))  # samples of one block: a few MB of arrays
+        for start in range(0, len(chosen), step):
+            index = chosen[start : start + step]
+            _rasterize(triangles[index], area[index], low[index], np.array([side, side]), offset, width, inside, tie)
+    for k in np.flatnonzero(visible & (size > smaller)):  # large triangles one at a time, over their own box
+        _rasterize(triangles[k : k + 1], area[k : k + 1], low[k : k + 1], spans[k], offset, width, inside, tie)
+    return inside.reshape(height, width), (tie & ~inside).reshape(height, width)
+
+
+def _rasterize(
+    triangles: npt.NDArray[np.float64],
+    area: npt.NDArray[np.float64],
+    low: npt.NDArray[np.int64],
+    span: npt.NDArray[np.int64],
+    offset: tuple[float, float],
+    width: int,
+    inside: npt.NDArray[np.bool_],
+    tie: npt.NDArray[np.bool_],
+) -> None:
+    """Mark the samples of a block of triangles, each over a span[0] x span[1] box from its `low` corner."""
+    height_limit = len(inside) // width
+    gx, gy = np.meshgrid(np.arange(span[0]), np.arange(span[1]))
+    xs = low[:, 0:1] + gx.reshape(1, -1)  # [N, K]
+    ys = low[:, 1:2] + gy.reshape(1, -1)
+    valid = (xs < width) & (ys < height_limit)
+    px, py = xs + offset[0], ys + offset[1]
+    sign = np.sign(area)[:, None]
+    all_in = np.ones(xs.shape, bool)
+    all_ok = np.ones(xs.shape, bool)
+    for k in range(3):
+        p, q = triangles[:, k], triangles[:, (k + 1) % 3]
+        e = ((q[:, 0] - p[:, 0])[:, None] * (py - p[:, 1:2]) - (q[:, 1] - p[:, 1])[:, None] * (px - p[:, 0:1])) * sign
+        all_in &= e > 0
+        all_ok &= e >= 0
+    flat = (ys * width + xs)[valid]
+    inside[flat[all_in[valid]]] = True
+    tie[flat[(all_ok & ~all_in)[valid]]] = True
+
+
+def judge_geometry_any(
+    scene: Scene,
+    oracles: list[GeometryOracle],
+    frame: Frame,
+    *,
+    background_ambiguous: npt.NDArray[np.bool_] | None = None,
+) -> GeometryVerdict:
+    """A candidate against every legal vertex model at once (the lab's vertices snapped to integer pixels, GL's
+    exact ones): it passes when one model fits; otherwise the verdict of the model that fits best (fewest pixels
+    in problems) is given."""
+    verdicts = [judge_geometry(scene, o, frame, background_ambiguous=background_ambiguous) for o in oracles]
+    passing = [v for v in verdicts if v.passed and v.judged]
+    if passing:
+        return passing[0]
+    judged = [v for v in verdicts if v.judged]
+    if not judged:
+        return verdicts[0]
+    return min(judged, key=lambda v: sum(p.pixels for p in v.problems))
