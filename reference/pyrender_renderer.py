@@ -2,14 +2,16 @@
 
 pyrender draws with its own shaders, camera and buffers. Two of its defaults differ from the model under test
 and are set here, openly: it renders with 4x multisampling (we sample once per pixel, at its centre), so
-GL_MULTISAMPLE stays disabled; and it depth-tests every draw (we paint in order), so each primitive is placed
-nearer the orthographic camera than the one drawn before it, which reproduces the painter's order exactly.
+GL_MULTISAMPLE stays disabled, and its renderbuffers are made single-sampled where that does not suffice; and it
+depth-tests every draw (we paint in order), so each primitive is placed nearer the orthographic camera than the
+one drawn before it, which reproduces the painter's order exactly.
 
-Two of its requests are more than some implementations give, and are lowered there only (llvmpipe gives both,
-so its images do not change): its EGL context asks for GL 4.1, which softpipe (GL 3.3) refuses, while its
-shaders need only GLSL 3.30, so a refused 4.1 context is asked again as 3.3 core; and its multisampled
-renderbuffers ask for 4 samples, more than softpipe's GL_MAX_SAMPLES of 1, so they are made single-sampled
-there (with GL_MULTISAMPLE off, 4 samples resolve to the one at the centre anyway).
+Single-sampled renderbuffers on zink and softpipe: zink resolves its 4 samples whatever GL_MULTISAMPLE says
+(Vulkan rasterizes a multisampled image at every sample), which blends every edge pixel, and softpipe has no
+multisampled renderbuffer (GL_MAX_SAMPLES 1). llvmpipe keeps pyrender's 4 samples, which GL_MULTISAMPLE off makes
+the centre's colour (a single-sampled buffer gives the same colours there, but depths a float rounding apart, and
+llvmpipe's results stay as they were). And pyrender's EGL context asks for GL 4.1, which softpipe (GL 3.3)
+refuses, while its shaders need only GLSL 3.30: a refused 4.1 context is asked again as 3.3 core.
 """
 
 from __future__ import annotations
@@ -56,15 +58,21 @@ def _import_pyrender(platform: str) -> Any:
         single_sample_enable._single_sample = True  # type: ignore[attr-defined]
         pyrender.renderer.glEnable = single_sample_enable
     storage = pyrender.renderer.glRenderbufferStorageMultisample
-    if not getattr(storage, "_within_max_samples", False):
-        from OpenGL.GL import GL_MAX_SAMPLES, glGetIntegerv
+    if not getattr(storage, "_single_sample", False):
+        from OpenGL.GL import GL_MAX_SAMPLES, GL_RENDERER, glGetIntegerv, glGetString
 
-        def storage_within_max_samples(target: int, samples: int, *args: Any) -> None:
+        from reference.profile import identify
+
+        def single_sample_storage(target: int, samples: int, *args: Any) -> None:
             # Zero samples is a plain renderbuffer (GL 4.5 9.2.4), which the resolving blit copies as it is.
-            storage(target, samples if samples <= int(glGetIntegerv(GL_MAX_SAMPLES)) else 0, *args)
+            renderer = glGetString(GL_RENDERER)
+            driver, _ = identify(renderer.decode() if isinstance(renderer, bytes) else str(renderer))
+            if driver == "zink" or samples > int(glGetIntegerv(GL_MAX_SAMPLES)):
+                samples = 0
+            storage(target, samples, *args)
 
-        storage_within_max_samples._within_max_samples = True  # type: ignore[attr-defined]
-        pyrender.renderer.glRenderbufferStorageMultisample = storage_within_max_samples
+        single_sample_storage._single_sample = True  # type: ignore[attr-defined]
+        pyrender.renderer.glRenderbufferStorageMultisample = single_sample_storage
     return pyrender
 
 
