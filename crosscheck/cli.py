@@ -36,7 +36,11 @@ def _parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="cross-check scenes against OpenGL and write the report")
     run.add_argument("--stage", action="append", default=[], choices=STAGES, help="only this stage (repeatable)")
     run.add_argument("--scene", action="extend", nargs="+", default=[], type=Path, help="scene files (repeatable)")
-    run.add_argument("--reference", choices=("moderngl", "pyrender", "all"), default="all")
+    run.add_argument(
+        "--reference", action="append", choices=("lab", "moderngl", "pyrender", "all"),
+        help="reference(s) to judge against (repeatable; default all: moderngl and pyrender, and for a candidate "
+        "also the lab, this project's renderer in the lab's mode, judged by the lab's rules)",
+    )  # fmt: skip
     run.add_argument("--platform", choices=PLATFORMS, default="egl", help="headless GL platform (default egl)")
     run.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT})")
     run.add_argument("--junit", type=Path, help="also write JUnit XML here")
@@ -104,7 +108,7 @@ def _scene_paths(stages: list[str], files: list[Path]) -> tuple[Path, ...]:
 
 
 def command_run(args: argparse.Namespace) -> int:
-    from crosscheck.renderers import REFERENCES
+    from crosscheck.renderers import CANDIDATE_REFERENCES, REFERENCES
     from crosscheck.results import SceneResult
     from crosscheck.run import RunOptions, run
     from reports.html import write_report
@@ -123,7 +127,9 @@ def command_run(args: argparse.Namespace) -> int:
         except ValueError as error:
             raise UsageError(str(error)) from error
     os.environ["PYOPENGL_PLATFORM"] = args.platform
-    references = REFERENCES if args.reference == "all" else (args.reference,)
+    chosen = args.reference or ["all"]
+    everything = CANDIDATE_REFERENCES if args.candidate else REFERENCES
+    references = everything if "all" in chosen else tuple(dict.fromkeys(chosen))
     paths = _scene_paths(args.stage, args.scene)
     options = RunOptions(
         scene_paths=paths,

@@ -20,7 +20,7 @@ from crosscheck.renderers import REFERENCES, Renderer, RendererConfig, create_re
 from crosscheck.results import CandidateOutcome, ReferenceOutcome, SceneResult, ToleranceSummary
 from reference.context import GLUnavailableError
 from reports.compare import SILHOUETTE_TOLERANCE, Primitives, compare, silhouettes
-from reports.geometry_judge import judge_geometry, judge_geometry_any, oracle_for, snap_for
+from reports.geometry_judge import judge_geometry, judge_geometry_any, judge_lab_lines, oracle_for, snap_for
 from reports.images import class_mask, depth_error_image, heat_map, ssim_image
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
 from scenes.geometry import scene_geometry
@@ -68,8 +68,9 @@ class _Worker:
     def release(self) -> None:
         """Free every renderer's GL objects and contexts (pyrender's would otherwise be torn down noisily at
         interpreter exit)."""
-        for renderer in self.renderers.values():
-            # Best effort at the end: pyrender cannot delete a shader program that failed to link.
+        # Newest first: pyrender (created after moderngl) cannot delete its programs once moderngl's context is
+        # gone, and the best effort at the end: pyrender cannot delete a shader program that failed to link.
+        for renderer in reversed(list(self.renderers.values())):
             with contextlib.suppress(Exception):
                 renderer.release()
         self.renderers.clear()
@@ -244,7 +245,7 @@ def _judge_against(
     reference = renderer.render(scene, knobs=options.knobs)
     # GL's own vertices: snapped to the lab's pixels by the moderngl reference in the lab's mode, exact otherwise
     # (the half-space modes, and pyrender always).
-    snap = snap_for(options.knobs.raster) if name in ("moderngl", "oracle") else "none"
+    snap = "lab" if name == "lab" else snap_for(options.knobs.raster) if name in ("moderngl", "oracle") else "none"
     # pyrender places its vertices by its own camera, unsnapped: its edges may lie half a pixel's diagonal off.
     slack = math.sqrt(0.5) if name == "pyrender" and scene.is_3d else 0.0
     reference_geometry = judge_geometry(scene, oracle_for(scene, snap), reference, slack=slack)
@@ -267,9 +268,15 @@ def _judge_against(
         comparison = compare(
             candidate, reference, name, scene, tolerance, primitives, oracle=oracle, ties_legal=ties_legal
         )
+    passed, verdict = comparison.passed, comparison.verdict_reason
+    if name == "lab":  # the lab's own rules, where it leaves no freedom: its lines are Bresenham lines
+        lines = judge_lab_lines(scene, oracle_for(scene, "lab"), candidate)
+        if lines:
+            passed = False
+            verdict = "the lab's rules: " + "; ".join(p.message for p in lines) + f"; {verdict}"
     outcome = ReferenceOutcome(
-        passed=comparison.passed,
-        verdict=comparison.verdict_reason,
+        passed=passed,
+        verdict=verdict,
         metrics=comparison.metrics(),
         timings=reference.timings,
         geometry_only=geometry_only,

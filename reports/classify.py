@@ -258,7 +258,8 @@ def classify(
             classes[same & unreported & contest & far] = CLASS_INDEX["depth_order"]
     if oracle is not None:
         tie = (oracle.tie_count[ys, xs] > 0) & (oracle.inside_count[ys, xs] == 0) & (oracle.line_cover[ys, xs] == 0)
-        classes[tie & rest] = CLASS_INDEX["tie"]
+        # Where a side reports no ids it may have given the tie to the other owner: a tie as well.
+        classes[tie & (rest | unreported)] = CLASS_INDEX["tie"]
     one_sided = rest & ((a == -1) != (b == -1))
     drawn_id = np.where(a != -1, a, b)
     endpoint = one_sided & primitives.near_line_endpoint(points, drawn_id)

@@ -144,11 +144,13 @@ def judge_geometry(
     """
     drawn = drawn_mask(frame, scene.background)
     certain = ~oracle.uncertain
-    if oracle.snap == "none" or slack > 0:  # llvmpipe's 1/256 snapping, or the renderer's own vertex placement
-        certain &= ~(oracle.edge_distance < max(SNAP_UNCERTAINTY, slack))
+    # llvmpipe's 1/256 snapping of a 3D scene's exact vertices (2D vertices are on pixel centres: nothing to
+    # snap), or the renderer's own vertex placement.
+    blur = max(SNAP_UNCERTAINTY if oracle.snap == "none" and scene.is_3d else 0.0, slack)
+    if blur > 0:
+        certain &= ~(oracle.edge_distance < blur)
     judged = bool(certain.any()) and bool(oracle.judged.any())
-    both_rules = (oracle.covered_gl > 0) & (oracle.covered_d3d > 0)
-    must = (oracle.inside_count > 0) | (both_rules & ~_clipped_ties(oracle))
+    must = (oracle.inside_count > 0) | (_union_interior_ties(oracle) & ~_clipped_ties(oracle))
     must &= certain
     rules_differ = ((oracle.covered_gl > 0) != (oracle.covered_d3d > 0)) & certain & (oracle.inside_count == 0)
     problems: list[Problem] = []
@@ -212,6 +214,45 @@ def judge_geometry(
     return GeometryVerdict(
         not problems, problems, tie_rule, int(must.sum()), int(drawn.sum()), True, rules_differ, shift
     )
+
+
+def _union_interior_ties(oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
+    """Tie pixels inside the union of the triangles, which every consistent fill rule gives to some triangle: a
+    centre on an edge shared by two triangles lying on its opposite sides (GL 4.5 14.6.1: exactly one of them
+    owns it), or a vertex both llvmpipe's and D3D's rules give to some triangle there. A centre on an edge of the
+    union's boundary may be left by a legal rule (softpipe's leaves left edges, llvmpipe's right ones)."""
+    out = np.zeros((oracle.height, oracle.width), bool)
+    ties = oracle.tie_edges
+    if not len(ties):
+        return out
+    both_rules = (oracle.covered_gl > 0) & (oracle.covered_d3d > 0) & oracle.on_shared_edge
+    edges = np.asarray(ties.edges, np.int64)
+    vertex = (edges & (edges - 1)) != 0  # two bits: the sample is a corner
+    xs, ys = np.asarray(ties.x, np.int64), np.asarray(ties.y, np.int64)
+    out[ys[vertex], xs[vertex]] = both_rules[ys[vertex], xs[vertex]]
+    # One edge per row: its direction with the triangle's interior on the left (lab frame), as a reduced integer
+    # or float direction; two rows at one pixel with opposite directions are triangles on opposite sides.
+    single = np.flatnonzero(~vertex & np.asarray(ties.shared, bool))
+    if len(single) == 0:
+        return out
+    primitive = np.asarray(ties.primitive, np.int64)[single]
+    k = np.log2(edges[single]).astype(np.int64)
+    corners = oracle.triangles[primitive]
+    a = corners[np.arange(len(single)), k]
+    b = corners[np.arange(len(single)), (k + 1) % 3]
+    c = corners[np.arange(len(single)), (k + 2) % 3]
+    side = np.sign((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    direction = (b - a) * side[:, None]
+    norm = np.hypot(direction[:, 0], direction[:, 1])
+    unit = np.round(direction / np.where(norm > 0, norm, 1.0)[:, None], 9)
+    seen: dict[tuple[int, int], set[tuple[float, float]]] = {}
+    for row, (x, y) in enumerate(zip(xs[single].tolist(), ys[single].tolist(), strict=True)):
+        here = seen.setdefault((x, y), set())
+        d = (float(unit[row, 0]), float(unit[row, 1]))
+        if (-d[0] + 0.0, -d[1] + 0.0) in here:
+            out[y, x] = True
+        here.add(d)
+    return out
 
 
 def _clipped_ties(oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
@@ -392,3 +433,97 @@ def judge_geometry_any(
     if not judged:
         return verdicts[0]
     return min(judged, key=lambda v: sum(p.pixels for p in v.problems))
+
+
+def judge_lab_lines(scene: Scene, oracle: GeometryOracle, frame: Frame) -> list[Problem]:
+    """The lab's rule for every segment (its part II): a Bresenham line, one pixel per step of its major axis,
+    each within half a pixel of the ideal segment (a pixel exactly half-way either way), both endpoints drawn:
+    max(|dx|, |dy|) + 1 pixels (36 for the lab's fig. 4 segment). A step whose pixels another primitive covers
+    cannot be told apart and is not judged; nor is the part of a segment outside the image."""
+    drawn = drawn_mask(frame, scene.background)
+    triangles = (oracle.inside_count > 0) | (oracle.tie_count > 0)
+    problems: list[Problem] = []
+    for index in range(oracle.primitive_count - oracle.triangle_count):
+        primitive = oracle.triangle_count + index
+        if not oracle.judged[primitive]:
+            continue
+        ends = oracle.outlines[primitive, :2]
+        if not np.isfinite(ends).all():
+            continue
+        start = (int(ends[0, 0]), int(ends[0, 1]))
+        end = (int(ends[1, 0]), int(ends[1, 1]))
+        problems += _lab_line(drawn, triangles, oracle.line_cover, start, end)
+    return problems
+
+
+def _lab_line(
+    drawn: npt.NDArray[np.bool_],
+    triangles: npt.NDArray[np.bool_],
+    line_cover: npt.NDArray[np.int32],
+    p0: tuple[int, int],
+    p1: tuple[int, int],
+) -> list[Problem]:
+    """What a drawn mask lacks or adds against the Bresenham rule on one segment (see judge_lab_lines)."""
+    height, width = drawn.shape
+    others = triangles | (line_cover > 1)  # where this line's pixels cannot be told from another primitive's
+    (x0, y0), (x1, y1) = p0, p1
+    dx, dy = x1 - x0, y1 - y0
+    length = max(abs(dx), abs(dy))
+    x_major = abs(dx) >= abs(dy)
+    segment = f"the line from {p0} to {p1}"
+
+    def inside(x: int, y: int) -> bool:
+        return bool(0 <= x < width and 0 <= y < height)
+
+    missing: list[tuple[int, int]] = []
+    doubled: list[tuple[int, int]] = []
+    for step in range(length + 1):
+        # The legal pixels of this step: the minor coordinate(s) within half a pixel of the ideal segment.
+        if x_major:
+            x = x0 + (step if dx >= 0 else -step)
+            exact = y0 + (dy * (x - x0)) / dx if dx else y0
+            options = [(x, y) for y in {int(np.floor(exact + 0.5)), int(np.ceil(exact - 0.5))}]
+        else:
+            y = y0 + (step if dy >= 0 else -step)
+            exact = x0 + (dx * (y - y0)) / dy if dy else x0
+            options = [(x, y) for x in {int(np.floor(exact + 0.5)), int(np.ceil(exact - 0.5))}]
+        options = [p for p in options if inside(*p)]
+        if not options or any(others[y, x] for x, y in options):
+            continue
+        hits = [p for p in options if drawn[p[1], p[0]]]
+        if not hits:
+            missing.append(options[0])
+        elif len(hits) > 1:
+            doubled.append(hits[0])
+    problems: list[Problem] = []
+    for end, word in ((p0, "first"), (p1, "last")):
+        if end in missing:
+            problems.append(
+                Problem(
+                    "line-endpoint",
+                    1,
+                    f"missing {word} pixel: {segment} lacks {end}; a Bresenham line draws both endpoints, "
+                    f"max(|dx|, |dy|) + 1 = {length + 1} pixels",
+                    [end],
+                )
+            )
+    inner = [p for p in missing if p not in (p0, p1)]
+    if inner:
+        problems.append(
+            Problem("line-gap", len(inner), f"gap: {segment} lacks {len(inner)} of its {length + 1} pixels", inner[:8])
+        )
+    if doubled:
+        problems.append(
+            Problem("line-thick", len(doubled), f"thick: {segment} draws two pixels at {len(doubled)} steps", doubled)
+        )
+    # One step past either end along the major axis: the line must stop at its endpoints.
+    sx = 0 if not x_major else (1 if dx >= 0 else -1)
+    sy = 0 if x_major else (1 if dy >= 0 else -1)
+    for end, sign, word in ((p0, -1, "before its first"), (p1, 1, "past its last")):
+        beyond = (end[0] + sign * sx, end[1] + sign * sy)
+        foreign = triangles[beyond[1], beyond[0]] or line_cover[beyond[1], beyond[0]] > 0 if inside(*beyond) else True
+        if length and not foreign and drawn[beyond[1], beyond[0]]:
+            problems.append(
+                Problem("line-overshoot", 1, f"overshoot: {segment} draws {beyond}, {word} pixel", [beyond])
+            )
+    return problems

@@ -51,7 +51,7 @@ def write_report(results: list[dict[str, Any]], out_dir: Path, meta: dict[str, A
     out_dir.mkdir(parents=True, exist_ok=True)
     env = _environment()
     gl: dict[str, Any] = next(
-        (o["gl"] for r in results for o in r["references"].values() if isinstance(o.get("gl"), dict)),
+        (o["gl"] for r in results for o in r["references"].values() if "version" in (o.get("gl") or {})),
         {},
     )
     references = list(meta.get("references", []))

@@ -74,7 +74,9 @@ class RendererConfig:
 
 
 REFERENCES = ("moderngl", "pyrender")
-RENDERERS = ("cpu", "moderngl", "pyrender", "oracle", "candidate")
+# A candidate is judged by the lab's rules too, by default: against this project's renderer in the lab's mode.
+CANDIDATE_REFERENCES = ("lab", "moderngl", "pyrender")
+RENDERERS = ("cpu", "lab", "moderngl", "pyrender", "oracle", "candidate")
 
 
 def create_renderer(name: str, config: RendererConfig | None = None) -> Renderer:
@@ -84,6 +86,10 @@ def create_renderer(name: str, config: RendererConfig | None = None) -> Renderer
         from crosscheck.renderers.cpu import CpuRenderer
 
         return CpuRenderer()
+    if name == "lab":
+        from crosscheck.renderers.cpu import LabRenderer
+
+        return LabRenderer()
     if name == "moderngl":
         from crosscheck.renderers.cpu import clip_coordinates
         from reference.moderngl_renderer import ModernGLRenderer
@@ -111,4 +117,12 @@ def create_renderer(name: str, config: RendererConfig | None = None) -> Renderer
     raise ValueError(f"unknown renderer {name!r}; expected one of {', '.join(RENDERERS)}")
 
 
-__all__ = ["REFERENCES", "RENDERERS", "Renderer", "RendererConfig", "Support", "create_renderer"]
+__all__ = [
+    "CANDIDATE_REFERENCES",
+    "REFERENCES",
+    "RENDERERS",
+    "Renderer",
+    "RendererConfig",
+    "Support",
+    "create_renderer",
+]

@@ -63,6 +63,16 @@ class CpuRenderer:
         pass
 
 
+class LabRenderer(CpuRenderer):
+    """The lab as a reference (`--reference lab`): this project's renderer in the lab's mode whatever the run's
+    knobs; a candidate is judged against it by the lab's rules (reports.geometry_judge.judge_lab_lines)."""
+
+    name = "lab"
+
+    def render(self, scene: Scene, *, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined") -> Frame:
+        return render_scene(scene, DEFAULT_KNOBS, dispatch)
+
+
 def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined") -> Frame:
     """Draw `scene` as the lab does: triangles first (ids 0..T-1), then lines (ids T..T+L-1).
 
