@@ -31,6 +31,11 @@ EDGE_DISTANCE = 1.0
 # edges may lie up to half a pixel's diagonal further, so its silhouette's edge pixels reach that much further.
 SILHOUETTE_EDGE_DISTANCE = EDGE_DISTANCE + math.sqrt(0.5)
 
+# A candidate showing a surface this much farther (relative) than the reference's nearest triangle, where that
+# triangle strictly contains the pixel's centre, drew a hidden surface: far beyond any depth precision (1e-5 to
+# 3e-5 relative between the two sides, reports.tolerance), far below the gap between surfaces a depth test tells
+# apart in the library (the pinned tests' 1e-3).
+HIDDEN_DEPTH_GAP = 1e-3
 UNKNOWN_PRIMITIVE = -2  # drawn, by a primitive the renderer did not report
 
 
@@ -256,6 +261,15 @@ def classify(
             contest = oracle.inside_count[ys, xs] >= 2
             far = oracle.edge_distance[ys, xs] > edge_distance
             classes[same & unreported & contest & far] = CLASS_INDEX["depth_order"]
+    if has_depth and oracle is not None and candidate.depth is not None and reference.depth is not None:
+        # Near an edge a different winner is a matter of coverage, unless the reference shows the triangle the
+        # geometry says is nearest and strictly contains the centre (every legal rule covers it there) while the
+        # candidate shows something clearly farther: its depth test failed, edge or not.
+        front = oracle.front[ys, xs]
+        clear = oracle.edge_distance[ys, xs] > 2.0**-7  # beyond llvmpipe's 1/256-pixel snapping
+        deeper = candidate.depth[ys, xs].astype(np.float64) > reference.depth[ys, xs] * (1.0 + HIDDEN_DEPTH_GAP)
+        hidden = rest & edge & (a >= 0) & (b >= 0) & (b == front) & (a != front) & clear & deeper
+        classes[hidden] = CLASS_INDEX["depth_order"]
     if oracle is not None:
         tie = (oracle.tie_count[ys, xs] > 0) & (oracle.inside_count[ys, xs] == 0) & (oracle.line_cover[ys, xs] == 0)
         # Where a side reports no ids it may have given the tie to the other owner: a tie as well.
@@ -323,7 +337,11 @@ def line_pixels_of(
 
 
 def depth_ties(
-    candidate: Frame, reference: Frame, class_map: npt.NDArray[np.int8], tolerance: float
+    candidate: Frame,
+    reference: Frame,
+    class_map: npt.NDArray[np.int8],
+    tolerance: float,
+    depth_floor: float = 1.0,
 ) -> npt.NDArray[np.bool_] | None:
     """Pixels where both sides drew, different primitives won, and the two winning depths agree within the depth
     tolerance: a tie that the depth buffers' precision (float32 here, 24-bit in GL) breaks either way, excused
@@ -333,7 +351,7 @@ def depth_ties(
     a, b = candidate.depth.astype(np.float64), reference.depth.astype(np.float64)
     close = np.zeros(class_map.shape, bool)
     finite = np.isfinite(a) & np.isfinite(b)
-    close[finite] = np.abs(a[finite] - b[finite]) <= tolerance * np.maximum(np.abs(b[finite]), 1.0)
+    close[finite] = np.abs(a[finite] - b[finite]) <= tolerance * np.maximum(np.abs(b[finite]), depth_floor)
     other = (class_map >= 0) & (class_map != CLASS_INDEX["shading"]) & (class_map != CLASS_INDEX["coverage"])
     return np.asarray(other & close)
 

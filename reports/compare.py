@@ -108,6 +108,10 @@ def compare(
             f"{reference_name} {reference.color.shape}"
         )
     primitives = primitives if primitives is not None else Primitives.from_scene(scene)
+    if oracle is None and scene.is_3d:  # the lab's vertices, where no mode says otherwise
+        from reports.geometry_judge import oracle_for
+
+        oracle = oracle_for(scene, "lab")
     if depth_tolerance is None:
         depth_tolerance = DEPTH_RELATIVE_TOLERANCE if tolerance.depth is None else tolerance.depth
     a, b = candidate.color, reference.color
@@ -121,13 +125,16 @@ def compare(
     )  # fmt: skip
     mse = float((diff.astype(np.float64) ** 2).mean())
     ssim_value, ssim_map = ssim(a, b)
-    ties = depth_ties(candidate, reference, class_map, depth_tolerance) if scene.needs_depth else None
+    # Depth relative to itself, or absolute below min(1, near): window z lies in [0, 1] and reaches 0 at the near
+    # plane; view z is at least near (a world a millionth across has its near at 1e-7).
+    floor = min(1.0, scene.camera.near) if scene.is_3d else 1.0
+    ties = depth_ties(candidate, reference, class_map, depth_tolerance, floor) if scene.needs_depth else None
     lines = line_pixels_of(candidate, reference, primitives, scene.background)
     texel_tie_pixels = texel_ties(candidate, scene)
     passed, reason = judge(tolerance, error, class_map, a, b, ties, lines, texel_tie_pixels, ties_legal)
     if texel_tie_pixels is not None and tolerance.model != "texel":
         reason += f"; {int((texel_tie_pixels & (error > tolerance.lsb)).sum())} texel-boundary pixels excused"
-    depth = compare_depth(candidate, reference, depth_tolerance) if scene.needs_depth else None
+    depth = compare_depth(candidate, reference, depth_tolerance, floor) if scene.needs_depth else None
     if depth is not None and not depth.passed:
         passed = False
         reason += f"; depth off by up to {depth.max_relative:.2e} relative (allowed {depth.tolerance:.0e})"

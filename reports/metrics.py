@@ -40,7 +40,11 @@ class DepthComparison:
         }
 
 
-def compare_depth(candidate: Frame, reference: Frame, tolerance: float) -> DepthComparison | None:
+def compare_depth(
+    candidate: Frame, reference: Frame, tolerance: float, depth_floor: float = 1.0
+) -> DepthComparison | None:
+    """The depths where both drew the same primitive, relative to the depth (or absolute below `depth_floor`:
+    window z lies in [0, 1] and reaches 0 at the near plane)."""
     if candidate.depth is None or reference.depth is None:
         return None
     a_ids, b_ids = candidate.primitive_id, reference.primitive_id
@@ -57,8 +61,7 @@ def compare_depth(candidate: Frame, reference: Frame, tolerance: float) -> Depth
     b = reference.depth.astype(np.float64)
     error = np.full(a.shape, np.nan)
     error[both] = np.abs(a[both] - b[both])
-    # Relative to the depth, or absolute below 1: window z lies in [0, 1] and near 0 at the near plane.
-    relative = np.where(both, error / np.maximum(np.abs(b), 1.0), np.nan)
+    relative = np.where(both, error / np.maximum(np.abs(b), depth_floor), np.nan)
     count = int(both.sum())
     return DepthComparison(
         compared=count,

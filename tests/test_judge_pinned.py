@@ -502,36 +502,18 @@ UNDECIDED = {
 }  # fmt: skip
 
 # Scenes where the judge as it stands lets a broken depth test through (strict xfail: when the judge learns to
-# catch them, the mark must go). Two weaknesses: a pixel where another primitive won counts as an edge pixel when
-# it lies within a pixel of the edge of EITHER primitive, so a small primitive (a sphere's facet, a line) that
-# wins wrongly is excused whole; and depth is compared absolutely below 1 (max(|z|, 1)), so on tiny_coordinates
-# (view z ~ 1e-6) every depth-order pixel is a depth tie.
+# catch them, the mark must go). A pixel where another primitive won is a depth-order pixel (not excused as an
+# edge) only where the reference shows the triangle the geometry says is nearest and strictly contains the centre
+# while the candidate shows a surface at least 1e-3 farther: on the ambient sphere every wrong pixel lies on
+# the facets' edges (the flat ambient colour hides the rest), and the reversed long lines only show where they
+# cross nothing that strictly contains a centre.
 MISSED = {
     "none": {
-        "zbuffer/lines_through_triangles": "a line drawn over the triangles is all edge pixels",
-        "shading/lab_fig10_ambient": "back facets over front ones: small facets, all edge pixels",
-        "shading/lab_fig10_combined": "back facets over front ones: small facets, all edge pixels",
-        "shading/lab_fig10_diffuse": "back facets over front ones: small facets, all edge pixels",
-        "shading/lab_fig10_specular": "back facets over front ones: small facets, all edge pixels",
-        "mesh/back_face_culling": "facets over facets: small facets, all edge pixels",
-        "programmable/cartoon_cow": "the cow's facets are a few pixels: all edge pixels",
-        "extremes/specular_exponent_1e4": "sphere facets of a few pixels: all edge pixels",
-        "extremes/specular_exponent_1e6": "sphere facets of a few pixels: all edge pixels",
-        "extremes/specular_exponent_zero": "sphere facets of a few pixels: all edge pixels",
-        "extremes/tiny_coordinates": "view z ~ 1e-6: depth compared absolutely, every pixel a depth tie",
+        "shading/lab_fig10_ambient": "back facets over front ones: one flat colour, only the facets' edges differ",
     },
     "greater": {
-        "zbuffer/lines_through_triangles": "the hidden parts of the lines shown: all edge pixels",
-        "shading/lab_fig10_ambient": "back facets over front ones: small facets, all edge pixels",
-        "shading/lab_fig10_combined": "back facets over front ones: small facets, all edge pixels",
-        "shading/lab_fig10_diffuse": "back facets over front ones: small facets, all edge pixels",
-        "shading/lab_fig10_specular": "back facets over front ones: small facets, all edge pixels",
-        "mesh/back_face_culling": "facets over facets: small facets, all edge pixels",
-        "extremes/long_lines": "lines: all edge pixels",
-        "extremes/specular_exponent_1e4": "sphere facets of a few pixels: all edge pixels",
-        "extremes/specular_exponent_1e6": "sphere facets of a few pixels: all edge pixels",
-        "extremes/specular_exponent_zero": "sphere facets of a few pixels: all edge pixels",
-        "extremes/tiny_coordinates": "view z ~ 1e-6: depth compared absolutely, every pixel a depth tie",
+        "shading/lab_fig10_ambient": "back facets over front ones: one flat colour, only the facets' edges differ",
+        "extremes/long_lines": "lines: all edge pixels, over no triangle strictly containing a centre",
     },
 }
 
