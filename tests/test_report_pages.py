@@ -278,7 +278,7 @@ def test_report_without_images_still_writes_pages_triangles(tmp_path: Path) -> N
 def test_report_class_run_writes_an_overview_and_pages_per_candidate(tmp_path: Path, stage: str) -> None:
     class_report(tmp_path)
     index = (tmp_path / "index.html").read_text()
-    assert "class overview" in index
+    assert '<table class="class">' in index
     for name in ("alice", "bob", "carol #2"):
         assert f'data-candidate="{name}"' in index
     assert index.count('class="cell somefail"') == 2  # bob's and carol's triangles
@@ -293,3 +293,14 @@ def test_report_class_run_writes_an_overview_and_pages_per_candidate(tmp_path: P
     assert "alice-fan" not in bob
     results = json.loads((tmp_path / "results.json").read_text())
     assert {s["candidate"]["name"] for s in results["scenes"]} == {"alice", "bob", "carol #2"}
+
+
+def test_report_an_unloadable_scene_does_not_make_a_class_run_triangles(tmp_path: Path) -> None:
+    fine = scene_result(tmp_path, "fine", candidate_name="cpu_renderer")
+    broken = scene_result(tmp_path, "broken", passed=False)  # SceneResult.unloadable names its candidate "candidate"
+    broken.update(error="scenes/triangles/broken.toml: no such file", status="error")
+    write_report([fine, broken], tmp_path, {"references": ["lab", "moderngl"]})
+    index = (tmp_path / "index.html").read_text()
+    assert '<table class="class">' not in index
+    assert "not judged: scenes/triangles/broken.toml: no such file" in index
+    assert not (tmp_path / "by-candidate").exists()
