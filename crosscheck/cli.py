@@ -73,6 +73,15 @@ def _parser() -> argparse.ArgumentParser:
     )  # fmt: skip
     _add_knobs(bench, default_mode=None)
 
+    selftest = sub.add_parser(
+        "selftest", help="run the bug zoo through the judge: every bug caught and diagnosed, every correct one passes"
+    )
+    selftest.add_argument("--entry", action="append", default=None, help="only this zoo renderer (repeatable)")
+    selftest.add_argument("--scenes-per-stage", type=int, default=2, help="library scenes per stage (default 2)")
+    selftest.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes")
+    selftest.add_argument("--platform", choices=PLATFORMS, default="egl")
+    selftest.add_argument("--out", type=Path, help="also write selftest.json here")
+
     scenes = sub.add_parser("scenes", help="list the built-in scene library")
     scenes.add_argument("--stage", action="append", default=[], choices=STAGES)
     return parser
@@ -279,6 +288,19 @@ def _bench_combinations(args: argparse.Namespace) -> tuple[RenderKnobs, ...]:
     return chosen
 
 
+def command_selftest(args: argparse.Namespace) -> int:
+    from crosscheck.selftest import command_selftest as run_selftest
+    from crosscheck.zoo import ZOO
+
+    for name in args.entry or []:
+        if name not in ZOO:
+            raise UsageError(f"--entry {name!r}: not a zoo renderer; expected one of {', '.join(ZOO)}")
+    if args.scenes_per_stage < 1:
+        raise UsageError(f"--scenes-per-stage must be at least 1, got {args.scenes_per_stage}")
+    os.environ["PYOPENGL_PLATFORM"] = args.platform
+    return run_selftest(args.entry, args.scenes_per_stage, args.jobs, args.platform, args.out)
+
+
 def command_scenes(args: argparse.Namespace) -> int:
     table = Table(title="scene library")
     for column in ("stage", "scene", "size", "primitives", "name"):
@@ -292,7 +314,10 @@ def command_scenes(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
-    commands = {"run": command_run, "render": command_render, "bench": command_bench, "scenes": command_scenes}
+    commands = {
+        "run": command_run, "render": command_render, "bench": command_bench, "scenes": command_scenes,
+        "selftest": command_selftest,
+    }  # fmt: skip
     try:
         return commands[args.command](args)
     except (SceneError, UsageError, GLUnavailableError) as error:

@@ -134,6 +134,7 @@ class SceneResult:
     images: dict[str, str] = field(default_factory=dict)
     error: str | None = None  # the scene could not be judged at all (it no longer loads, the harness failed)
     geometry: dict[str, Any] | None = None  # the candidate's image against the scene's geometry (GeometryVerdict)
+    diagnoses: list[dict[str, Any]] = field(default_factory=list)  # for a failed scene (reports.diagnose)
 
     @staticmethod
     def unloadable(path: Path, message: str, scene: Scene | None = None) -> SceneResult:
@@ -188,6 +189,7 @@ class SceneResult:
             "candidate": self.candidate.to_json(),
             "knobs": self.knobs.as_dict(),
             "geometry": self.geometry,
+            "diagnoses": self.diagnoses,
             "references": {name: o.to_json() for name, o in self.references.items()},
             "images": self.images,
             "stem": self.stem,

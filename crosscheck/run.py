@@ -13,19 +13,32 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from cpu_renderer.io import save_image
 from crosscheck.frame import Frame
+from crosscheck.hypotheses import hypotheses
 from crosscheck.knobs import RenderKnobs
 from crosscheck.renderers import REFERENCES, Renderer, RendererConfig, create_renderer
 from crosscheck.results import CandidateOutcome, ReferenceOutcome, SceneResult, ToleranceSummary
 from reference.context import GLUnavailableError
 from reports.compare import SILHOUETTE_TOLERANCE, Primitives, compare, silhouettes
-from reports.geometry_judge import judge_geometry, judge_geometry_any, judge_lab_lines, oracle_for, snap_for
+from reports.diagnose import Evidence as DiagnosisEvidence
+from reports.diagnose import diagnose
+from reports.geometry_judge import (
+    GeometryVerdict,
+    judge_geometry,
+    judge_geometry_any,
+    judge_lab_lines,
+    oracle_for,
+    snap_for,
+)
+from reports.geometry_oracle import GeometryOracle
 from reports.images import class_mask, depth_error_image, heat_map, ssim_image
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
 from scenes.geometry import scene_geometry
 from scenes.loader import load_scene
-from scenes.model import Scene
+from scenes.model import Scene, Tolerance
 
 MESSAGE_LIMIT = 600  # characters of an error kept in a verdict
 
@@ -196,18 +209,72 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
     oracles = [mode_oracle] if options.candidate is None else [oracle_for(scene, "lab"), oracle_for(scene, "none")]
     geometry = judge_geometry_any(scene, oracles, candidate)
     result.geometry = geometry.to_json()
-    ties_legal = geometry.passed and geometry.tie_rule in ("gl", "d3d", "none")
+    # A legal tie rule followed consistently (a crack is the geometry's own failure, judged there).
+    ties_legal = geometry.tie_rule in ("gl", "d3d", "none") and not any(p.kind == "shift" for p in geometry.problems)
 
     # Variants GL cannot draw (the lab's step) are judged against the numpy oracle, exactly; GL says why not.
     references = options.references
     if oracle_judged and "oracle" not in references:
         references = (*references, "oracle")
+    pictures: dict[str, Frame] = {}
     for name in references:
         try:
-            result.references[name] = _judge_against(name, scene, candidate, primitives, write, ties_legal)
+            result.references[name], picture = _judge_against(name, scene, candidate, primitives, write, ties_legal)
+            if picture is not None:
+                pictures[name] = picture
         except Exception as error:  # the reference could not draw or be compared: not judged
             result.references[name] = ReferenceOutcome.error_of(f"{name}: {_describe(error)}")
+    if candidate.primitive_id is None and pictures:
+        # A candidate reports no ids: where it shows the background colour and so does the reference, it may
+        # have drawn a primitive of that colour (a black texel, an unlit face): those pixels are no cracks.
+        reference = next(iter(pictures.values()))
+        background = np.array(scene.background, np.int16)
+        plain = np.all(candidate.color == background.astype(np.uint8), axis=2)
+        plain_too = np.abs(reference.color.astype(np.int16) - background).max(axis=2) <= max(tolerance.lsb, 2)
+        # ... or within a pixel of it: a texel or band border one pixel off (the texel and band models).
+        padded = np.pad(plain_too, 1)
+        height, width = plain_too.shape
+        plain_too = np.logical_or.reduce(
+            [padded[dy : dy + height, dx : dx + width] for dy in range(3) for dx in range(3)]
+        )
+        geometry = judge_geometry_any(scene, oracles, candidate, background_ambiguous=plain & plain_too)
+        result.geometry = geometry.to_json()
+    if not result.passed:
+        result.diagnoses = _diagnoses(scene, candidate, pictures, geometry, mode_oracle, tolerance.lsb)
     return result
+
+
+def _diagnoses(
+    scene: Scene,
+    candidate: Frame,
+    pictures: dict[str, Frame],
+    geometry: GeometryVerdict,
+    oracle: GeometryOracle,
+    lsb: int,
+) -> list[dict[str, Any]]:
+    """What the evidence says the mistake is, against the first reference that judges colours (moderngl, else
+    the lab); "no diagnosis" is an empty list."""
+    assert _worker is not None
+    reference = next((pictures[n] for n in ("moderngl", "lab", "oracle") if n in pictures), None)
+    if reference is None:
+        return []
+    lines = judge_lab_lines(scene, oracle_for(scene, "lab"), candidate)
+    evidence = DiagnosisEvidence(
+        scene, candidate, reference, lsb, oracle, geometry, lines, hypotheses(scene, _worker.options.knobs)
+    )
+    return [d.to_json() for d in diagnose(evidence)]
+
+
+def judging_tolerance(scene: Scene, options: RunOptions, renderer: Renderer) -> Tolerance:
+    """The model a comparison is judged by. `gl-exact` (the coverage model) is exact for llvmpipe's rasterizer
+    and this project's renderer, which reproduces it; an external candidate, or a GL driver with another
+    rasterizer (softpipe, a GPU's), is judged by its stage's conformance model (edge pixels and ties excused,
+    the tie rule measured on the driver at start, reference.profile)."""
+    knobs: RenderKnobs | None = options.knobs
+    profile = renderer.info.as_dict().get("profile") or {}
+    if options.candidate is not None or profile.get("rasterizer", "llvmpipe") != "llvmpipe":
+        knobs = None
+    return tolerance_for(scene, knobs)
 
 
 def _record_candidate_failure(result: SceneResult, error: Exception, write: Callable[[str, Any], str]) -> None:
@@ -232,16 +299,16 @@ def _judge_against(
     primitives: Primitives,
     write: Callable[[str, Any], str],
     ties_legal: bool,
-) -> ReferenceOutcome:
+) -> tuple[ReferenceOutcome, Frame | None]:
     """Draw the scene with reference `name`, judge its image against the geometry (a broken reference judges
     nothing: an error), then the candidate's frame against it."""
     assert _worker is not None
     options = _worker.options
-    tolerance = tolerance_for(scene, options.knobs)
     renderer = _worker.renderer(name)
+    tolerance = judging_tolerance(scene, options, renderer)
     support = renderer.supports(scene)
     if not support.drawn:
-        return ReferenceOutcome.skipped_because(support.reason)
+        return ReferenceOutcome.skipped_because(support.reason), None
     reference = renderer.render(scene, knobs=options.knobs)
     # GL's own vertices: snapped to the lab's pixels by the moderngl reference in the lab's mode, exact otherwise
     # (the half-space modes, and pyrender always).
@@ -254,7 +321,7 @@ def _judge_against(
         outcome.images = {"reference": write(name, reference.color)}
         outcome.gl = renderer.info.as_dict()
         outcome.geometry = reference_geometry.to_json()
-        return outcome
+        return outcome, None
     geometry_only = support.geometry_only
     oracle = oracle_for(scene, snap_for(options.knobs.raster))
     if geometry_only:
@@ -269,6 +336,9 @@ def _judge_against(
             candidate, reference, name, scene, tolerance, primitives, oracle=oracle, ties_legal=ties_legal
         )
     passed, verdict = comparison.passed, comparison.verdict_reason
+    rasterizer = (renderer.info.as_dict().get("profile") or {}).get("rasterizer")
+    if rasterizer not in (None, "llvmpipe"):  # say which profile judged it
+        verdict += f"; {rasterizer}'s rasterizer: judged by the stage's conformance model"
     if name == "lab":  # the lab's own rules, where it leaves no freedom: its lines are Bresenham lines
         lines = judge_lab_lines(scene, oracle_for(scene, "lab"), candidate)
         if lines:
@@ -293,7 +363,7 @@ def _judge_against(
     if comparison.depth is not None:
         shape = reference.color.shape[:2]
         outcome.images["depth"] = write(f"{name}-depth", depth_error_image(comparison.depth.error_map, shape))
-    return outcome
+    return outcome, None if geometry_only else reference
 
 
 def _start(name: str) -> Renderer:

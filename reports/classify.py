@@ -36,7 +36,10 @@ SILHOUETTE_EDGE_DISTANCE = EDGE_DISTANCE + math.sqrt(0.5)
 # 3e-5 relative between the two sides, reports.tolerance), far below the gap between surfaces a depth test tells
 # apart in the library (the pinned tests' 1e-3).
 HIDDEN_DEPTH_GAP = 1e-3
-UNKNOWN_PRIMITIVE = -2  # drawn, by a primitive the renderer did not report
+UNKNOWN_PRIMITIVE = -2
+# A side without primitive ids shows "another primitive" in a depth contest only when its colour differs by more
+# than this from the other side's: more than any stage's rounding tolerance (5 LSB at most).
+UNREPORTED_COLOUR_GAP = 8  # drawn, by a primitive the renderer did not report
 
 
 @dataclass(frozen=True)
@@ -260,7 +263,10 @@ def classify(
             # a different colour away from edges is a different primitive winning the depth test.
             contest = oracle.inside_count[ys, xs] >= 2
             far = oracle.edge_distance[ys, xs] > edge_distance
-            classes[same & unreported & contest & far] = CLASS_INDEX["depth_order"]
+            # Beyond any rounding of one primitive's colour (the stages' LSB tolerances are at most 5).
+            error = np.abs(candidate.color[ys, xs].astype(np.int16) - reference.color[ys, xs]).max(axis=1)
+            unlike = error > UNREPORTED_COLOUR_GAP
+            classes[same & unreported & contest & far & unlike] = CLASS_INDEX["depth_order"]
     if has_depth and oracle is not None and candidate.depth is not None and reference.depth is not None:
         # Near an edge a different winner is a matter of coverage, unless the reference shows the triangle the
         # geometry says is nearest and strictly contains the centre (every legal rule covers it there) while the

@@ -30,7 +30,7 @@ from cpu_renderer._core import (
 from crosscheck.frame import Frame
 from crosscheck.knobs import DEFAULT_KNOBS, RenderKnobs, cpp_value
 from crosscheck.renderers import Support
-from scenes.geometry import procedural_mesh, scene_geometry
+from scenes.geometry import MeshResolver, procedural_mesh, scene_geometry
 from scenes.model import CameraSpec, MeshInstance, Scene
 
 
@@ -113,14 +113,15 @@ def set_program(image: ImageDrawable, scene: Scene, dispatch: str = "inlined") -
         image.set_interpolator(program.interpolator, program.bands, program.silhouette, dispatch)
 
 
-def scene_texture(scene: Scene) -> Texture | None:
-    """The scene's texture as the C++ core samples it."""
+def scene_texture(scene: Scene, *, flip_rows: bool = False) -> Texture | None:
+    """The scene's texture as the C++ core samples it (upside down with flip_rows: v = 0 at the top row)."""
     if scene.texture is None:
         return None
     from scenes.textures import texture_pixels
 
+    pixels = texture_pixels(scene.texture)
     return Texture(
-        np.ascontiguousarray(texture_pixels(scene.texture)),
+        np.ascontiguousarray(pixels[::-1] if flip_rows else pixels),
         TextureFilter.LINEAR if scene.texture.filter == "linear" else TextureFilter.NEAREST,
         TextureWrap.CLAMP_TO_EDGE if scene.texture.wrap == "clamp" else TextureWrap.REPEAT,
     )
@@ -175,10 +176,18 @@ def cpu_mesh(
     )
 
 
-def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined") -> Drawing3D:
+def render_scene_3d(
+    scene: Scene,
+    knobs: RenderKnobs = DEFAULT_KNOBS,
+    dispatch: str = "inlined",
+    *,
+    resolve_mesh: MeshResolver | None = None,
+    flip_texture_rows: bool = False,
+) -> Drawing3D:
     """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer."""
     started = time.perf_counter()
-    geometry = scene_geometry(scene, cpu_mesh)
+    # resolve_mesh and flip_texture_rows draw a changed scene: the diagnoses' hypotheses (crosscheck.hypotheses).
+    geometry = scene_geometry(scene, resolve_mesh or cpu_mesh)
     resolved = time.perf_counter()
     image = ImageDrawableZBuffer(scene.width, scene.height)
     image.fill(scene.background)
@@ -186,7 +195,7 @@ def render_scene_3d(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: 
     set_program(image, scene, dispatch)
     # The half-space (gl-exact) mode samples as llvmpipe does, in 8-bit fixed point; the lab's mode by GL's formulas.
     image.set_texture(
-        scene_texture(scene),
+        scene_texture(scene, flip_rows=flip_texture_rows),
         TextureArithmetic.LLVMPIPE if knobs.raster == "halfspace" else TextureArithmetic.EXACT,
     )
     image.set_depth_model(_enum("depth", knobs.depth), _enum("depth_format", knobs.depth_format), scene.camera.far)

@@ -1,0 +1,345 @@
+"""Diagnoses: for a failing scene, sentences a student can act on, each with how sure it is.
+
+Each detector tests one hypothesis about the mistake against the evidence: the scene's geometry (the oracle and
+the geometry verdict), the reference's image, and where a hypothesis needs a picture of the mistake (the wrong
+interpolation, a texture sampled upside down, a depth test missing or reversed), the picture the lab's renderer
+draws with that one change, made by the harness. A hypothesis is reported when it explains the differences
+(`HIGH`: at least 95 % of the pixels it could explain, `MEDIUM`: 70 %); none fitting is "no diagnosis".
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import numpy.typing as npt
+
+from crosscheck.frame import Frame
+from reports.geometry_judge import GeometryVerdict, Problem
+from reports.geometry_oracle import GeometryOracle
+from scenes.model import Scene
+
+HIGH, MEDIUM = 0.95, 0.70
+CHANNELS = ("red", "green", "blue")
+
+
+@dataclass(frozen=True)
+class Diagnosis:
+    """One mistake the evidence points at. `bug` is a short id (the bug zoo's: crack, half-pixel-shift,
+    swapped-channels:red-blue, ...), `sentence` what to fix, `confidence` high or medium."""
+
+    bug: str
+    sentence: str
+    confidence: str
+
+    def to_json(self) -> dict[str, Any]:
+        return {"bug": self.bug, "sentence": self.sentence, "confidence": self.confidence}
+
+
+def _confidence(share: float) -> str | None:
+    return "high" if share >= HIGH else "medium" if share >= MEDIUM else None
+
+
+@dataclass(frozen=True)
+class Evidence:
+    scene: Scene
+    candidate: Frame
+    reference: Frame
+    lsb: int
+    oracle: GeometryOracle
+    geometry: GeometryVerdict
+    line_problems: list[Problem]
+    # Draws the scene with the lab's renderer changed in one way (None: unchanged); None when unavailable.
+    hypothesis: Callable[[str], Frame | None] | None = None
+
+    def close(self, a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> npt.NDArray[np.bool_]:
+        return np.asarray(np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=2) <= max(self.lsb, 2))
+
+    @property
+    def differs(self) -> npt.NDArray[np.bool_]:
+        return ~self.close(self.candidate.color, self.reference.color)
+
+
+def diagnose(evidence: Evidence) -> list[Diagnosis]:
+    """Every diagnosis that fits, most specific first."""
+    found: list[Diagnosis] = []
+    for detector in (
+        _geometry,
+        _lines,
+        _channels,
+        _flipped,
+        _texture_v,
+        _depth_test,
+        _culling,
+        _factor,
+        _interpolation,
+    ):
+        found += detector(evidence)
+    return found
+
+
+def _geometry(e: Evidence) -> list[Diagnosis]:
+    out = []
+    for problem in e.geometry.problems:
+        if problem.kind == "shift":
+            out.append(Diagnosis("half-pixel-shift", problem.message, "high"))
+        elif problem.kind == "crack":
+            out.append(Diagnosis("crack", _crack_sentence(e, problem), "high"))
+        elif problem.kind == "blank":
+            out.append(Diagnosis("blank", f"{problem.message}: nothing of the scene was drawn", "high"))
+    return out
+
+
+def _crack_sentence(e: Evidence, problem: Problem) -> str:
+    """Name the shared edge along which the crack runs, the triangles on either side and where it lies."""
+    drawn_nothing = np.zeros((e.oracle.height, e.oracle.width), bool)
+    ys, xs = np.nonzero(_missing(e))
+    drawn_nothing[ys, xs] = True
+    ties = e.oracle.tie_edges
+    pairs: dict[tuple[int, ...], list[tuple[int, int]]] = {}
+    for x, y in zip(xs.tolist(), ys.tolist(), strict=True):
+        owners = tuple(sorted({t[0] for t in ties.at(x, y)}))
+        if len(owners) >= 2:
+            pairs.setdefault(owners[:2], []).append((x, y))
+    if pairs:
+        (a, b), where = max(pairs.items(), key=lambda item: len(item[1]))
+        start, end = min(where), max(where)
+        return (
+            f"crack: {problem.pixels} pixels along shared edges drawn by neither triangle (the most, {len(where)}, "
+            f"along the edge shared by triangles {a} and {b}, from {start} to {end}): the fill rule must give "
+            "each centre on a shared edge to exactly one triangle (a tie rule such as top-left, not a strict "
+            "inequality)"
+        )
+    return f"{problem.message}: the fill rule leaves out centres that lie inside the triangles"
+
+
+def _missing(e: Evidence) -> npt.NDArray[np.bool_]:
+    for problem in e.geometry.problems:
+        if problem.kind == "crack":
+            from reports.geometry_judge import drawn_mask
+
+            drawn = drawn_mask(e.candidate, e.scene.background)
+            must = e.oracle.inside_count > 0
+            return np.asarray((must | e.oracle.on_shared_edge) & ~drawn)
+    return np.zeros((e.oracle.height, e.oracle.width), bool)
+
+
+def _lines(e: Evidence) -> list[Diagnosis]:
+    out = []
+    kinds = {p.kind: p for p in e.line_problems}
+    last = [p for p in e.line_problems if p.kind == "line-endpoint" and "last" in p.message]
+    first = [p for p in e.line_problems if p.kind == "line-endpoint" and "first" in p.message]
+    if last:
+        out.append(
+            Diagnosis(
+                "missing-line-endpoint",
+                f"{len(last)} line(s) miss their last pixel: {last[0].message}; loop while x <= x1, not x < x1",
+                "high",
+            )
+        )
+    if first:
+        out.append(
+            Diagnosis(
+                "missing-first-pixel",
+                f"{len(first)} line(s) miss their first pixel: "
+                f"{first[0].message}; draw the pixel before the first step",
+                "high",
+            )
+        )
+    for kind in ("line-gap", "line-thick", "line-overshoot"):
+        if kind in kinds:
+            out.append(Diagnosis(kind, kinds[kind].message, "high"))
+    return out
+
+
+def _drawn_both(e: Evidence) -> npt.NDArray[np.bool_]:
+    background = np.array(e.scene.background, np.uint8)
+    return np.asarray(np.any(e.candidate.color != background, axis=2) & np.any(e.reference.color != background, axis=2))
+
+
+def _channels(e: Evidence) -> list[Diagnosis]:
+    """Colour channels in another order: some permutation of the candidate's channels matches the reference."""
+    where = _drawn_both(e) & e.differs
+    if where.sum() < 8:
+        return []
+    best: tuple[float, tuple[int, ...]] | None = None
+    for order in itertools.permutations(range(3)):
+        if order == (0, 1, 2):
+            continue
+        share = float(e.close(e.candidate.color[..., list(order)], e.reference.color)[where].mean())
+        if best is None or share > best[0]:
+            best = (share, order)
+    assert best is not None
+    confidence = _confidence(best[0])
+    if confidence is None:
+        return []
+    moved = [i for i in range(3) if best[1][i] != i]
+    if len(moved) == 2:
+        a, b = (CHANNELS[i] for i in moved)
+        return [
+            Diagnosis(
+                f"swapped-channels:{a}-{b}",
+                f"swapped colour channels: {a} and {b} are exchanged "
+                f"({100 * best[0]:.0f} % of the differing pixels match with them swapped back)",
+                confidence,
+            )
+        ]
+    names = " → ".join(CHANNELS[best[1][i]] for i in range(3))
+    return [Diagnosis("swapped-channels:rotated", f"colour channels rotated ({names})", confidence)]
+
+
+def _flipped(e: Evidence) -> list[Diagnosis]:
+    """The image written upside down (or mirrored): the flipped candidate matches the reference."""
+    where = e.differs
+    if where.sum() < 8:
+        return []
+    out = []
+    for name, flipped, fix in (
+        ("rows-flipped", e.candidate.color[::-1], "rows written bottom-up: row 0 is the top of the image"),
+        ("columns-flipped", e.candidate.color[:, ::-1], "columns mirrored: x grows to the right"),
+    ):
+        share = float(e.close(flipped, e.reference.color)[where].mean())
+        confidence = _confidence(share)
+        if confidence is not None:
+            out.append(Diagnosis(name, f"the image is flipped: {fix}", confidence))
+    return out
+
+
+def _hypothesis_fits(e: Evidence, change: str) -> float | None:
+    """Of the pixels where the candidate differs from the reference, the share the changed renderer explains."""
+    if e.hypothesis is None:
+        return None
+    picture = e.hypothesis(change)
+    if picture is None:
+        return None
+    where = e.differs
+    if where.sum() < 8:
+        return None
+    # The change must explain the candidate where it differs, and be a real change there.
+    explains = e.close(e.candidate.color, picture.color) & ~e.close(picture.color, e.reference.color)
+    return float(explains[where].mean())
+
+
+def _texture_v(e: Evidence) -> list[Diagnosis]:
+    if e.scene.texture is None:
+        return []
+    share = _hypothesis_fits(e, "texture-v-not-flipped")
+    confidence = None if share is None else _confidence(share)
+    if confidence is None:
+        return []
+    return [
+        Diagnosis(
+            "texture-v-not-flipped",
+            "the texture is sampled upside down: v = 0 is the image's bottom "
+            "row in GL (flip the rows when loading, or use 1 - v)",
+            confidence,
+        )
+    ]
+
+
+def _depth_test(e: Evidence) -> list[Diagnosis]:
+    if not e.scene.is_3d:
+        return []
+    fits = {change: _hypothesis_fits(e, change) for change in ("no-depth-test", "reversed-depth-test")}
+    known = {k: v for k, v in fits.items() if v is not None}
+    if known:
+        change, share = max(known.items(), key=lambda item: item[1])
+        confidence = _confidence(share)
+        if confidence is not None:
+            words = {
+                "no-depth-test": "no depth test: primitives are drawn in order and the last one wins; keep a "
+                "z-buffer and write only where z < zbuffer",
+                "reversed-depth-test": "the depth test is reversed: the farthest surface wins; write where "
+                "z < zbuffer (GL_LESS), with the buffer cleared to +inf",
+            }
+            return [Diagnosis(change, words[change], confidence)]
+    return []
+
+
+def _culling(e: Evidence) -> list[Diagnosis]:
+    """Back-face culling with the wrong winding: the candidate draws the culled faces and not the front ones."""
+    if not e.scene.cull_back_faces:
+        return []
+    share = _hypothesis_fits(e, "back-face-culling-wrong-winding")
+    confidence = None if share is None else _confidence(share)
+    if confidence is None:
+        return []
+    return [
+        Diagnosis(
+            "back-face-culling-wrong-winding",
+            "back-face culling keeps the wrong side: front faces "
+            "wind counter-clockwise on screen (GL's default); cull the clockwise ones",
+            confidence,
+        )
+    ]
+
+
+def _factor(e: Evidence) -> list[Diagnosis]:
+    """Colours off by a constant factor, or wrapping past 255 instead of clamping, where both drew."""
+    where = _drawn_both(e) & e.differs
+    if where.sum() < 16:
+        return []
+    candidate = e.candidate.color[where].astype(np.float64)
+    reference = e.reference.color[where].astype(np.float64)
+    out = []
+    wrapped = (reference >= 250) & (candidate < 128)
+    if wrapped.any(axis=1).mean() >= MEDIUM:
+        sure = _confidence(float(wrapped.any(axis=1).mean())) or "medium"
+        out.append(
+            Diagnosis(
+                "shading-not-clamped",
+                "colour values past 255 wrap around instead of clamping: "
+                "clamp each channel of I = ka c + kd <n, l> c + ks <s, t>^ns cL to 0..255",
+                sure,
+            )
+        )
+        return out
+    usable = (reference > 24) & (reference < 250)
+    if usable.sum() < 16:
+        return out
+    ratio = candidate[usable] / reference[usable]
+    median = float(np.median(ratio))
+    spread = float(np.median(np.abs(ratio - median)))
+    if abs(median - 1.0) > 0.04 and spread < 0.03:
+        share = float((np.abs(ratio - median) < 0.05).mean())
+        confidence = _confidence(share)
+        if confidence is not None:
+            out.append(
+                Diagnosis(
+                    "constant-factor",
+                    f"colours are {median:.2f} times the expected ones: a shading "
+                    "term is scaled wrong (ka, kd and ks swapped, or a missing factor)",
+                    confidence,
+                )
+            )
+    return out
+
+
+def _interpolation(e: Evidence) -> list[Diagnosis]:
+    asked = e.scene.interpolation
+    found = []
+    for other in ("incremental", "barycentric", "perspective"):
+        if other == asked or (other == "perspective" and not e.scene.is_3d):
+            continue
+        share = _hypothesis_fits(e, f"interpolation:{other}")
+        confidence = None if share is None else _confidence(share)
+        if confidence is not None:
+            found.append((share or 0.0, other, confidence))
+    if not found:
+        return []
+    _, other, confidence = max(found)
+    return [
+        Diagnosis(
+            f"wrong-interpolation:{other}-vs-{asked}",
+            f"colours are interpolated {other} where the scene asks for {asked} interpolation",
+            confidence,
+        )
+    ]
+
+
+def replaced_scene(scene: Scene, **changes: Any) -> Scene:
+    return dataclasses.replace(scene, **changes)
