@@ -231,12 +231,13 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
         background = np.array(scene.background, np.int16)
         plain = np.all(candidate.color == background.astype(np.uint8), axis=2)
         plain_too = np.abs(reference.color.astype(np.int16) - background).max(axis=2) <= max(tolerance.lsb, 2)
-        # ... or within a pixel of it: a texel or band border one pixel off (the texel and band models).
-        padded = np.pad(plain_too, 1)
-        height, width = plain_too.shape
-        plain_too = np.logical_or.reduce(
-            [padded[dy : dy + height, dx : dx + width] for dy in range(3) for dx in range(3)]
-        )
+        if scene.texture is not None or scene.programmable is not None:
+            # ... or within a pixel of it where a texel or band border may lie one pixel off (those models).
+            padded = np.pad(plain_too, 1)
+            height, width = plain_too.shape
+            plain_too = np.logical_or.reduce(
+                [padded[dy : dy + height, dx : dx + width] for dy in range(3) for dx in range(3)]
+            )
         geometry = judge_geometry_any(scene, oracles, candidate, background_ambiguous=plain & plain_too)
         result.geometry = geometry.to_json()
     if not result.passed:

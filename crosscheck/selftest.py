@@ -62,20 +62,26 @@ def _matches(bug: str, diagnosis: str) -> bool:
 
 
 def selftest(
-    entries: list[str] | None = None, *, per_stage: int = 2, jobs: int = 2, platform: str = "egl"
+    entries: list[str] | None = None,
+    *,
+    per_stage: int = 2,
+    jobs: int = 2,
+    platform: str = "egl",
+    stages: tuple[str, ...] = STAGES,
 ) -> list[Cell]:
-    """Run the zoo and return its detection matrix (entry x stage)."""
+    """Run the zoo (or the named entries, on the given stages) and return its detection matrix."""
     from crosscheck.zoo import ZOO
 
     names = entries or list(ZOO)
     cells: list[Cell] = []
     for name in names:
         entry = ZOO[name]
-        stages = [s for s in STAGES if s in entry.stages] if not entry.correct else list(STAGES)
+        chosen_stages = [s for s in stages if entry.correct or s in entry.stages]
         template = f"{sys.executable} -m crosscheck.zoo {name} {{scene}} {{out}}"
         chosen: dict[str, list[Path]] = {}
-        for stage in stages:
-            paths = [p for p in library_paths([stage]) if entry.visible_on(load_scene(p))]
+        for stage in chosen_stages:
+            # A correct renderer must pass everywhere; a bug is looked for where it can show.
+            paths = [p for p in library_paths([stage]) if entry.correct or entry.visible_on(load_scene(p))]
             if paths:
                 chosen[stage] = paths[:per_stage]
         for group, references in ((TWO_D, ("lab", "moderngl")), (None, ("moderngl",))):

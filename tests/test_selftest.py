@@ -1,0 +1,34 @@
+"""The judge proves itself: `crosscheck selftest` on a few zoo renderers and stages (the whole zoo is
+`crosscheck selftest`, minutes long). Every bug must be caught and diagnosed, every correct renderer pass."""
+
+from __future__ import annotations
+
+import pytest
+
+from crosscheck.selftest import selftest
+from tests.conftest import PLATFORM
+
+pytestmark = pytest.mark.gl
+
+CASES = {
+    "crack": ("triangles",),
+    "correct-d3d": ("triangles", "interpolation"),
+    "correct-gl": ("lines", "zbuffer"),
+    "swapped-channels": ("triangles", "zbuffer"),
+    "missing-line-endpoint": ("lines",),
+    "half-pixel-shift": ("triangles",),
+    "rows-flipped": ("interpolation",),
+    "no-depth-test": ("zbuffer",),
+}
+
+
+@pytest.mark.parametrize("entry", CASES, ids=[f"{e}-{'+'.join(s)}" for e, s in CASES.items()])
+def test_selftest_zoo_renderer_is_judged_right(entry: str) -> None:
+    cells = selftest([entry], per_stage=1, jobs=1, platform=PLATFORM, stages=CASES[entry])
+    assert cells, f"{entry}: no scene of {CASES[entry]} can show it"
+    for cell in cells:
+        if cell.correct:
+            assert not cell.failed, f"{entry} on {cell.stage}: a correct renderer failed {cell.failed}"
+        else:
+            assert cell.caught, f"{entry} on {cell.stage}: missed on {set(cell.scenes) - set(cell.failed)}"
+            assert cell.right, f"{entry} on {cell.stage}: diagnosed as {cell.diagnoses}, not {cell.bug}"
