@@ -434,7 +434,7 @@ def composited(key: str, test: str) -> Frame:
     image.set_texture(cpu.scene_texture(scene), TextureArithmetic.EXACT)
     depth_model = cpp_value("depth", knobs.depth, core), cpp_value("depth_format", knobs.depth_format, core)
     image.set_depth_model(*depth_model, scene.camera.far)
-    camera, options = cpu.make_camera(scene.camera), cpu.render_options(scene, knobs)
+    camera, options = cpu.make_camera(scene.camera), cpu.render_state(scene, knobs)
     lit: dict[str, Any] = {}
     if scene.lighting is not None:
         light = scene.lighting

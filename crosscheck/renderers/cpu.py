@@ -19,7 +19,7 @@ from cpu_renderer._core import (
     Mesh,
     Projection,
     RenderEngine,
-    RenderOptions,
+    RenderState,
     ShadingParameters,
     Texture,
     TextureArithmetic,
@@ -85,8 +85,10 @@ def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str
     image = ImageDrawable(scene.width, scene.height)
     # The lab's step is defined by the lab's walk of its raster (Bresenham edges, columns): always drawn by it.
     raster = "lab" if scene.interpolator == "step" else knobs.raster
-    image.set_raster(_enum("raster", raster), knobs.subpixel_bits)
-    image.set_single_precision(knobs.scalar == "float")
+    state = image.state  # one render_state holds every knob
+    state.raster, state.subpixel_bits = _enum("raster", raster), knobs.subpixel_bits
+    state.single_precision = knobs.scalar == "float"
+    image.set_state(state)
     image.fill(scene.background)
     set_program(image, scene, dispatch)
     xy, rgb = scene.triangle_arrays()
@@ -135,15 +137,27 @@ def make_camera(spec: CameraSpec) -> Camera:
     return Camera.look_at(spec.eye, spec.target, spec.up, projection, spec.fov_y, spec.height, spec.near, spec.far)
 
 
-def render_options(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> RenderOptions:
-    """The C++ engine's options for a 3D scene under the given knobs."""
-    return RenderOptions(
-        _enum("interpolation", knobs.interpolation_for(scene.interpolation)),
-        scene.cull_back_faces,
-        _enum("raster", knobs.raster),
-        knobs.subpixel_bits,
-        _enum("shading", knobs.shading),
-    )
+def render_state_fields(scene: Scene, knobs: RenderKnobs) -> dict[str, Any]:
+    """The C++ render_state's fields for a 3D scene under the knobs (the knob table maps each value)."""
+    return {
+        "raster": _enum("raster", knobs.raster),
+        "subpixel_bits": knobs.subpixel_bits,
+        "fill": _enum("interpolation", knobs.interpolation_for(scene.interpolation)),
+        "depth_mode": _enum("depth", knobs.depth),
+        "depth_format": _enum("depth_format", knobs.depth_format),
+        "far": scene.camera.far,
+        "single_precision": knobs.scalar == "float",
+        "shading": _enum("shading", knobs.shading),
+        "cull_back_faces": scene.cull_back_faces,
+    }
+
+
+def render_state(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> RenderState:
+    """The C++ render_state of a 3D scene under the knobs: every knob in one struct, for the image and the engine."""
+    state = RenderState()
+    for name, value in render_state_fields(scene, knobs).items():
+        setattr(state, name, value)
+    return state
 
 
 @dataclass(frozen=True)
@@ -191,15 +205,18 @@ def render_scene_3d(
     resolved = time.perf_counter()
     image = ImageDrawableZBuffer(scene.width, scene.height)
     image.fill(scene.background)
-    image.set_single_precision(knobs.scalar == "float")
     set_program(image, scene, dispatch)
     # The half-space (gl-exact) mode samples as llvmpipe does, in 8-bit fixed point; the lab's mode by GL's formulas.
     image.set_texture(
         scene_texture(scene, flip_rows=flip_texture_rows),
         TextureArithmetic.LLVMPIPE if knobs.raster == "halfspace" else TextureArithmetic.EXACT,
     )
-    image.set_depth_model(_enum("depth", knobs.depth), _enum("depth_format", knobs.depth_format), scene.camera.far)
-    engine = RenderEngine(make_camera(scene.camera), render_options(scene, knobs))
+    # One render_state holds every knob, given to the image and to the engine alike.
+    state = image.state
+    for name, value in render_state_fields(scene, knobs).items():
+        setattr(state, name, value)
+    image.set_state(state)
+    engine = RenderEngine(make_camera(scene.camera), state)
     lighting = scene.lighting
     if lighting is None:
         engine.render_triangles(image, geometry.positions, geometry.colors, geometry.faces, uvs=geometry.uvs)
@@ -230,5 +247,5 @@ def clip_coordinates(scene: Scene, knobs: RenderKnobs, positions: npt.NDArray[np
     """The CPU renderer's float32 clip coordinates of world positions [V, 3]: what the half-space modes hand GL,
     so that it rasterizes the very vertices the CPU does (the projection is checked in the lab mode, where GL
     computes it)."""
-    engine = RenderEngine(make_camera(scene.camera), render_options(scene, knobs))
+    engine = RenderEngine(make_camera(scene.camera), render_state(scene, knobs))
     return np.asarray(engine.clip_coordinates(positions, scene.width, scene.height), np.float32)

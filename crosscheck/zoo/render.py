@@ -24,9 +24,9 @@ from crosscheck.knobs import MODES, RenderKnobs
 from crosscheck.renderers.cpu import (
     _enum,
     make_camera,
-    render_options,
     render_scene,
     render_scene_3d,
+    render_state,
     scene_texture,
     set_program,
 )
@@ -79,7 +79,7 @@ class Drawer:
     lit: bool = True
 
     def engine(self) -> RenderEngine:
-        return RenderEngine(make_camera(self.scene.camera), render_options(self.scene, self.knobs))
+        return RenderEngine(make_camera(self.scene.camera), render_state(self.scene, self.knobs))
 
     def new_image(self) -> ImageDrawableZBuffer:
         return _image(self.scene, self.knobs)
