@@ -22,6 +22,7 @@ from crosscheck.knobs import RenderKnobs
 from crosscheck.renderers import REFERENCES, Renderer, RendererConfig, create_renderer
 from crosscheck.results import CandidateOutcome, ReferenceOutcome, SceneResult, ToleranceSummary
 from reference.context import GLUnavailableError
+from reference.vertex_check import VertexCheck, compare_clip
 from reports.compare import SILHOUETTE_TOLERANCE, Primitives, compare, silhouettes
 from reports.diagnose import Evidence as DiagnosisEvidence
 from reports.diagnose import diagnose
@@ -266,6 +267,22 @@ def _diagnoses(
     return [d.to_json() for d in diagnose(evidence)]
 
 
+def _vertex_stage(name: str, scene: Scene, renderer: Renderer) -> VertexCheck | None:
+    """In the half-space modes GL is handed the CPU's clip coordinates, so the vertex stage is checked on its
+    own: the CPU's against GL's own transform of the same world positions."""
+    assert _worker is not None
+    options = _worker.options
+    if name != "moderngl" or options.candidate is not None or options.knobs.raster != "halfspace" or not scene.is_3d:
+        return None
+    transform = getattr(renderer, "vertex_clip_coordinates", None)
+    if transform is None:
+        return None
+    from crosscheck.renderers.cpu import clip_coordinates
+
+    positions = scene_geometry(scene).positions
+    return compare_clip(clip_coordinates(scene, options.knobs, positions), transform(scene, positions))
+
+
 def judging_tolerance(scene: Scene, options: RunOptions, renderer: Renderer) -> Tolerance:
     """The model a comparison is judged by. `gl-exact` (the coverage model) is exact for llvmpipe's rasterizer
     and this project's renderer, which reproduces it; an external candidate, or a GL driver with another
@@ -337,6 +354,13 @@ def _judge_against(
             candidate, reference, name, scene, tolerance, primitives, oracle=oracle, ties_legal=ties_legal
         )
     passed, verdict = comparison.passed, comparison.verdict_reason
+    vertex = _vertex_stage(name, scene, renderer)
+    if vertex is not None and not vertex.passed:
+        passed = False
+        verdict = (
+            f"vertex stage: the CPU's clip coordinates are {vertex.max_ulps:.0f} float32 ulps from GL's own "
+            f"(allowed {vertex.tolerance}); {verdict}"
+        )
     rasterizer = (renderer.info.as_dict().get("profile") or {}).get("rasterizer")
     if rasterizer not in (None, "llvmpipe"):  # say which profile judged it
         verdict += f"; {rasterizer}'s rasterizer: judged by the stage's conformance model"
@@ -355,6 +379,8 @@ def _judge_against(
         gl=renderer.info.as_dict(),
         geometry=reference_geometry.to_json(),
     )
+    if vertex is not None:
+        outcome.metrics["vertex_stage"] = vertex.to_json()
     outcome.images = {
         "reference": write(name, reference.color),
         "diff": write(f"{name}-diff", heat_map(comparison.diff)),

@@ -178,6 +178,13 @@ class ModernGLRenderer:
             vao.release()
             vbo.release()
 
+    def vertex_clip_coordinates(self, scene: Scene, positions: npt.NDArray[np.float64]) -> npt.NDArray[np.float32]:
+        """GL's own float32 clip coordinates of world positions [V, 3] (reference.vertex_check)."""
+        from reference.vertex_check import gl_clip_coordinates
+
+        with self.ctx:
+            return np.asarray(gl_clip_coordinates(self.ctx, scene, positions), np.float32)
+
     def release(self) -> None:
         for program in self._programs.values():
             program.release()
