@@ -12,6 +12,8 @@ from numpy.typing import NDArray
 
 MAX_IMAGE_SIDE: int = 16384
 
+MAX_PPM_PIXELS: int = 67108864
+
 class Color:
     """An (r, g, b) colour, each channel an integer in 0..255 (lab 2.2.4)."""
 
@@ -107,11 +109,16 @@ class Image:
     def get_pixel(self, u: Sequence[int]) -> tuple[int, int, int]: ...
 
     def export_ppm(self, path: str) -> None:
-        """Writes the lab's ASCII PPM (P3)."""
+        """
+        Writes the lab's ASCII PPM (P3); OSError naming the path and the system's reason when the bytes do not
+        reach the disk, ValueError for a path holding a NUL byte.
+        """
 
     @staticmethod
     def import_ppm(path: str) -> Image:
-        """Reads a P3 or P6 PPM file."""
+        """
+        Reads a P3 or P6 PPM file of at most MAX_PPM_PIXELS pixels; ValueError naming the file and line.
+        """
 
     @staticmethod
     def parse_ppm(data: bytes, source_name: str = '<bytes>') -> Image:
@@ -636,6 +643,8 @@ class Camera:
         """
         Window coordinates (x, y) and the view z of a point in the camera's frame.
         """
+
+MAX_WORLD_COORDINATE: float = 1e+18
 
 class Mesh:
     """A triangulated surface read from ASCII OFF (lab 5.4)."""

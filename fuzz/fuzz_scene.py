@@ -1,22 +1,22 @@
-"""Fuzz the scene loader: any TOML text gives a scene or a SceneError / TOMLDecodeError; nothing else."""
+"""Fuzz the scene loader: any text gives a scene or a SceneError naming the source; nothing else (tomllib's own
+RecursionError and ValueError included: scenes.loader.parse_scene_text turns them into SceneErrors)."""
 
 from __future__ import annotations
 
 import sys
 
 import atheris
-import tomllib
 
-from scenes.loader import SceneError, parse_scene
+from scenes.loader import SceneError, parse_scene_text
 
 
 def test_one_input(data: bytes) -> None:
     try:
-        document = tomllib.loads(data.decode("utf-8"))
-    except (UnicodeDecodeError, tomllib.TOMLDecodeError):
+        text = data.decode("utf-8")
+    except UnicodeDecodeError:
         return
     try:
-        scene = parse_scene(document, "fuzz.toml")
+        scene = parse_scene_text(text, "fuzz.toml")
     except SceneError as error:
         assert str(error).startswith("fuzz.toml"), error
         return

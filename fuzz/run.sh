@@ -21,5 +21,8 @@ run() {
 }
 run fuzz_off fuzz/corpus/off
 run fuzz_ppm fuzz/corpus/ppm
+run fuzz_png fuzz/corpus/png
 run fuzz_scene scenes/lines scenes/triangles scenes/interpolation scenes/zbuffer scenes/projection scenes/shading \
   scenes/mesh scenes/programmable scenes/texture scenes/extremes
+run fuzz_render scenes/lines scenes/triangles scenes/interpolation scenes/zbuffer scenes/projection scenes/shading \
+  scenes/programmable scenes/texture scenes/extremes

@@ -20,6 +20,7 @@ import numpy.typing as npt
 import trimesh
 
 from scenes import meshes
+from scenes.loader import MAX_WORLD  # the limit on scene coordinates, also the limit on a mesh file's
 from scenes.model import MeshInstance, Scene, Vec3
 
 
@@ -82,12 +83,22 @@ class OffError(ValueError):
 
 # The header keywords of the lab's OFF dialect: (a colour after each vertex, a normal after each vertex).
 _OFF_KEYWORDS = {"OFF": (False, False), "COFF": (True, False), "NOFF": (False, True), "CNOFF": (True, True)}
+# The C++ parser's token separators (str.split would also split on \x1c-\x1f, \x85 and \xa0), its integers and its
+# decimal numbers (float() would also take '1_0' and ' 1'; strtod hex and 'nan(...)'): the same grammar on both sides.
+_OFF_SPACE = re.compile(r"[ \t\r\f\v]+")
+_OFF_INTEGER = re.compile(r"[+-]?[0-9]+")
+_OFF_DECIMAL = re.compile(r"[+-]?(?:[0-9]+\.?[0-9]*|\.[0-9]+)(?:[eE][+-]?[0-9]+)?")
+_OFF_NON_FINITE = re.compile(r"[+-]?(?:nan|inf|infinity)", re.IGNORECASE)
+_UTF8_BOM = "\xef\xbb\xbf"  # as Latin-1 text; Geomview's readers accept it, so both parsers skip it
+# Geomview's colour of an uncoloured face in a file where other faces have one (R = G = B = 0.666).
+OFF_DEFAULT_FACE_COLOR = (170, 170, 170)
 
 
 def _off_lines(text: str) -> Iterator[tuple[int, list[str]]]:
     """The numbered (from 1) lines of an OFF text that hold a token, '#' comments removed."""
+    text = text.removeprefix(_UTF8_BOM)
     for number, line in enumerate(text.split("\n"), start=1):
-        tokens = line.split("#", 1)[0].split()  # str.split also drops the '\r' of CRLF files
+        tokens = [t for t in _OFF_SPACE.split(line.split("#", 1)[0]) if t]
         if tokens:
             yield number, tokens
 
@@ -113,7 +124,8 @@ def _off_header(text: str, name: str) -> tuple[str, int, int, int]:
         raise OffError(f"{name}:{number}: expected 'vertices faces [edges]' counts, got {len(counts)} values")
     values = []
     for what, token in zip(("vertex", "face"), counts, strict=False):
-        value = int(token) if re.fullmatch(r"[+-]?\d+", token) else -1
+        value = _off_int_value(token)
+        value = -1 if value is None else value
         if not 0 <= value <= np.iinfo(np.int32).max:
             raise OffError(f"{name}:{number}: {what} count: expected an integer in 0..2147483647, got {token!r}")
         values.append(value)
@@ -122,15 +134,19 @@ def _off_header(text: str, name: str) -> tuple[str, int, int, int]:
 
 def _parse_off(text: str, name: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]]:
     """The lab's own reading of an OFF text (cpu_renderer/core/mesh.cpp, re-implemented here): every face a fan
-    from its first corner, (0, 1, 2), (0, 2, 3), ..., in file order; colours and normals in the file skipped."""
+    from its first corner, (0, 1, 2), (0, 2, 3), ..., in file order; colours and normals checked as the lab checks
+    them (coordinates and normals finite and within the scene loader's MAX_WORLD, colours 0..255 or 0..1), then
+    left out of the arrays."""
     keyword, vertex_count, face_count, header_lines = _off_header(text, name)
     has_color, has_normal = _OFF_KEYWORDS[keyword]
     expected = 3 + (3 if has_normal else 0)
+    limit = MAX_WORLD
     lines = _off_lines(text)
-    for _ in range(header_lines):
-        next(lines)
     number = 0
-    vertices = np.empty((vertex_count, 3), np.float64)
+    for _ in range(header_lines):
+        number = next(lines)[0]
+    # Grown line by line: a count of 2**31 in a short file must not allocate before the file ends.
+    vertices: list[tuple[float, float, float]] = []
     for v in range(vertex_count):
         row = next(lines, None)
         if row is None:
@@ -139,8 +155,13 @@ def _parse_off(text: str, name: str) -> tuple[npt.NDArray[np.float64], npt.NDArr
         if len(tokens) < expected or (not has_color and len(tokens) != expected):
             what = " coordinates and a colour" if has_color else " coordinates"
             raise OffError(f"{name}:{number}: vertex {v}: expected {expected}{what}, got {len(tokens)} values")
-        for k, axis in enumerate("xyz"):
-            vertices[v, k] = _off_real(tokens[k], axis, name, number)
+        x, y, z = (_off_coordinate(tokens[k], axis, name, number, limit) for k, axis in enumerate("xyz"))
+        vertices.append((x, y, z))
+        if has_normal:
+            for k, axis in enumerate(("nx", "ny", "nz")):
+                _off_coordinate(tokens[3 + k], axis, name, number, limit)
+        if has_color:
+            _off_color(tokens[expected:], name, number)
     faces: list[tuple[int, int, int]] = []
     for f in range(face_count):
         row = next(lines, None)
@@ -156,59 +177,107 @@ def _parse_off(text: str, name: str) -> tuple[npt.NDArray[np.float64], npt.NDArr
         for i in index:
             if not 0 <= i < vertex_count:
                 raise OffError(f"{name}:{number}: face {f}: vertex index {i} out of range 0..{vertex_count - 1}")
+        if len(tokens) > corners + 1:  # a face colour; faces without one get OFF_DEFAULT_FACE_COLOR
+            _off_color(tokens[corners + 1 :], name, number)
         faces += [(index[0], index[k], index[k + 1]) for k in range(1, corners - 1)]
     extra = next(lines, None)
     if extra is not None:
         raise OffError(
             f"{name}:{extra[0]}: unexpected data after the last of {face_count} faces (are the header's counts right?)"
         )
-    return vertices, np.array(faces, np.int32).reshape(-1, 3)
+    return np.array(vertices, np.float64).reshape(-1, 3), np.array(faces, np.int32).reshape(-1, 3)
 
 
 def _off_real(token: str, what: str, name: str, number: int) -> float:
-    try:
-        value = float(token)
-    except ValueError:
-        raise OffError(f"{name}:{number}: {what}: expected a number, got {token!r}") from None
+    if not _OFF_DECIMAL.fullmatch(token):
+        if _OFF_NON_FINITE.fullmatch(token):
+            raise OffError(f"{name}:{number}: {what} is not finite: {token!r}")
+        raise OffError(f"{name}:{number}: {what}: expected a number, got {token!r}")
+    value = float(token)
     if not math.isfinite(value):
         raise OffError(f"{name}:{number}: {what} is not finite: {token!r}")
     return value
 
 
-def _off_integer(token: str, what: str, name: str, number: int) -> int:
-    if not re.fullmatch(r"[+-]?\d+", token):
-        raise OffError(f"{name}:{number}: {what}: expected an integer, got {token!r}")
+def _off_coordinate(token: str, what: str, name: str, number: int, limit: float) -> float:
+    value = _off_real(token, what, name, number)
+    if abs(value) > limit:
+        raise OffError(
+            f"{name}:{number}: {what} {token!r} is out of range: coordinates must be within +-1e18"
+            " (as scene coordinates)"
+        )
+    return value
+
+
+def _off_color(tokens: list[str], name: str, number: int) -> None:
+    """The lab's check of a colour: 3 or 4 numbers (alpha read, then ignored), integers 0..255 or reals 0..1."""
+    if len(tokens) not in (3, 4):
+        raise OffError(f"{name}:{number}: expected a colour of 3 or 4 values, got {len(tokens)}")
+    channels = [_off_real(t, "colour channel", name, number) for t in tokens[:3]]
+    if len(tokens) == 4:
+        _off_real(tokens[3], "colour alpha", name, number)
+    scale = 1.0 if not any(c in t for t in tokens[:3] for c in ".eE") else 255.0
+    if any(not 0.0 <= c * scale <= 255.0 for c in channels):
+        raise OffError(f"{name}:{number}: colour channel outside 0..255 (or 0..1)")
+
+
+def _off_int_value(token: str) -> int | None:
+    """A decimal integer token's value (leading zeros allowed), 2**100 for one of more than 30 digits (never int()
+    of thousands of digits); None for any other token."""
+    if not _OFF_INTEGER.fullmatch(token):
+        return None
+    if len(token.lstrip("+-").lstrip("0")) > 30:
+        return -(2**100) if token.startswith("-") else 2**100
     return int(token)
+
+
+def _off_integer(token: str, what: str, name: str, number: int) -> int:
+    value = _off_int_value(token)
+    if value is None or not -(2**63) <= value < 2**63:  # as strtoll: a decimal integer within int64
+        raise OffError(f"{name}:{number}: {what}: expected an integer, got {token!r}")
+    return value
 
 
 def _trimesh_off(text: str, name: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]] | None:
     """trimesh's reading of an OFF text, or None where it would not be the lab's.
 
-    trimesh (5.2) reads the lab's dialect but for three things, so it is asked only when none applies:
+    trimesh (5.2) reads the lab's dialect but for a few things, so it is asked only when none applies:
     - a '#' comment after the first line: its comment stripping repeats the text before the first comment, and
       the vertices come out shifted without an error;
     - a face of more than three corners: it splits a quad as (0, 1, 2), (2, 3, 0) where the lab fans from the
       first corner, and in a file of mixed polygons it moves the triangles first;
-    - anything malformed (bad counts, indices, trailing data, non-finite coordinates): it raises its own
-      messages, or keeps what the lab rejects, where the lab's parser names the file and line.
-    NOFF and CNOFF headers it accepts only because its header match finds "OFF" inside them; it then reads the
-    first three numbers of each vertex line, which are the coordinates.
+    - colours (COFF, CNOFF, a face's colour) or normals (NOFF): it does not check them as the lab does;
+    - a byte order mark, a token outside the lab's number grammar, a separator other than the lab's;
+    - anything malformed (bad counts, indices, trailing data, non-finite or out-of-range coordinates): it raises
+      its own messages, or keeps what the lab rejects, where the lab's parser names the file and line.
     """
-    if "#" in text:
+    if "#" in text or text.startswith(_UTF8_BOM):
         return None
-    _, vertex_count, face_count, header_lines = _off_header(text, name)
-    if sum(1 for line in text.split("\n") if line.strip()) != header_lines + vertex_count + face_count:
+    keyword, vertex_count, face_count, header_lines = _off_header(text, name)
+    if keyword != "OFF":
+        return None
+    lines = [tokens for _, tokens in _off_lines(text)]
+    if len(lines) != header_lines + vertex_count + face_count:
         return None  # a line too many or too few: the lab's parser says which
+    body = lines[header_lines:]
+    if any(not _OFF_DECIMAL.fullmatch(t) for tokens in body for t in tokens):
+        return None
+    if any(len(tokens) != 3 for tokens in body[:vertex_count]):
+        return None
+    if any(len(tokens) != 4 or tokens[0] != "3" for tokens in body[vertex_count:]):
+        return None  # a polygon, or a face with a colour
+    if "\f" in text or "\v" in text or "\r" in text.replace("\r\n", ""):
+        return None  # trimesh's splitlines() ends a line there, the lab's parser only at '\n'
     try:
         loaded = trimesh.exchange.off.load_off(io.StringIO(text))
-    except (ValueError, IndexError, TypeError):
+    except (ValueError, IndexError, TypeError, OverflowError):  # an index past int64, for one
         return None
     vertices = np.asarray(loaded["vertices"], np.float64).reshape(-1, 3)
     faces = np.asarray(loaded["faces"], np.int64).reshape(-1, 3)
     if len(vertices) != vertex_count or len(faces) != face_count:
-        return None  # some face had more than three corners
-    if not np.isfinite(vertices).all():
-        return None  # the lab rejects 'nan' and 'inf' coordinates; trimesh keeps them
+        return None
+    if not np.isfinite(vertices).all() or np.abs(vertices).max(initial=0.0) > MAX_WORLD:
+        return None  # the lab rejects these coordinates with their line; trimesh keeps them
     return np.ascontiguousarray(vertices), faces.astype(np.int32)
 
 

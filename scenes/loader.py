@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
 from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
@@ -46,6 +47,15 @@ MAX_COORDINATE = 2**31 - 1
 # World coordinates of 3D primitives: finite, and small enough that squaring them stays finite in float32 on the GL
 # side (float32 overflows near 3.4e38).
 MAX_WORLD = 1e18
+# The budget of one scene, so that a hostile file is refused with its key instead of exhausting memory: the image
+# (a frame holds colour, depth and ids, 11 bytes a pixel, on each side), the triangles of procedural meshes (a
+# sphere of [u, v] segments has 2u(v - 1), a torus 2uv: two spheres of 1024 x 1024 fit, eight do not) and the
+# mesh instances (each a file or procedural mesh held in memory). Explicit primitives are bounded by the file.
+MAX_PIXELS = 4096 * 4096
+MAX_PROCEDURAL_TRIANGLES = 1 << 22
+MAX_MESHES = 64
+# Arrays and inline tables nested deeper than this are refused before tomllib recurses (no scene needs more than 3).
+MAX_TOML_DEPTH = 32
 
 
 class SceneError(ValueError):
@@ -104,13 +114,21 @@ def _kind(value: Any) -> str:
     }.get(type(value), type(value).__name__)
 
 
+def _shown(value: Any) -> str:
+    """A value as an error message shows it: long integers by their digit count, anything else cut at 60."""
+    if isinstance(value, int) and not isinstance(value, bool) and abs(value) >= 10**30:
+        return f"an integer of {len(str(abs(value)))} digits"
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
 def _integer(fields: _Fields, key: str, value: Any, lo: int, hi: int) -> int:
     if isinstance(value, bool) or not isinstance(value, int):
         if isinstance(value, float) and not math.isfinite(value):
             fields.fail(key, f"expected an integer in {lo}..{hi}, got {value}")
-        fields.fail(key, f"expected an integer in {lo}..{hi}, got {_kind(value)} {value!r}")
+        fields.fail(key, f"expected an integer in {lo}..{hi}, got {_kind(value)} {_shown(value)}")
     if not lo <= value <= hi:
-        fields.fail(key, f"expected an integer in {lo}..{hi}, got {value}")
+        fields.fail(key, f"expected an integer in {lo}..{hi}, got {_shown(value)}")
     return int(value)
 
 
@@ -133,9 +151,10 @@ def _point(fields: _Fields, key: str, value: Any) -> Point2D:
 
 def _real(fields: _Fields, key: str, value: Any, lo: float, hi: float) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        fields.fail(key, f"expected a number in {lo:g}..{hi:g}, got {_kind(value)} {value!r}")
-    if not math.isfinite(value) or not lo <= value <= hi:
-        fields.fail(key, f"expected a finite number in {lo:g}..{hi:g}, got {value}")
+        fields.fail(key, f"expected a number in {lo:g}..{hi:g}, got {_kind(value)} {_shown(value)}")
+    # An integer is compared exactly: float() of a 400-digit integer would overflow.
+    if (isinstance(value, float) and not math.isfinite(value)) or not lo <= value <= hi:
+        fields.fail(key, f"expected a finite number in {lo:g}..{hi:g}, got {_shown(value)}")
     return float(value)
 
 
@@ -243,6 +262,8 @@ def parse_scene(data: dict[str, Any], source: str, path: Path | None = None) -> 
         MAX_SIDE,
         f"[width, height] in 1..{MAX_SIDE}",
     )
+    if width * height > MAX_PIXELS:
+        head.fail("scene.size", f"{width}x{height} is {width * height} pixels, over the budget of {MAX_PIXELS} a scene")
     background = _color(head, "scene.background", head.get("background", [255, 255, 255]))
     interpolation = head.string("interpolation", "barycentric", choices=INTERPOLATIONS)
     tolerance = _tolerance(source, data)
@@ -483,6 +504,27 @@ def _mesh(f: _Fields, scene_path: Path | None) -> MeshInstance:
     )
 
 
+def _procedural_triangles(instance: MeshInstance) -> int:
+    u, v = instance.segments
+    return {"sphere": 2 * u * (v - 1), "torus": 2 * u * v}.get(instance.procedural or "", 12)
+
+
+def _check_mesh_budget(top: _Fields, meshes: list[MeshInstance]) -> None:
+    if len(meshes) > MAX_MESHES:
+        top.fail("meshes", f"{len(meshes)} mesh instances, over the budget of {MAX_MESHES} a scene")
+    total = 0
+    for i, instance in enumerate(meshes):
+        if instance.procedural is None:
+            continue
+        total += _procedural_triangles(instance)
+        if total > MAX_PROCEDURAL_TRIANGLES:
+            top.fail(
+                f"meshes[{i}].segments",
+                f"the procedural meshes reach {total} triangles here, over the budget of {MAX_PROCEDURAL_TRIANGLES} a"
+                " scene (a sphere of [u, v] segments has 2u(v - 1) triangles, a torus 2uv)",
+            )
+
+
 def _uv_list(f: _Fields) -> tuple[tuple[float, float], tuple[float, float], tuple[float, float]]:
     value = f.get("uvs")
     key = f.key("uvs")
@@ -527,6 +569,7 @@ def _parse_3d(
             )
         )
     meshes = [_mesh(f, path) for f in _array_of_tables(top, "meshes")]
+    _check_mesh_budget(top, meshes)
     if not lines and not triangles and not meshes:
         top.fail("scene", "the scene draws nothing: add [[triangles]], [[meshes]] or [[lines]]")
     return Scene(
@@ -552,16 +595,80 @@ def load_scene(path: str | Path) -> Scene:
     path = Path(path)
     source = _display(path)
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
+        text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
         raise SceneError(f"{source}: no such scene file") from None
     except UnicodeDecodeError as error:
         raise SceneError(f"{source}: not UTF-8 text ({error.reason} at byte {error.start})") from None
-    except tomllib.TOMLDecodeError as error:
-        raise SceneError(f"{source}: invalid TOML: {error}") from None
     except OSError as error:
         raise SceneError(f"{source}: cannot read ({error.strerror})") from None
+    except ValueError as error:  # a NUL byte in the path
+        raise SceneError(f"{source}: cannot read ({error})") from None
+    return parse_scene_text(text, source, path)
+
+
+def parse_scene_text(text: str, source: str, path: Path | None = None) -> Scene:
+    """Parse and validate a scene's TOML text; every refusal is a SceneError naming `source` (and the key or line).
+
+    A UTF-8 byte order mark at the start is skipped (editors on Windows write one). Arrays and inline tables
+    nested deeper than MAX_TOML_DEPTH and integers longer than Python converts (4300 digits) are refused with
+    their line before tomllib sees them.
+    """
+    text = text.removeprefix("\ufeff")
+    _check_toml_shape(text, source)
+    try:
+        data = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as error:
+        raise SceneError(f"{source}: invalid TOML: {error}") from None
+    except (ValueError, RecursionError) as error:  # what the checks above did not foresee
+        raise SceneError(f"{source}: invalid TOML: {type(error).__name__}: {str(error)[:200]}") from None
     return parse_scene(data, source, path)
+
+
+_TOML_LONG_INTEGER = re.compile(r"[0-9_]{4000,}")
+_TOML_KEY = re.compile(r"\s*([A-Za-z0-9_.\"' -]+?)\s*=")
+
+
+def _check_toml_shape(text: str, source: str) -> None:
+    """Refuses nesting past MAX_TOML_DEPTH and integers of thousands of digits, naming the line and its key.
+
+    The scan counts brackets and braces outside strings and comments, as TOML nests them; it is only a guard, so
+    it may count a bracket in an odd multi-line string: tomllib still decides what is valid.
+    """
+    long_number = _TOML_LONG_INTEGER.search(text)
+    if long_number is not None:
+        _fail_at(text, source, long_number.start(), "a number of thousands of digits")
+    depth = 0
+    quote = ""
+    i = 0
+    while i < len(text):
+        c = text[i]
+        if quote:
+            if c == "\\" and quote == '"':
+                i += 1
+            elif c == quote:
+                quote = ""
+        elif c in "\"'":
+            quote = c
+        elif c == "#":
+            end = text.find("\n", i)
+            i = len(text) if end < 0 else end
+            continue
+        elif c in "[{":
+            depth += 1
+            if depth > MAX_TOML_DEPTH:
+                _fail_at(text, source, i, f"arrays or inline tables nested deeper than {MAX_TOML_DEPTH}")
+        elif c in "]}":
+            depth = max(depth - 1, 0)
+        i += 1
+
+
+def _fail_at(text: str, source: str, offset: int, what: str) -> None:
+    line = text.count("\n", 0, offset) + 1
+    start = text.rfind("\n", 0, offset) + 1
+    key = _TOML_KEY.match(text, start)
+    where = f" (key {key.group(1).strip()!r})" if key else ""
+    raise SceneError(f"{source}:{line}: {what}{where}")
 
 
 def _display(path: Path) -> str:

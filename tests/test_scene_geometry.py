@@ -138,7 +138,13 @@ def test_mesh_off_quirks_read_as_the_lab_reads_them(tmp_path: Path, name: str) -
 
 @pytest.mark.parametrize(
     ("name", "trimesh_reads_it"),
-    [("coff_counts_on_header", True), ("crlf", True), ("comments_and_blank_lines", False), ("quad", False)],
+    [
+        ("coff_counts_on_header", False),  # colours: checked by the lab's parser only
+        ("crlf", True),
+        ("comments_and_blank_lines", False),
+        ("quad", False),
+        ("face_colours", False),
+    ],
 )
 def test_mesh_trimesh_is_asked_only_where_it_reads_the_lab(name: str, trimesh_reads_it: bool) -> None:
     assert (_trimesh_off(QUIRKS[name], name) is not None) == trimesh_reads_it

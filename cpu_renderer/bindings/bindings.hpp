@@ -20,6 +20,7 @@
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
+#include <mutex>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -135,6 +136,20 @@ inline nb::ndarray<nb::numpy, double> v3_array(const std::vector<v3>& points) {
 
 inline nb::ndarray<nb::numpy, std::uint8_t> color_array(const std::vector<color>& colors) {
     return owned_array(flatten_colors(colors), {colors.size(), 3});
+}
+
+// Thread safety: a call that writes an image's buffers or its drawing state holds the image's draw lock (and an
+// engine's lock, taken first, when an engine draws); a draw takes it after releasing the GIL. A thread holding a
+// lock never waits for the GIL, so a thread that waits for a lock while holding the GIL cannot deadlock.
+using draw_lock = std::lock_guard<std::mutex>;
+
+// A setter of the image's drawing state, bound so that it runs under the image's draw lock.
+template <typename Image, typename Class, typename... Args>
+auto locked_setter(void (Class::*set)(Args...)) {
+    return [set](Image& im, Args... args) {
+        draw_lock lock(im.draw_mutex());
+        (im.*set)(std::forward<Args>(args)...);
+    };
 }
 
 inline void check_batch(std::size_t geometry, std::size_t colors, const char* what) {

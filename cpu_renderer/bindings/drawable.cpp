@@ -12,6 +12,7 @@ void bind_drawable(nb::module_& m) {
             [](image_drawable& im, const point& u0, const point& u1, const rgb& c) {
                 const color cc = to_color(c);
                 nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
                 im.line(to_p2d(u0), to_p2d(u1), cc);
             },
             "u0"_a, "u1"_a, "color"_a, "A Bresenham segment of one colour, both endpoints drawn.")
@@ -20,6 +21,7 @@ void bind_drawable(nb::module_& m) {
             [](image_drawable& im, const point& u0, const point& u1, const rgb& c0, const rgb& c1) {
                 const color a = to_color(c0), b = to_color(c1);
                 nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
                 im.line(to_p2d(u0), to_p2d(u1), a, b);
             },
             "u0"_a, "u1"_a, "c0"_a, "c1"_a, "A Bresenham segment, colour interpolated linearly by alpha.")
@@ -28,6 +30,7 @@ void bind_drawable(nb::module_& m) {
             [](image_drawable& im, const point& u0, const point& u1, const point& u2, const rgb& c) {
                 const color cc = to_color(c);
                 nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
                 im.triangle(to_p2d(u0), to_p2d(u1), to_p2d(u2), cc);
             },
             "u0"_a, "u1"_a, "u2"_a, "color"_a, "A triangle filled by column scanline between its Bresenham edges.")
@@ -37,6 +40,7 @@ void bind_drawable(nb::module_& m) {
                const rgb& c2, triangle_fill fill) {
                 const color a = to_color(c0), b = to_color(c1), c = to_color(c2);
                 nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
                 im.triangle(to_p2d(u0), to_p2d(u1), to_p2d(u2), a, b, c, fill);
             },
             "u0"_a, "u1"_a, "u2"_a, "c0"_a, "c1"_a, "c2"_a, "fill"_a = triangle_fill::barycentric,
@@ -46,6 +50,7 @@ void bind_drawable(nb::module_& m) {
             [](image_drawable& im, const line_xy& xy, const line_rgb& colors) {
                 check_batch(xy.shape(0), colors.shape(0), "lines");
                 nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
                 im.lines(xy.data(), colors.data(), xy.shape(0));
             },
             "xy"_a.noconvert(), "colors"_a.noconvert(), "Draws n segments: xy int32 [n, 2, 2], colors uint8 [n, 2, 3].")
@@ -54,6 +59,7 @@ void bind_drawable(nb::module_& m) {
             [](image_drawable& im, const triangle_xy& xy, const triangle_rgb& colors, triangle_fill fill) {
                 check_batch(xy.shape(0), colors.shape(0), "triangles");
                 nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
                 im.triangles(xy.data(), colors.data(), xy.shape(0), fill);
             },
             "xy"_a.noconvert(), "colors"_a.noconvert(), "fill"_a,
@@ -76,19 +82,22 @@ void bind_drawable(nb::module_& m) {
                 const fragment_attributes a[3] = {fragment_attributes::from(cs[0]), fragment_attributes::from(cs[1]),
                                                   fragment_attributes::from(cs[2])};
                 nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
                 im.raster_triangle_window(x, y, a, {triangle_fill::barycentric, subpixel_bits, false},
                                           im.take_primitive_id());
             },
             "window"_a, "c0"_a, "c1"_a, "c2"_a, "subpixel_bits"_a = 8,
             "A triangle through the half-space rasterizer at window positions ((x, y) * 3, float32; ours: y down,\n"
             "pixel (i, j) covering [i, i+1) x [j, j+1)), unclipped.")
-        .def("set_raster", &image_drawable::set_raster, "mode"_a, "subpixel_bits"_a = 8,
+        .def("set_raster", locked_setter<image_drawable>(&image_drawable::set_raster), "mode"_a, "subpixel_bits"_a = 8,
              "The rasterizer of triangle() and triangles(): the lab's, or the half-space one with vertices in\n"
              "fixed point of subpixel_bits fractional bits (llvmpipe uses 8).")
         .def(
             "set_interpolator",
             [](image_drawable& im, const std::string& name, int bands, double silhouette, const std::string& dispatch) {
-                im.set_program(program_from(name, bands, silhouette, dispatch).settings);
+                const program_settings settings = program_from(name, bands, silhouette, dispatch).settings;
+                draw_lock lock(im.draw_mutex());
+                im.set_program(settings);
             },
             "name"_a, "bands"_a = 4, "silhouette"_a = 0.0, "dispatch"_a = "inlined",
             "The programmable interpolation of every later primitive (lab part 6): linear, step, cartoon or\n"
@@ -110,6 +119,7 @@ void bind_drawable(nb::module_& m) {
                 const color a = to_color(c0), b = to_color(c1);
                 const fragment_program program = program_from(name, bands);
                 nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
                 // The lab's part 6 signature: the variant as the template argument of line<INTERP_COLOR>.
                 with_program(program,
                              [&](const auto& interpolation) { im.line(to_p2d(u0), to_p2d(u1), a, b, interpolation); });
@@ -124,6 +134,7 @@ void bind_drawable(nb::module_& m) {
                 const color a = to_color(c0), b = to_color(c1), c = to_color(c2);
                 const fragment_program program = program_from(name, bands);
                 nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
                 with_program(program, [&](const auto& interpolation) {
                     im.triangle(to_p2d(u0), to_p2d(u1), to_p2d(u2), a, b, c, interpolation, fill);
                 });
@@ -135,21 +146,28 @@ void bind_drawable(nb::module_& m) {
         .def(
             "set_texture",
             [](image_drawable& im, std::shared_ptr<texture> tex, texture_arithmetic arithmetic) {
+                draw_lock lock(im.draw_mutex());  // the GIL kept: the old texture may be a Python object's
                 im.set_texture(std::move(tex), arithmetic);
             },
             "texture"_a.none(), "arithmetic"_a = texture_arithmetic::exact,
             "The texture later fragments are modulated by (texel x colour / 255), sampled at their interpolated\n"
             "(u, v); None for none.")
-        .def("set_single_precision", &image_drawable::set_single_precision, "single"_a,
+        .def("set_single_precision", locked_setter<image_drawable>(&image_drawable::set_single_precision), "single"_a,
              "The scalar knob: triangle set-up and interpolation in float (True) or double (False, the default).")
         .def_prop_ro("single_precision", &image_drawable::single_precision)
         .def_prop_ro("raster", &image_drawable::raster)
         .def_prop_ro("subpixel_bits", &image_drawable::subpixel_bits)
         .def_prop_rw(
-            "state", [](const image_drawable& im) { return im.state(); }, &image_drawable::set_state,
+            "state",
+            [](const image_drawable& im) {
+                draw_lock lock(im.draw_mutex());
+                return im.state();
+            },
+            locked_setter<image_drawable>(&image_drawable::set_state),
             "Every knob (a copy; assign a RenderState to change them all, checked). The setters above each write\n"
             "one knob of it.")
-        .def("set_state", &image_drawable::set_state, "state"_a, "Every knob at once (as `image.state = state`).");
+        .def("set_state", locked_setter<image_drawable>(&image_drawable::set_state), "state"_a,
+             "Every knob at once (as `image.state = state`).");
 
     nb::class_<image_drawable_zbuffer, image_drawable>(
         m, "ImageDrawableZBuffer", "An image_drawable with the lab's z-buffer (lab 2.2.7, question 6).")
@@ -161,6 +179,7 @@ void bind_drawable(nb::module_& m) {
                double z1) {
                 const color a = to_color(c0), b = to_color(c1);
                 nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
                 im.line(to_p2d(u0), to_p2d(u1), a, b, z0, z1);
             },
             "u0"_a, "u1"_a, "c0"_a, "c1"_a, "z0"_a, "z1"_a,
@@ -171,12 +190,14 @@ void bind_drawable(nb::module_& m) {
                const rgb& c1, const rgb& c2, double z0, double z1, double z2, triangle_fill fill) {
                 const color a = to_color(c0), b = to_color(c1), c = to_color(c2);
                 nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
                 im.triangle(to_p2d(u0), to_p2d(u1), to_p2d(u2), a, b, c, z0, z1, z2, fill);
             },
             "u0"_a, "u1"_a, "u2"_a, "c0"_a, "c1"_a, "c2"_a, "z0"_a, "z1"_a, "z2"_a,
             "fill"_a = triangle_fill::barycentric,
             "A triangle through the z-buffer: a fragment is kept when 0 < z < zbuffer(u).")
-        .def("set_depth_model", &image_drawable_zbuffer::set_depth_model, "mode"_a, "format"_a, "far"_a,
+        .def("set_depth_model", locked_setter<image_drawable_zbuffer>(&image_drawable_zbuffer::set_depth_model),
+             "mode"_a, "format"_a, "far"_a,
              "What the z-buffer tests (view z or window z) and in which format (float32 or unorm24; for view z\n"
              "the 24-bit key quantizes z / (z + far), as the GL reference writes it).")
         .def_prop_ro(

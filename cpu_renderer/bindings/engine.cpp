@@ -2,14 +2,24 @@
 
 namespace cpu_renderer::bindings {
 
+namespace {
+// The engine as bound: with a lock, taken before the image's, so that two threads drawing through one engine
+// (whose outlines grow with every primitive) take turns.
+struct locked_engine : render_engine {
+    using render_engine::render_engine;
+    locked_engine(const locked_engine& other) : render_engine(other) {}
+    mutable std::mutex mutex;
+};
+}  // namespace
+
 void bind_engine(nb::module_& m) {
-    nb::class_<render_engine>(m, "RenderEngine",
+    nb::class_<locked_engine>(m, "RenderEngine",
                               "The lab's projective pipeline: shading and projection per vertex, clipping, the\n"
                               "z-buffered scanline fill (lab 2.2.8).")
         .def(
             "__init__",
-            [](render_engine* self, const camera& cam, const render_options& options) {
-                new (self) render_engine(cam, options.state);
+            [](locked_engine* self, const camera& cam, const render_options& options) {
+                new (self) locked_engine(cam, options.state);
             },
             "camera"_a, "options"_a = render_options{})
         .def(
@@ -17,13 +27,13 @@ void bind_engine(nb::module_& m) {
             "An engine drawing with the state's raster, subpixel_bits, fill, cull_back_faces and shading (the image's\n"
             "own state says how depth is tested, in which scalar type, with which program and texture arithmetic).")
         .def_prop_ro(
-            "state", [](const render_engine& e) { return e.state(); }, "The engine's knobs (a copy).")
+            "state", [](const locked_engine& e) { return e.state(); }, "The engine's knobs (a copy).")
         .def_static(
             "project", [](const std::array<double, 3>& x) { return from_v3(render_engine::project(to_v3(x))); }, "x"_a,
             "The lab's question 7: (x/z, y/z, z) for z > 0.")
         .def(
             "render_triangles",
-            [](render_engine& engine, image_drawable_zbuffer& im, const positions_in& positions,
+            [](locked_engine& engine, image_drawable_zbuffer& im, const positions_in& positions,
                const colors_in& colors, const faces_in& faces, std::optional<positions_in> normals,
                std::optional<colors_in> face_colors, std::optional<shading_parameters> sha,
                std::optional<light_parameters> light, std::optional<uvs_in> uvs) {
@@ -56,6 +66,7 @@ void bind_engine(nb::module_& m) {
                 const light_parameters l = light.value_or(light_parameters{});
                 const shading_parameters* s = sha ? &*sha : nullptr;
                 nb::gil_scoped_release release;
+                draw_lock engine_lock(engine.mutex), lock(im.draw_mutex());
                 engine.render_triangles(im, arrays, s, l);
             },
             "image"_a, "positions"_a.noconvert(), "colors"_a.noconvert(), "faces"_a.noconvert(),
@@ -66,17 +77,18 @@ void bind_engine(nb::module_& m) {
             "texture coordinates the image's texture is sampled at.")
         .def(
             "render_lines",
-            [](render_engine& engine, image_drawable_zbuffer& im, const segments_in& positions,
+            [](locked_engine& engine, image_drawable_zbuffer& im, const segments_in& positions,
                const segment_colors_in& colors) {
                 check_batch(positions.shape(0), colors.shape(0), "lines");
                 nb::gil_scoped_release release;
+                draw_lock engine_lock(engine.mutex), lock(im.draw_mutex());
                 engine.render_lines(im, positions.data(), colors.data(), positions.shape(0));
             },
             "image"_a, "positions"_a.noconvert(), "colors"_a.noconvert(),
             "Draws segments: positions float64 [n, 2, 3] (world), colors uint8 [n, 2, 3].")
         .def(
             "clip_coordinates",
-            [](const render_engine& engine, const positions_in& positions, int width, int height) {
+            [](const locked_engine& engine, const positions_in& positions, int width, int height) {
                 check_image_size(width, height);
                 std::vector<float> out(positions.shape(0) * 4);
                 engine.clip_coordinates(positions.data(), positions.shape(0), width, height, out.data());
@@ -85,11 +97,19 @@ void bind_engine(nb::module_& m) {
             "positions"_a.noconvert(), "width"_a, "height"_a,
             "The float32 clip coordinates [V, 4] of world positions float64 [V, 3] that the half-space path\n"
             "rasterizes (GL's reference draws the same values in that mode).")
-        .def("render_mesh", &render_engine::render_mesh, "mesh"_a, "shading"_a, "light"_a, "image"_a,
-             nb::call_guard<nb::gil_scoped_release>(), "The lab's render_mesh (question 9).")
+        .def(
+            "render_mesh",
+            [](locked_engine& engine, const mesh& me, const shading_parameters& sha, const light_parameters& light,
+               image_drawable_zbuffer& im) {
+                nb::gil_scoped_release release;
+                draw_lock engine_lock(engine.mutex), lock(im.draw_mutex());
+                engine.render_mesh(me, sha, light, &im);
+            },
+            "mesh"_a, "shading"_a, "light"_a, "image"_a, "The lab's render_mesh (question 9).")
         .def_prop_ro(
             "outlines",
-            [](const render_engine& engine) {
+            [](const locked_engine& engine) {
+                draw_lock lock(engine.mutex);
                 const std::vector<double>& o = engine.outlines();
                 const std::size_t per = 2 * render_engine::max_outline;
                 return owned_array(std::vector<double>(o), {o.size() / per, render_engine::max_outline, 2});

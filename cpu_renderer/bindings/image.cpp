@@ -3,6 +3,7 @@
 namespace cpu_renderer::bindings {
 
 void bind_image(nb::module_& m) {
+    m.attr("MAX_PPM_PIXELS") = max_ppm_pixels;
     nb::class_<color>(m, "Color", "An (r, g, b) colour, each channel an integer in 0..255 (lab 2.2.4).")
         .def(
             "__init__", [](color* self, int r, int g, int b) { new (self) color(color::from_ints(r, g, b)); }, "r"_a,
@@ -53,15 +54,41 @@ void bind_image(nb::module_& m) {
         .def_prop_ro("width", &image::width)
         .def_prop_ro("height", &image::height)
         .def(
-            "fill", [](image& im, const rgb& c) { im.fill(to_color(c)); }, "color"_a)
-        .def(
-            "set_pixel", [](image& im, const point& u, const rgb& c) { im.set_pixel(to_p2d(u), to_color(c)); }, "u"_a,
+            "fill",
+            [](image& im, const rgb& c) {
+                const color cc = to_color(c);
+                nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
+                im.fill(cc);
+            },
             "color"_a)
         .def(
-            "get_pixel", [](const image& im, const point& u) { return to_tuple(im.get_pixel(to_p2d(u))); }, "u"_a)
-        .def("export_ppm", &image::export_ppm, "path"_a, "Writes the lab's ASCII PPM (P3).",
-             nb::call_guard<nb::gil_scoped_release>())
-        .def_static("import_ppm", &image::import_ppm, "path"_a, "Reads a P3 or P6 PPM file.",
+            "set_pixel",
+            [](image& im, const point& u, const rgb& c) {
+                const color cc = to_color(c);
+                draw_lock lock(im.draw_mutex());
+                im.set_pixel(to_p2d(u), cc);
+            },
+            "u"_a, "color"_a)
+        .def(
+            "get_pixel",
+            [](const image& im, const point& u) {
+                draw_lock lock(im.draw_mutex());
+                return to_tuple(im.get_pixel(to_p2d(u)));
+            },
+            "u"_a)
+        .def(
+            "export_ppm",
+            [](const image& im, const std::string& path) {
+                nb::gil_scoped_release release;
+                draw_lock lock(im.draw_mutex());
+                im.export_ppm(path);
+            },
+            "path"_a,
+            "Writes the lab's ASCII PPM (P3); OSError naming the path and the system's reason when the bytes do not\n"
+            "reach the disk, ValueError for a path holding a NUL byte.")
+        .def_static("import_ppm", &image::import_ppm, "path"_a,
+                    "Reads a P3 or P6 PPM file of at most MAX_PPM_PIXELS pixels; ValueError naming the file and line.",
                     nb::call_guard<nb::gil_scoped_release>())
         .def_static(
             "parse_ppm",

@@ -3,6 +3,7 @@
 namespace cpu_renderer::bindings {
 
 void bind_mesh(nb::module_& m) {
+    m.attr("MAX_WORLD_COORDINATE") = max_world_coordinate;
     nb::class_<mesh>(m, "Mesh", "A triangulated surface read from ASCII OFF (lab 5.4).")
         .def(nb::init<>())
         .def("load_off", &mesh::load_off, "path"_a, nb::call_guard<nb::gil_scoped_release>(),

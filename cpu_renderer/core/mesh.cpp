@@ -1,6 +1,7 @@
 #include "mesh.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -18,10 +19,14 @@ namespace {
 // The OFF text as numbered lines of whitespace-separated tokens, comments and blank lines skipped.
 class off_lines {
 public:
-    off_lines(const std::string& text, std::string name) : text_(text), name_(std::move(name)) {}
+    off_lines(const std::string& text, std::string name) : text_(text), name_(std::move(name)) {
+        if (text_.compare(0, 3, "\xEF\xBB\xBF") == 0) pos_ = 3;  // a UTF-8 byte order mark, as Geomview accepts
+    }
 
-    // The next line holding a token; false at the end of the file.
+    // The next line holding a token; false at the end of the file (the line number stays that of the last line
+    // holding a token, which is what an error about a missing line names).
     bool next() {
+        const int last = number_;
         while (pos_ < text_.size()) {
             const std::size_t end = std::min(text_.find('\n', pos_), text_.size());
             std::string line = text_.substr(pos_, end - pos_);
@@ -41,6 +46,7 @@ public:
             if (!tokens_.empty()) return true;
         }
         tokens_.clear();
+        number_ = last;
         return false;
     }
 
@@ -51,14 +57,24 @@ public:
         throw std::invalid_argument(name_ + ":" + std::to_string(number_) + ": " + what);
     }
 
+    // A finite decimal number ([+-]digits[.digits][e[+-]digits]; no hex, no nan or inf).
     double real(std::size_t i, const char* what) const {
         const std::string& t = tokens_[i];
-        char* end = nullptr;
-        errno = 0;
-        const double v = std::strtod(t.c_str(), &end);
-        if (end == t.c_str() || *end != '\0')
+        if (!is_decimal(t)) {
+            if (is_non_finite_word(t)) fail(std::string(what) + " is not finite: '" + printable(t) + "'");
             fail(std::string(what) + ": expected a number, got '" + printable(t) + "'");
-        if (!std::isfinite(v) || errno == ERANGE) fail(std::string(what) + " is not finite: '" + printable(t) + "'");
+        }
+        const double v = std::strtod(t.c_str(), nullptr);
+        if (!std::isfinite(v)) fail(std::string(what) + " is not finite: '" + printable(t) + "'");
+        return v;
+    }
+
+    // A coordinate or normal component: a finite number within +-max_world_coordinate.
+    double coordinate(std::size_t i, const char* what) const {
+        const double v = real(i, what);
+        if (std::fabs(v) > max_world_coordinate)
+            fail(std::string(what) + " '" + printable(tokens_[i]) +
+                 "' is out of range: coordinates must be within +-1e18 (as scene coordinates)");
         return v;
     }
 
@@ -67,13 +83,49 @@ public:
         char* end = nullptr;
         errno = 0;
         const long long v = std::strtoll(t.c_str(), &end, 10);
-        if (end == t.c_str() || *end != '\0' || errno == ERANGE)
+        if (!is_integer(t) || end != t.c_str() + t.size() || errno == ERANGE)
             fail(std::string(what) + ": expected an integer, got '" + printable(t) + "'");
         return v;
     }
 
+    // [+-]digits, nothing else (strtoll alone would accept leading spaces and stop at a NUL byte).
+    static bool is_integer(const std::string& t) {
+        const std::size_t start = !t.empty() && (t[0] == '+' || t[0] == '-') ? 1 : 0;
+        return t.size() > start && t.find_first_not_of("0123456789", start) == std::string::npos;
+    }
+
 private:
     static bool is_space(char c) { return c == ' ' || c == '\t' || c == '\r' || c == '\f' || c == '\v'; }
+
+    static bool is_digit(char c) { return c >= '0' && c <= '9'; }
+
+    // The decimal grammar both OFF readers accept (scenes/geometry.py has the same).
+    static bool is_decimal(const std::string& t) {
+        std::size_t i = 0, n = t.size();
+        if (i < n && (t[i] == '+' || t[i] == '-')) ++i;
+        std::size_t digits = 0;
+        while (i < n && is_digit(t[i])) ++i, ++digits;
+        if (i < n && t[i] == '.') {
+            ++i;
+            while (i < n && is_digit(t[i])) ++i, ++digits;
+        }
+        if (digits == 0) return false;
+        if (i < n && (t[i] == 'e' || t[i] == 'E')) {
+            ++i;
+            if (i < n && (t[i] == '+' || t[i] == '-')) ++i;
+            std::size_t exponent = 0;
+            while (i < n && is_digit(t[i])) ++i, ++exponent;
+            if (exponent == 0) return false;
+        }
+        return i == n;
+    }
+
+    static bool is_non_finite_word(const std::string& t) {
+        std::string w;
+        for (char c : t.substr(!t.empty() && (t[0] == '+' || t[0] == '-') ? 1 : 0))
+            w += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+        return w == "nan" || w == "inf" || w == "infinity";
+    }
 
     const std::string& text_;
     std::string name_;
@@ -82,7 +134,8 @@ private:
     std::vector<std::string> tokens_;
 };
 
-// A colour given as integers 0..255 or as reals 0..1 (both occur in COFF files); alpha, if any, is ignored.
+// A colour given as integers 0..255 or as reals 0..1 (both occur in COFF files); alpha, if any, must be a number
+// and is ignored.
 color parse_color(const off_lines& in, std::size_t first, std::size_t count) {
     if (count != 3 && count != 4) in.fail("expected a colour of 3 or 4 values, got " + std::to_string(count));
     double v[3];
@@ -91,6 +144,7 @@ color parse_color(const off_lines& in, std::size_t first, std::size_t count) {
         v[k] = in.real(first + k, "colour channel");
         integral = integral && in.tokens()[first + k].find_first_of(".eE") == std::string::npos;
     }
+    if (count == 4) in.real(first + 3, "colour alpha");  // read and checked, then ignored
     const double scale = integral ? 1.0 : 255.0;
     for (double& c : v) {
         c *= scale;
@@ -123,8 +177,8 @@ mesh mesh::parse_off(const std::string& contents, const std::string& name) {
         char* end = nullptr;
         errno = 0;
         counts[k] = std::strtoll(count_tokens[k].c_str(), &end, 10);
-        if (end == count_tokens[k].c_str() || *end != '\0' || errno == ERANGE || counts[k] < 0 ||
-            counts[k] > std::numeric_limits<std::int32_t>::max())
+        if (end != count_tokens[k].c_str() + count_tokens[k].size() || !off_lines::is_integer(count_tokens[k]) ||
+            errno == ERANGE || counts[k] < 0 || counts[k] > std::numeric_limits<std::int32_t>::max())
             in.fail(std::string(k == 0 ? "vertex" : "face") + " count: expected an integer in 0..2147483647, got '" +
                     printable(count_tokens[k]) + "'");
     }
@@ -145,10 +199,11 @@ mesh mesh::parse_off(const std::string& contents, const std::string& name) {
             in.fail("vertex " + std::to_string(v) + ": expected " + std::to_string(expected) +
                     (has_color ? " coordinates and a colour" : " coordinates") + ", got " + std::to_string(n) +
                     " values");
-        m.vertices.push_back({in.real(0, "x"), in.real(1, "y"), in.real(2, "z")});
-        if (has_normal) m.normals.push_back({in.real(3, "nx"), in.real(4, "ny"), in.real(5, "nz")});
+        m.vertices.push_back({in.coordinate(0, "x"), in.coordinate(1, "y"), in.coordinate(2, "z")});
+        if (has_normal) m.normals.push_back({in.coordinate(3, "nx"), in.coordinate(4, "ny"), in.coordinate(5, "nz")});
         if (has_color) m.colors.push_back(parse_color(in, expected, n - expected));
     }
+    bool any_colored = false;
     for (long long f = 0; f < face_count; ++f) {
         if (!in.next())
             throw std::invalid_argument(name + ":" + std::to_string(in.number()) + ": file ends after " +
@@ -170,15 +225,14 @@ mesh mesh::parse_off(const std::string& contents, const std::string& name) {
         }
         const std::size_t extra = n - 1 - static_cast<std::size_t>(corners);
         const bool colored = extra > 0;
-        const color c = colored ? parse_color(in, n - extra, extra) : color{};
-        if (colored && m.face_colors.size() != m.faces.size())
-            in.fail("face " + std::to_string(f) + " has a colour but earlier faces have none");
-        if (!colored && !m.face_colors.empty())
-            in.fail("face " + std::to_string(f) + " has no colour but earlier faces have one");
+        const color c = colored ? parse_color(in, n - extra, extra) : geomview_default_face_color;
+        // The first coloured face gives every earlier (uncoloured) triangle Geomview's default grey.
+        if (colored && !any_colored) m.face_colors.assign(m.faces.size(), geomview_default_face_color);
+        any_colored = any_colored || colored;
         for (std::size_t k = 1; k + 1 < index.size(); ++k) {  // a fan from the first corner
             m.faces.push_back({index[0], index[k], index[k + 1]});
             m.face_source.push_back(static_cast<std::int32_t>(f));
-            if (colored) m.face_colors.push_back(c);
+            if (any_colored) m.face_colors.push_back(c);
         }
     }
     if (in.next())
@@ -189,12 +243,12 @@ mesh mesh::parse_off(const std::string& contents, const std::string& name) {
 }
 
 void mesh::load_off(const std::string& path) {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw file_error("cannot open '" + path + "' for reading");
-    std::ostringstream text;
-    text << in.rdbuf();
-    if (in.bad()) throw file_error("cannot read '" + path + "'");
-    *this = parse_off(text.str(), path);
+    const std::string text = read_regular_file(path, std::numeric_limits<std::uintmax_t>::max(), "an OFF file");
+    try {
+        *this = parse_off(text, path);
+    } catch (const std::bad_alloc&) {
+        throw file_error("cannot read '" + path + "': out of memory");
+    }
 }
 
 void mesh::compute_normal() {

@@ -11,11 +11,20 @@
 
 namespace cpu_renderer {
 
+// The largest absolute coordinate (and normal component) an OFF file may give: the scene loader's MAX_WORLD
+// (scenes/loader.py), small enough that squaring it stays finite in float32 on the GL side.
+constexpr double max_world_coordinate = 1e18;
+
+// Geomview's colour of an uncoloured face in a file where other faces have one: grey, R = G = B = 0.666.
+constexpr color geomview_default_face_color{170, 170, 170};
+
 class mesh {
 public:
-    // Reads ASCII OFF (also COFF, NOFF, CNOFF): '#' comments, blank lines, CRLF, any spacing, the counts on the
-    // header line or after it. Polygons are fanned into triangles that keep the polygon's colour when the face
-    // line has one. Errors name the file and line (std::invalid_argument); an unreadable file is a file_error.
+    // Reads ASCII OFF (also COFF, NOFF, CNOFF): a UTF-8 byte order mark, '#' comments, blank lines, CRLF, any
+    // spacing, the counts on the header line or after it. Coordinates and normals are finite decimal numbers
+    // within +-max_world_coordinate. Polygons are fanned into triangles that keep the polygon's colour when the
+    // face line has one; where only some faces have one, the others get Geomview's default grey. Errors name the
+    // file and line (std::invalid_argument); an unreadable file, or one too big for memory, is a file_error.
     void load_off(const std::string& path);
     static mesh parse_off(const std::string& contents, const std::string& source_name);
 
