@@ -366,14 +366,14 @@ def test_extremes_hostile_cli_exits_2_with_one_message(tmp_path: Path, capsys: p
     deep = tmp_path / "deep.toml"
     deep.write_text(LINE_SCENE.replace("size = [8, 8]", "size = [8, 8]\nbackground = " + "[" * 500 + "]" * 500))
     assert main(["render", str(deep), "-o", str(tmp_path / "x.png"), "--renderer", "cpu"]) == 2
-    err = capsys.readouterr().err
+    err = " ".join(capsys.readouterr().err.split())  # the console wraps long lines
     assert "nested deeper than 32" in err and "Traceback" not in err
     good = tmp_path / "good.toml"
     good.write_text(LINE_SCENE)
     full = tmp_path / "full.png"
     full.symlink_to("/dev/full")
     assert main(["render", str(good), "-o", str(full), "--renderer", "cpu"]) == 2
-    err = capsys.readouterr().err
+    err = " ".join(capsys.readouterr().err.split())
     assert "No space left on device" in err and "Traceback" not in err
 
 
