@@ -225,11 +225,35 @@ def _union_interior_ties(oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
     ties = oracle.tie_edges
     if not len(ties):
         return out
-    both_rules = (oracle.covered_gl > 0) & (oracle.covered_d3d > 0) & oracle.on_shared_edge
     edges = np.asarray(ties.edges, np.int64)
     vertex = (edges & (edges - 1)) != 0  # two bits: the sample is a corner
     xs, ys = np.asarray(ties.x, np.int64), np.asarray(ties.y, np.int64)
-    out[ys[vertex], xs[vertex]] = both_rules[ys[vertex], xs[vertex]]
+    # A corner is inside the union when the triangles meeting there go all the way round it (their angles sum to
+    # a full turn, as at a fan's centre); a corner on the union's rim (a fan's outer vertex) may be left.
+    corner_rows = np.flatnonzero(vertex)
+    if len(corner_rows):
+        primitive = np.asarray(ties.primitive, np.int64)[corner_rows]
+        bits = edges[corner_rows]
+        # The corner is the vertex shared by the two edges whose bits are set: k where edges k-1 and k meet.
+        has = [(bits & (1 << e)) != 0 for e in range(3)]
+        k = np.where(has[0] & has[2], 0, np.where(has[0] & has[1], 1, 2))
+        corners = oracle.triangles[primitive]
+        rows = np.arange(len(corner_rows))
+        p, q, r = corners[rows, k], corners[rows, (k + 1) % 3], corners[rows, (k + 2) % 3]
+        # Each triangle covers the sector between its two edges at the corner; the corner is inside the union
+        # when the sectors leave no direction uncovered (overlapping folds of a mesh may sum to a full turn and
+        # still leave a gap).
+        towards_q = np.arctan2(q[:, 1] - p[:, 1], q[:, 0] - p[:, 0])
+        towards_r = np.arctan2(r[:, 1] - p[:, 1], r[:, 0] - p[:, 0])
+        sectors: dict[tuple[int, int], list[tuple[float, float]]] = {}
+        for row, (x, y) in enumerate(zip(xs[corner_rows].tolist(), ys[corner_rows].tolist(), strict=True)):
+            first, second = float(towards_q[row]), float(towards_r[row])
+            width = (second - first) % (2 * np.pi)
+            if width > np.pi:  # the sector is the other way round (the triangle's winding)
+                first, width = second, 2 * np.pi - width
+            sectors.setdefault((x, y), []).append((first % (2 * np.pi), width))
+        for (x, y), around in sectors.items():
+            out[y, x] |= _covers_circle(around)
     # One edge per row: its direction with the triangle's interior on the left (lab frame), as a reduced integer
     # or float direction; two rows at one pixel with opposite directions are triangles on opposite sides.
     single = np.flatnonzero(~vertex & np.asarray(ties.shared, bool))
@@ -253,6 +277,25 @@ def _union_interior_ties(oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
             out[y, x] = True
         here.add(d)
     return out
+
+
+def _covers_circle(sectors: list[tuple[float, float]]) -> bool:
+    """Whether sectors (start angle in [0, 2 pi), width) cover every direction (to within 1e-9 rad)."""
+    if sum(width for _, width in sectors) < 2 * np.pi - 1e-9:
+        return False
+    pieces = []
+    for start, width in sectors:
+        end = start + width
+        pieces.append((start, min(end, 2 * np.pi)))
+        if end > 2 * np.pi:
+            pieces.append((0.0, end - 2 * np.pi))
+    pieces.sort()
+    reach = 0.0
+    for start, end in pieces:
+        if start > reach + 1e-9:
+            return False
+        reach = max(reach, end)
+    return reach >= 2 * np.pi - 1e-9
 
 
 def _clipped_ties(oracle: GeometryOracle) -> npt.NDArray[np.bool_]:

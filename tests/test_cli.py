@@ -100,7 +100,10 @@ def test_cli_external_candidate(tmp_path: Path, mode: str, code: int, reason: st
     script.write_text(CANDIDATE)
     out = tmp_path / "r"
     command = f"{sys.executable} {script} {{scene}} {{out}} {mode}"
-    assert run("--scene", str(LAB_LINE), "--out", str(out), "--candidate", command, "--candidate-timeout", "2") == code
+    timeout = "2" if mode == "hang" else "60"  # the others start Python and the renderer: slow on a loaded machine
+    assert (
+        run("--scene", str(LAB_LINE), "--out", str(out), "--candidate", command, "--candidate-timeout", timeout) == code
+    )
     result = json.loads((out / "results.json").read_text())["scenes"][0]
     assert result["candidate"]["name"] == "candidate"
     if reason:

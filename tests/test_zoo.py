@@ -29,7 +29,7 @@ Pixels = npt.NDArray[np.uint8]
 RUNS: dict[str, tuple[str, ...]] = {
     "correct-gl": ("triangles/fan", "zbuffer/draw_order"),
     "correct-d3d": ("triangles/fan", "interpolation/mixed_incremental"),
-    "crack": ("triangles/fan", "zbuffer/draw_order"),
+    "crack": ("triangles/fan", "mesh/back_face_culling"),
     "half-pixel-shift": ("triangles/lab_flat", "projection/perspective_cube"),
     "swapped-channels": ("lines/lab_fig4_interpolated",),
     "rows-flipped": ("triangles/fan",),
@@ -46,7 +46,7 @@ RUNS: dict[str, tuple[str, ...]] = {
     "affine-interpolation": ("texture/floor_perspective",),
 }
 CASES = [(name, scene) for name, scenes in RUNS.items() for scene in scenes]
-JSON_CASES = [("correct-gl", "interpolation/mixed_incremental"), ("crack", "zbuffer/draw_order")]
+JSON_CASES = [("correct-gl", "interpolation/mixed_incremental"), ("crack", "interpolation/shared_edge_colors")]
 
 
 def _case_id(case: tuple[str, str]) -> str:

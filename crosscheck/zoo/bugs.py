@@ -83,8 +83,27 @@ def d3d_differs(scene: Scene) -> bool:
 
 
 def has_covered_ties(scene: Scene) -> bool:
-    """Some pixel centre lies exactly on an edge that GL's rule gives it to."""
-    return _tie_rule_matters(scene, "strict")
+    """Some pixel centre lies exactly on an edge shared by two triangles (a tie of both), which GL's rule gives to
+    one of them and the strict rule to neither: a crack shows there (a tie on an unshared edge is no crack)."""
+    if not _tie_rule_matters(scene, "strict"):
+        return False
+    from crosscheck.zoo.ties import BITS, coverage, window_triangles
+
+    ties = np.zeros((scene.height, scene.width), np.int32)
+    for tri in window_triangles(scene):
+        box = tri.box(scene.width, scene.height)
+        if box is None:
+            continue
+        x0, x1, y0, y1 = box
+        py, px = np.mgrid[y0 : y1 + 1, x0 : x1 + 1].astype(np.int64)
+        _, tie = coverage(tri, "gl", px, py)
+        one = 1 << BITS
+        corner = np.zeros(px.shape, bool)
+        for vx, vy in zip(tri.fx, tri.fy, strict=True):  # a shared edge's end on the rim is no crack
+            corner |= (px * one == vx) & (py * one == vy)
+        edge_tie = tie & ~corner
+        ties[scene.height - 1 - py[edge_tie], px[edge_tie]] += 1
+    return bool((ties >= 2).any())
 
 
 # --- line end pixels --------------------------------------------------------------------------------------------
