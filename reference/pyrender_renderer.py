@@ -151,6 +151,9 @@ class PyrenderRenderer:
 
     def _offscreen(self, size: tuple[int, int]) -> Any:
         if self._renderer is None:
+            # pyrender picks its platform from the environment when the renderer is made: this one's, whatever
+            # a run in the same process set since.
+            os.environ["PYOPENGL_PLATFORM"] = self.platform
             try:
                 with _egl_context_down_to_33(self.platform):
                     self._renderer = self._pyrender.OffscreenRenderer(*size)
@@ -345,6 +348,11 @@ class PyrenderRenderer:
             platform._egl_context = None
             platform._egl_display = None  # so that the renderer's __del__ terminates nothing either
         else:
+            # pyrender deletes its programs and buffers by id in whichever context is current: its own first, or
+            # it deletes another renderer's objects of the same ids (on OSMesa, the session's pyrender lost its
+            # programs so).
+            if platform is not None:
+                platform.make_current()
             self._renderer.delete()
         self._renderer = None
 

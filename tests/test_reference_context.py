@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import ctypes
+import os
 from pathlib import Path
 from typing import Any
 
@@ -38,6 +39,7 @@ def test_reference_failing_egl_names_the_packages(monkeypatch: pytest.MonkeyPatc
         raise Exception("eglGetDisplay failed")
 
     monkeypatch.setattr(context.moderngl, "create_standalone_context", no_display)
+    monkeypatch.setenv("PYOPENGL_PLATFORM", os.environ.get("PYOPENGL_PLATFORM", "egl"))  # the run sets it to egl
     with pytest.raises(GLUnavailableError, match=r"on egl \(eglGetDisplay failed\); .*libegl1 libegl-mesa0"):
         create_context("egl")
 
@@ -54,6 +56,7 @@ def test_reference_no_gl_makes_the_run_exit_2(
         raise Exception("eglInitialize failed")
 
     monkeypatch.setattr(context.moderngl, "create_standalone_context", no_display)
+    monkeypatch.setenv("PYOPENGL_PLATFORM", os.environ.get("PYOPENGL_PLATFORM", "egl"))  # the run sets it to egl
     scene = Path(__file__).resolve().parents[1] / "scenes" / "lines" / "lab_fig3_constant.toml"
     code = main(["run", "--jobs", "1", "--reference", "moderngl", "--scene", str(scene), "--out", str(tmp_path)])
     assert code == 2
