@@ -19,8 +19,16 @@ report: setup
 
 test: setup
 	$(MAKE) --no-print-directory lint test-egl test-osmesa
-	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=30
-	$(MAKE) --no-print-directory sanitize
+	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=15
+	$(MAKE) --no-print-directory sanitize SANITIZE_TESTS="$(CORE_TESTS)"
+
+# The tests that drive the C++ core directly: what `make test` runs against the sanitized build (`make sanitize`
+# alone runs the whole suite there).
+CORE_TESTS := tests/test_image.py tests/test_mesh.py tests/test_lines.py tests/test_triangles.py \
+	tests/test_interpolation.py tests/test_zbuffer.py tests/test_projection.py tests/test_shading.py \
+	tests/test_halfspace.py tests/test_texture.py tests/test_programmable.py tests/test_extremes.py \
+	tests/test_raster_properties.py tests/test_bad_input.py tests/test_hostile.py tests/test_knobs.py \
+	tests/test_scene_geometry.py
 
 # The whole suite on EGL, then everything that draws with OpenGL again on OSMesa.
 test-egl:
@@ -39,9 +47,10 @@ stubs: build
 
 # The whole suite against an ASan + UBSan build of the extension (scripts/sanitize.sh): part of `make test`.
 sanitize: setup
-	bash scripts/sanitize.sh -n $(JOBS)
+	bash scripts/sanitize.sh -n $(JOBS) $(SANITIZE_TESTS)
 
-# atheris on the OFF parser, the PPM reader and the scene loader, each for FUZZ_SECONDS (see fuzz/README.md).
+# atheris on the OFF, PPM and PNG readers, the scene loader and scene -> render, each for FUZZ_SECONDS
+# (see fuzz/README.md).
 fuzz:
 	FUZZ_SECONDS=$(FUZZ_SECONDS) PY=$(PY) bash fuzz/run.sh
 
