@@ -5,6 +5,7 @@ silently truncated path; writes that do not reach the disk fail loudly; concurre
 from __future__ import annotations
 
 import dataclasses
+import os
 import struct
 import subprocess
 import sys
@@ -79,6 +80,10 @@ def test_extremes_hostile_ppm_budget_is_exported() -> None:
         cr.Image.parse_ppm(b"P6 8193 8192 255\n", "b.ppm")
 
 
+@pytest.mark.skipif(
+    "ASAN_OPTIONS" in os.environ,
+    reason="AddressSanitizer reserves its shadow memory up front: an address-space limit aborts it",
+)
 def test_extremes_hostile_ppm_out_of_memory_names_the_file(tmp_path: Path) -> None:
     """Under an address-space limit the reader's allocations fail: an OSError naming the file, no bare
     std::bad_alloc (MemoryError without a name). Run in a child process, which the limit cannot outlive."""
