@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import math
 import multiprocessing
 import multiprocessing.util
@@ -36,7 +37,7 @@ from reports.geometry_judge import (
 )
 from reports.geometry_oracle import GeometryOracle
 from reports.images import class_mask, depth_error_image, heat_map, ssim_image
-from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
+from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, HALFSPACE_DEPTH_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
 from scenes.geometry import scene_geometry
 from scenes.loader import load_scene
 from scenes.model import Scene, Tolerance
@@ -288,11 +289,26 @@ def judging_tolerance(scene: Scene, options: RunOptions, renderer: Renderer) -> 
     and this project's renderer, which reproduces it; an external candidate, or a GL driver with another
     rasterizer (softpipe, a GPU's), is judged by its stage's conformance model (edge pixels and ties excused,
     the tie rule measured on the driver at start, reference.profile)."""
-    knobs: RenderKnobs | None = options.knobs
-    profile = renderer.info.as_dict().get("profile") or {}
-    if options.candidate is not None or profile.get("rasterizer", "llvmpipe") != "llvmpipe":
-        knobs = None
-    return tolerance_for(scene, knobs)
+    if options.candidate is None and _rasterizer(renderer) in (None, "llvmpipe"):
+        return tolerance_for(scene, options.knobs)
+    conformance = tolerance_for(scene, None)
+    if options.knobs.raster == "halfspace" and conformance.depth is None:
+        # The half-space modes' depth: planes evaluated from unsnapped float positions (HALFSPACE_DEPTH_TOLERANCE).
+        conformance = dataclasses.replace(conformance, depth=HALFSPACE_DEPTH_TOLERANCE)
+    return conformance
+
+
+def _rasterizer(renderer: Renderer) -> str | None:
+    """Whose rasterizer a GL reference draws with: its measured profile's, else told by its GL_RENDERER (pyrender
+    measures none; zink over lavapipe is llvmpipe's); None for a renderer that is not GL."""
+    info = renderer.info.as_dict()
+    profile = info.get("profile") or {}
+    if profile.get("rasterizer"):
+        return str(profile["rasterizer"])
+    name = str(info.get("renderer", ""))
+    if not info.get("version"):
+        return None
+    return "llvmpipe" if "llvmpipe" in name or "lavapipe" in name else name.split(" ")[0] or None
 
 
 def _record_candidate_failure(result: SceneResult, error: Exception, write: Callable[[str, Any], str]) -> None:
@@ -361,7 +377,7 @@ def _judge_against(
             f"vertex stage: the CPU's clip coordinates are {vertex.max_ulps:.0f} float32 ulps from GL's own "
             f"(allowed {vertex.tolerance}); {verdict}"
         )
-    rasterizer = (renderer.info.as_dict().get("profile") or {}).get("rasterizer")
+    rasterizer = _rasterizer(renderer)
     if rasterizer not in (None, "llvmpipe"):  # say which profile judged it
         verdict += f"; {rasterizer}'s rasterizer: judged by the stage's conformance model"
     if name == "lab":  # the lab's own rules, where it leaves no freedom: its lines are Bresenham lines

@@ -49,6 +49,8 @@ void main() { stored = clip; }
 # on the way to a coordinate), the CPU once: measured on the library at most 3 ulps of a vertex's largest clip
 # coordinate (tests/test_vertex_stage.py); 8 is the bound of those roundings.
 VERTEX_ULPS = 8
+UNWRITTEN = -1e30
+POINT_BATCH = 4096
 
 
 def gl_clip_coordinates(ctx: moderngl.Context, scene: Scene, positions: npt.NDArray[np.float64]) -> npt.NDArray[Any]:
@@ -69,8 +71,10 @@ def gl_clip_coordinates(ctx: moderngl.Context, scene: Scene, positions: npt.NDAr
     vao = ctx.vertex_array(program, [(source, "3f", "in_position")])
     try:
         fbo.use()
-        fbo.clear(0.0, 0.0, 0.0, 0.0)
-        vao.render(moderngl.POINTS, vertices=len(positions))
+        fbo.clear(0.0, 0.0, 0.0, UNWRITTEN)  # a w no vertex has: where the driver drew no point
+        # In batches: softpipe draws no more than 4096 points of one draw call.
+        for first in range(0, len(positions), POINT_BATCH):
+            vao.render(moderngl.POINTS, vertices=min(POINT_BATCH, len(positions) - first), first=first)
         data = np.frombuffer(fbo.read(components=4, dtype="f4", alignment=1), np.float32)
         return data.reshape(-1, 4)[: len(positions)].copy()
     finally:
@@ -100,6 +104,7 @@ def compare_clip(cpu: npt.NDArray[np.float32], gl: npt.NDArray[np.float32]) -> V
     or the CPU cannot place, non-finite on either side, are left out)."""
     cpu64, gl64 = np.asarray(cpu, np.float64), np.asarray(gl, np.float64)
     finite = np.isfinite(cpu64).all(axis=1) & np.isfinite(gl64).all(axis=1)
+    finite &= gl64[:, 3] != np.float64(np.float32(UNWRITTEN))  # softpipe draws no point for some vertices
     if not finite.any():
         return VertexCheck(0, 0.0)
     scale = np.abs(gl64[finite]).max(axis=1)
