@@ -87,15 +87,10 @@ def has_covered_ties(scene: Scene) -> bool:
     one of them and the strict rule to neither: a crack shows there (a tie on an unshared edge is no crack)."""
     if not _tie_rule_matters(scene, "strict"):
         return False
-    from crosscheck.zoo.ties import BITS, coverage, window_triangles
+    from crosscheck.zoo.ties import BITS, boxed_triangles, coverage
 
     ties = np.zeros((scene.height, scene.width), np.int32)
-    for tri in window_triangles(scene):
-        box = tri.box(scene.width, scene.height)
-        if box is None:
-            continue
-        x0, x1, y0, y1 = box
-        py, px = np.mgrid[y0 : y1 + 1, x0 : x1 + 1].astype(np.int64)
+    for tri, px, py in boxed_triangles(scene):
         _, tie = coverage(tri, "gl", px, py)
         one = 1 << BITS
         corner = np.zeros(px.shape, bool)

@@ -20,6 +20,7 @@ triangles), as is a pixel where a line won.
 from __future__ import annotations
 
 import platform
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -182,16 +183,24 @@ def coverage(
     return covered, tie & closed
 
 
-def coverage_image(scene: Scene, rule: str) -> npt.NDArray[np.int32]:
-    """The last triangle primitive covering each pixel (image rows) under the rule, -1 where none: the 2D
-    primitive-id buffer of the triangles alone, whose drawing order decides."""
-    ids = np.full((scene.height, scene.width), -1, np.int32)
+def boxed_triangles(
+    scene: Scene,
+) -> Iterator[tuple[WindowTriangle, npt.NDArray[np.int64], npt.NDArray[np.int64]]]:
+    """Each triangle with the pixel centres (px, py_gl) of its box within the image."""
     for tri in window_triangles(scene):
         box = tri.box(scene.width, scene.height)
         if box is None:
             continue
         x0, x1, y0, y1 = box
         py, px = np.mgrid[y0 : y1 + 1, x0 : x1 + 1].astype(np.int64)
+        yield tri, px, py
+
+
+def coverage_image(scene: Scene, rule: str) -> npt.NDArray[np.int32]:
+    """The last triangle primitive covering each pixel (image rows) under the rule, -1 where none: the 2D
+    primitive-id buffer of the triangles alone, whose drawing order decides."""
+    ids = np.full((scene.height, scene.width), -1, np.int32)
+    for tri, px, py in boxed_triangles(scene):
         covered, _ = coverage(tri, rule, px, py)
         rows = scene.height - 1 - py
         ids[rows[covered], px[covered]] = tri.primitive
