@@ -19,6 +19,7 @@ interface that returns the Frame only.
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import json
 import os
 import re
@@ -26,6 +27,7 @@ import selectors
 import shlex
 import signal
 import subprocess
+import sys
 import tempfile
 import time
 from collections.abc import Mapping, Sequence
@@ -441,12 +443,21 @@ def _safe_text(data: bytes) -> str:
     )
 
 
+def _killed_with_runner() -> None:
+    """In the candidate's process, before it starts: SIGKILL when the process running it dies (Linux's
+    PR_SET_PDEATHSIG), so a killed run leaves no candidate behind."""
+    if sys.platform.startswith("linux"):
+        with contextlib.suppress(Exception):
+            ctypes.CDLL(None).prctl(1, signal.SIGKILL, 0, 0, 0)
+
+
 def _run_contained(argv: Sequence[str], limit: float, kept_bytes: int, grace: float) -> _Finished:
     """Run `argv` in a new session for at most `limit` seconds; its whole process group is dead on return."""
     started = time.monotonic()
     process = subprocess.Popen(
-        argv, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True
-    )
+        argv, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.PIPE, start_new_session=True,
+        preexec_fn=_killed_with_runner,
+    )  # fmt: skip
     group = process.pid  # start_new_session: the child called setsid(), so its pid is its process group id
     assert process.stdout is not None and process.stderr is not None
     captures = {

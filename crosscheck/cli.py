@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import os
+import signal
 import sys
 import time
+from collections.abc import Callable, Iterator
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -15,8 +18,9 @@ from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, T
 from rich.table import Table
 
 from crosscheck.knobs import KNOBS, MODES, RenderKnobs
+from crosscheck.report_folder import ReportFolder, ReportFolderError
 from reference.context import PLATFORMS, GLUnavailableError
-from scenes.loader import SceneError, library_paths, load_scene
+from scenes.loader import SceneError, library_paths, load_scene, scene_ids
 from scenes.model import STAGES
 
 EXIT_PASS, EXIT_FAIL, EXIT_BAD_INPUT = 0, 1, 2
@@ -140,43 +144,104 @@ def command_run(args: argparse.Namespace) -> int:
     everything = CANDIDATE_REFERENCES if args.candidate else REFERENCES
     references = everything if "all" in chosen else tuple(dict.fromkeys(chosen))
     paths = _scene_paths(args.stage, args.scene)
-    options = RunOptions(
-        scene_paths=paths,
-        out_dir=args.out.resolve(),
-        references=references,
-        platform=args.platform,
-        jobs=min(args.jobs, len(paths)),
-        candidate=args.candidate,
-        candidate_timeout=args.candidate_timeout,
-        deadline=None if args.time_limit is None else time.monotonic() + args.time_limit,
-        knobs=_knobs(args),
-    )
-    started = time.perf_counter()
-    with Progress(
-        TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
-        console=console, transient=True,
-    ) as progress:  # fmt: skip
-        task = progress.add_task("cross-checking", total=len(paths))
+    ids = tuple(scene_ids(paths, [load_scene(p).stage for p in paths]))
+    out = args.out.resolve()
+    junit_inside = args.junit is not None and args.junit.resolve().is_relative_to(out)
+    with ReportFolder(out) as folder, _interrupts_as_exceptions():
+        options = RunOptions(
+            scene_paths=paths,
+            out_dir=folder.staging,
+            references=references,
+            platform=args.platform,
+            jobs=min(args.jobs, len(paths)),
+            candidate=args.candidate,
+            candidate_timeout=args.candidate_timeout,
+            deadline=None if args.time_limit is None else time.monotonic() + args.time_limit,
+            knobs=_knobs(args),
+            scene_ids=ids,
+        )
+        started = time.perf_counter()
+        with Progress(
+            TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
+            console=console, transient=True,
+        ) as progress:  # fmt: skip
+            task = progress.add_task("cross-checking", total=len(paths))
 
-        def advance(result: SceneResult) -> None:
-            progress.update(task, advance=1, description=result.id)
+            def advance(result: SceneResult) -> None:
+                progress.update(task, advance=1, description=result.id)
 
-        results = [result.to_json() for result in run(options, on_result=advance)]
-    seconds = time.perf_counter() - started
-    meta = {
-        "references": list(references),
-        "candidate": args.candidate or "cpu_renderer",
-        "platform": args.platform,
-        "run_seconds": seconds,
-        "jobs": options.jobs,
-        "knobs": options.knobs.as_dict(),
-        "mode": args.mode,
-    }
-    index = write_report(results, options.out_dir, meta)
-    if args.junit:
-        write_junit(results, args.junit)
-    _print_summary(results, references, seconds, index)
+            # Paths the candidate's rerun lines name are the report's, once it is in place.
+            results = [_relocated(r.to_json(), folder.staging, out) for r in run(options, on_result=advance)]
+        seconds = time.perf_counter() - started
+        meta = {
+            "references": list(references),
+            "candidate": args.candidate or "cpu_renderer",
+            "platform": args.platform,
+            "run_seconds": seconds,
+            "jobs": options.jobs,
+            "knobs": options.knobs.as_dict(),
+            "mode": args.mode,
+        }
+        write_report(results, folder.staging, meta)
+        if junit_inside:  # part of the report, swapped in with it
+            write_junit(results, folder.staging / args.junit.resolve().relative_to(out))
+        folder.publish()
+    if args.junit is not None and not junit_inside:
+        _write_atomically(args.junit, lambda path: write_junit(results, path))
+    _print_summary(results, references, seconds, out / "index.html")
     return exit_code(results)
+
+
+class Interrupted(BaseException):
+    """SIGINT or SIGTERM during a run: the run stops, the previous report stays as it was. A BaseException, as
+    KeyboardInterrupt is, so that no handler of a scene's errors takes it for that scene's failure."""
+
+    def __init__(self, signal_number: int) -> None:
+        super().__init__(signal.Signals(signal_number).name)
+        self.exit_code = 128 + signal_number
+
+
+@contextlib.contextmanager
+def _interrupts_as_exceptions() -> Iterator[None]:
+    """SIGINT and SIGTERM raise Interrupted in the main thread (once: a second signal while it unwinds is
+    ignored); the previous handlers come back on leaving."""
+    raised = False
+
+    def handler(number: int, frame: object) -> None:
+        nonlocal raised
+        if not raised:
+            raised = True
+            raise Interrupted(number)
+
+    previous = {number: signal.signal(number, handler) for number in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for number, old in previous.items():
+            signal.signal(number, old)
+
+
+def _relocated(value: Any, staging: Path, out: Path) -> Any:
+    """`value` with every string naming the staging folder naming `out` instead."""
+    if isinstance(value, str):
+        return value.replace(str(staging), str(out))
+    if isinstance(value, dict):
+        return {k: _relocated(v, staging, out) for k, v in value.items()}
+    if isinstance(value, list):
+        return [_relocated(v, staging, out) for v in value]
+    return value
+
+
+def _write_atomically(path: Path, write: Callable[[Path], None]) -> None:
+    """Write through a temporary file beside `path`, renamed over it once complete."""
+    path = path.resolve()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
+    try:
+        write(temporary)
+        os.replace(temporary, path)
+    finally:
+        temporary.unlink(missing_ok=True)
 
 
 def exit_code(results: list[dict[str, Any]]) -> int:
@@ -320,7 +385,13 @@ def main(argv: list[str] | None = None) -> int:
     }  # fmt: skip
     try:
         return commands[args.command](args)
-    except (SceneError, UsageError, GLUnavailableError) as error:
+    except Interrupted as error:
+        console.print(f"[red]interrupted[/red] ({error}): the previous report, if any, is as it was", highlight=False)
+        return error.exit_code
+    except KeyboardInterrupt:
+        console.print("[red]interrupted[/red]", highlight=False)
+        return 128 + signal.SIGINT
+    except (SceneError, UsageError, GLUnavailableError, ReportFolderError) as error:
         console.print(f"[red]error:[/red] {error}", highlight=False)
         return EXIT_BAD_INPUT
     except (ValueError, OSError) as error:

@@ -137,10 +137,11 @@ class SceneResult:
     diagnoses: list[dict[str, Any]] = field(default_factory=list)  # for a failed scene (reports.diagnose)
 
     @staticmethod
-    def unloadable(path: Path, message: str, scene: Scene | None = None) -> SceneResult:
+    def unloadable(path: Path, message: str, scene: Scene | None = None, scene_id: str | None = None) -> SceneResult:
         """A scene that could not be cross-checked: its verdict is the error."""
         stage = scene.stage if scene is not None else path.parent.name
-        scene_id = scene.id if scene is not None else f"{stage}/{path.stem}"
+        if scene_id is None:
+            scene_id = scene.id if scene is not None else f"{stage}/{path.stem}"
         return SceneResult(
             id=scene_id,
             name=scene.name if scene is not None else path.stem,

@@ -3,11 +3,14 @@
 from __future__ import annotations
 
 import contextlib
+import ctypes
 import dataclasses
 import math
 import multiprocessing
 import multiprocessing.util
 import os
+import signal
+import sys
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -39,7 +42,7 @@ from reports.geometry_oracle import GeometryOracle
 from reports.images import class_mask, depth_error_image, heat_map, ssim_image
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, HALFSPACE_DEPTH_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
 from scenes.geometry import scene_geometry
-from scenes.loader import load_scene
+from scenes.loader import load_scene, scene_ids
 from scenes.model import Scene, Tolerance
 
 MESSAGE_LIMIT = 600  # characters of an error kept in a verdict
@@ -56,6 +59,7 @@ class RunOptions:
     candidate_timeout: float = 60.0
     knobs: RenderKnobs = field(default_factory=RenderKnobs)  # the CPU renderer's; the references follow
     deadline: float | None = None  # time.monotonic() by which every candidate must have finished (--time-limit)
+    scene_ids: tuple[str, ...] = ()  # one per scene path, unique (scenes.loader.scene_ids); () to derive them
 
     @property
     def renderer_config(self) -> RendererConfig:
@@ -115,7 +119,7 @@ def _texture_summary(scene: Scene) -> dict[str, Any]:
             "wrap": scene.texture.wrap}  # fmt: skip
 
 
-def process_scene(path: Path) -> SceneResult:
+def process_scene(path: Path, scene_id: str | None = None) -> SceneResult:
     """Render one scene on every side, compare, write its images. Whatever goes wrong becomes the scene's
     verdict: a reference that raises is an "error" for that reference (the scene could not be judged), a
     candidate that fails is a failed verdict; the run goes on."""
@@ -123,7 +127,9 @@ def process_scene(path: Path) -> SceneResult:
     try:
         scene = load_scene(path)
     except Exception as error:  # validated before the run; a file changed under it, or unreadable since
-        return SceneResult.unloadable(path, _describe(error))
+        return SceneResult.unloadable(path, _describe(error), scene_id=scene_id)
+    if scene_id is not None:
+        scene = dataclasses.replace(scene, scene_id=scene_id)
     try:
         if scene.is_3d:
             scene_geometry(scene)  # the harness's own reading of the scene's meshes: bad input is no verdict
@@ -151,11 +157,12 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
     assert _worker is not None
     options = _worker.options
     stem = scene.id.replace("/", "-")
-    image_dir = options.out_dir / "img" / scene.stage
-    image_dir.mkdir(parents=True, exist_ok=True)
+    # img/<id>-<what>.png: the id's folders (stage, and the path of a file outside the library) keep names unique.
+    image_base = options.out_dir / "img" / scene.id
+    image_base.parent.mkdir(parents=True, exist_ok=True)
 
     def write(suffix: str, pixels: Any) -> str:
-        file = image_dir / f"{path.stem}-{suffix}.png"
+        file = image_base.parent / f"{image_base.name}-{suffix}.png"
         save_image(pixels, file)
         return str(file.relative_to(options.out_dir))
 
@@ -420,9 +427,24 @@ def _start(name: str) -> Renderer:
         raise GLUnavailableError(f"{name} cannot start on {_worker.options.platform}: {_describe(error)}") from error
 
 
+def _scene_ids(options: RunOptions) -> tuple[str, ...]:
+    if options.scene_ids:
+        assert len(options.scene_ids) == len(options.scene_paths)
+        return options.scene_ids
+    stages = []
+    for path in options.scene_paths:
+        try:
+            stages.append(load_scene(path).stage)
+        except Exception:  # judged as an error by process_scene; its folder names its stage
+            stages.append(path.parent.name)
+    return tuple(scene_ids(options.scene_paths, stages))
+
+
 def run(options: RunOptions, on_result: Callable[[SceneResult], None] | None = None) -> list[SceneResult]:
-    """Cross-check every scene; results come back in the order of `options.scene_paths`."""
+    """Cross-check every scene; results come back in the order of `options.scene_paths`. An interrupt
+    (KeyboardInterrupt) ends every worker process before it propagates."""
     results: dict[Path, SceneResult] = {}
+    ids = dict(zip(options.scene_paths, _scene_ids(options), strict=True))
     if options.jobs <= 1 or len(options.scene_paths) <= 1:
         _init_worker(options)
         assert _worker is not None
@@ -431,22 +453,58 @@ def run(options: RunOptions, on_result: Callable[[SceneResult], None] | None = N
             for name in options.references:
                 _start(name)
             for path in options.scene_paths:
-                results[path] = process_scene(path)
+                results[path] = process_scene(path, ids[path])
                 if on_result:
                     on_result(results[path])
         finally:
             _worker.release()
     else:
         context = multiprocessing.get_context("spawn")  # a GL context must not be inherited through fork
-        with ProcessPoolExecutor(
-            options.jobs, mp_context=context, initializer=_init_worker, initargs=(options,)
-        ) as pool:
-            futures = {pool.submit(process_scene, path): path for path in options.scene_paths}
+        pool = ProcessPoolExecutor(options.jobs, mp_context=context, initializer=_init_pool_worker, initargs=(options,))
+        try:
+            futures = {pool.submit(process_scene, path, ids[path]): path for path in options.scene_paths}
             for future in as_completed(futures):
                 results[futures[future]] = future.result()
                 if on_result:
                     on_result(results[futures[future]])
+        except BaseException:
+            _end_pool(pool)
+            raise
+        pool.shutdown(wait=True)
     return [results[p] for p in options.scene_paths]
+
+
+def _init_pool_worker(options: RunOptions) -> None:
+    """A pool worker leaves interrupts to the run (which ends it) and dies with the run, even when the run is
+    killed outright (SIGKILL gives it no chance to end its workers)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    _die_with_parent()
+    _init_worker(options)
+
+
+def _die_with_parent() -> None:
+    """Linux's PR_SET_PDEATHSIG: SIGKILL when the process that started this one ends."""
+    if not sys.platform.startswith("linux"):
+        return
+    with contextlib.suppress(OSError, AttributeError):
+        libc = ctypes.CDLL(None, use_errno=True)
+        pr_set_pdeathsig = 1
+        libc.prctl(pr_set_pdeathsig, signal.SIGKILL, 0, 0, 0)
+        parent = multiprocessing.parent_process()
+        if parent is not None and os.getppid() != parent.pid:  # the run ended before the call: nobody to serve
+            os._exit(1)
+
+
+def _end_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel what has not started and kill the workers (a scene being drawn cannot be interrupted inside GL)."""
+    processes = list(getattr(pool, "_processes", {}).values())
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.kill()
+    for process in processes:
+        with contextlib.suppress(Exception):
+            process.join(timeout=5)
 
 
 __all__ = ["REFERENCES", "GLUnavailableError", "RunOptions", "process_scene", "run"]

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import re
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -685,6 +686,33 @@ def library_paths(stages: tuple[str, ...] | list[str] = ()) -> list[Path]:
             raise SceneError(f"unknown stage {stage!r}; expected one of {', '.join(STAGES)}")
     chosen = [s for s in STAGES if not stages or s in stages]
     return [p for s in chosen for p in sorted((LIBRARY / s).glob("*.toml"))]
+
+
+def scene_ids(paths: Sequence[Path], stages: Sequence[str]) -> list[str]:
+    """Identifiers unique by path, for images, HTML ids and JUnit names: `stage/stem` for a library scene (its path
+    relative to the library), and for another file `stage/` + its path relative to the deepest folder holding all
+    the other files given (so `a/x.toml` and `b/x.toml` are `triangles/a/x` and `triangles/b/x`, one file alone
+    `triangles/x`). A name still taken (the library's and another file's) gets `~2`, `~3`, ...
+    """
+    resolved = [p.resolve() for p in paths]
+    outside = [p for p in resolved if not p.is_relative_to(LIBRARY)]
+    base = Path(os.path.commonpath([p.parent for p in outside])) if outside else None
+    taken: set[str] = set()
+    ids = []
+    for path, stage in zip(resolved, stages, strict=True):
+        if path.is_relative_to(LIBRARY):
+            relative = path.relative_to(LIBRARY)
+            name = relative.with_suffix("").as_posix() if relative.parts[0] == stage else f"{stage}/{path.stem}"
+        else:
+            assert base is not None
+            name = f"{stage}/{path.relative_to(base).with_suffix('').as_posix()}"
+        unique, n = name, 1
+        while unique in taken:
+            n += 1
+            unique = f"{name}~{n}"
+        taken.add(unique)
+        ids.append(unique)
+    return ids
 
 
 def load_library(stages: tuple[str, ...] | list[str] = ()) -> list[Scene]:

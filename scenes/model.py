@@ -181,6 +181,8 @@ class Scene:
     programmable: Programmable | None = None
     texture: TextureSpec | None = None
     two_d: bool = False  # a programmable scene without a camera: the lab's 2D pixel primitives
+    # Given by a run that draws several scene files (scenes.loader.scene_ids): unique among them by path.
+    scene_id: str | None = field(default=None, compare=False)
 
     @property
     def interpolator(self) -> str:
@@ -188,7 +190,9 @@ class Scene:
 
     @property
     def id(self) -> str:
-        """A stable identifier: stage/file-stem for library scenes."""
+        """A stable identifier: stage/file-stem for library scenes; a run's own (unique by path) when it set one."""
+        if self.scene_id is not None:
+            return self.scene_id
         if self.path is not None:
             return f"{self.stage}/{self.path.stem}"
         return f"{self.stage}/{self.name}"
