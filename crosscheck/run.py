@@ -158,7 +158,9 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
     options = _worker.options
     stem = scene.id.replace("/", "-")
     # img/<id>-<what>.png: the id's folders (stage, and the path of a file outside the library) keep names unique.
-    image_base = options.out_dir / "img" / scene.id
+    # (A scene without a file is named after its name: no component of that may leave img/.)
+    parts = [part for part in scene.id.split("/") if part not in ("", ".", "..")] or ["scene"]
+    image_base = options.out_dir.joinpath("img", *parts)
     image_base.parent.mkdir(parents=True, exist_ok=True)
 
     def write(suffix: str, pixels: Any) -> str:

@@ -26,3 +26,5 @@ run fuzz_scene scenes/lines scenes/triangles scenes/interpolation scenes/zbuffer
   scenes/mesh scenes/programmable scenes/texture scenes/extremes
 run fuzz_render scenes/lines scenes/triangles scenes/interpolation scenes/zbuffer scenes/projection scenes/shading \
   scenes/programmable scenes/texture scenes/extremes
+run fuzz_report scenes/lines scenes/triangles scenes/interpolation scenes/zbuffer scenes/projection scenes/shading \
+  scenes/programmable scenes/extremes
