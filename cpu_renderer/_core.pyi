@@ -741,6 +741,16 @@ class RenderEngine:
         """The lab's render_mesh (question 9)."""
 
     @property
+    def record_outlines(self) -> bool:
+        """
+        Whether each primitive's outline is recorded (True by default); a caller that wants only the picture
+        turns it off and the engine skips that work.
+        """
+
+    @record_outlines.setter
+    def record_outlines(self, arg: bool, /) -> None: ...
+
+    @property
     def outlines(self) -> NDArray[numpy.float64]:
         """
         Per primitive drawn, the outline of its clipped part in integer pixel coordinates: float64

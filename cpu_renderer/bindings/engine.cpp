@@ -106,6 +106,14 @@ void bind_engine(nb::module_& m) {
                 engine.render_mesh(me, sha, light, &im);
             },
             "mesh"_a, "shading"_a, "light"_a, "image"_a, "The lab's render_mesh (question 9).")
+        .def_prop_rw(
+            "record_outlines", [](const locked_engine& e) { return e.record_outlines(); },
+            [](locked_engine& e, bool record) {
+                draw_lock lock(e.mutex);
+                e.set_record_outlines(record);
+            },
+            "Whether each primitive's outline is recorded (True by default); a caller that wants only the picture\n"
+            "turns it off and the engine skips that work.")
         .def_prop_ro(
             "outlines",
             [](const locked_engine& engine) {

@@ -105,7 +105,7 @@ p2d view_clipper::to_pixel(const v3& window) {
 }
 
 screen_point view_clipper::raster_position(const v3& view) const {
-    const v3 w = cam.project(view, width, height);
+    const v3 w = cam.project(view, width, height, focal);
     if (raster == raster_mode::halfspace) return {w.x - 0.5, w.y - 0.5};
     const p2d u = to_pixel(w);
     return {double(u.x), double(u.y)};

@@ -32,10 +32,17 @@ struct view_clipper {
     raster_mode raster = raster_mode::lab;
     bool window_depth = false;  // new vertices take GL's window z rather than the lab's view z
     std::vector<clip_plane> planes;
+    double focal = 1.0;  // cam.focal_pixels(height), computed once
 
     view_clipper() = default;
     view_clipper(const camera& c, int w, int h, raster_mode r, bool window_z)
-        : cam(c), width(w), height(h), raster(r), window_depth(window_z), planes(view_volume(c, w, h)) {}
+        : cam(c),
+          width(w),
+          height(h),
+          raster(r),
+          window_depth(window_z),
+          planes(view_volume(c, w, h)),
+          focal(c.focal_pixels(h)) {}
 
     // A vertex nearer the eye plane than this (in view z) has no usable screen-space image: it projects more
     // than a thousand times further than a vertex on the near plane, up to infinity. Its triangle is
@@ -47,6 +54,12 @@ struct view_clipper {
     // Where a point of the camera's frame is rasterized: the lab's integer pixel, or (half-space) its exact
     // projection.
     screen_point raster_position(const v3& view) const;
+    // Whether a point is inside every plane of the view volume (a triangle of three such points needs no clipping).
+    bool inside(const v3& view) const {
+        bool in = true;
+        for (const clip_plane& plane : planes) in = in && plane.distance(view) >= 0.0;
+        return in;
+    }
 
     // Sutherland-Hodgman against each plane of the view volume (GL spec 13.7); new vertices interpolate the
     // original triangle (see clip.cpp), perspective-correctly when `perspective_fill`.

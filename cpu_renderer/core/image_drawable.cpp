@@ -107,11 +107,17 @@ void image_drawable::raster_line_with(const P& program, const p2d& u0, const p2d
 
 void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes a[3], triangle_fill fill,
                                      std::int32_t id) {
+    const fragment_attributes* const pa[3] = {&a[0], &a[1], &a[2]};
+    raster_triangle(u, pa, fill, id);
+}
+
+void image_drawable::raster_triangle(const p2d u[3], const fragment_attributes* const a[3], triangle_fill fill,
+                                     std::int32_t id) {
     with_program(program_, [&](const auto& program) { raster_triangle_with(program, u, a, fill, id); });
 }
 
 template <typename P>
-void image_drawable::raster_triangle_with(const P& program, const p2d u[3], const fragment_attributes a[3],
+void image_drawable::raster_triangle_with(const P& program, const p2d u[3], const fragment_attributes* const a[3],
                                           triangle_fill fill, std::int32_t id) {
     fill = program_fill(fill, P::successive_only);
     if (state_.raster == raster_mode::halfspace)
@@ -123,12 +129,13 @@ void image_drawable::raster_triangle_with(const P& program, const p2d u[3], cons
 // Lab questions 3 and 4: the column scanline between the Bresenham edges, the varyings by direct barycentric
 // weights (determinant ratios) or by two successive linear interpolations.
 template <typename P>
-void image_drawable::scanline_triangle(const P& program, const p2d u[3], const fragment_attributes a[3],
+void image_drawable::scanline_triangle(const P& program, const p2d u[3], const fragment_attributes* const a[3],
                                        triangle_fill fill, std::int32_t id) {
     const int x_first = std::max({0, std::min({u[0].x, u[1].x, u[2].x})});
     const int x_last = std::min({width() - 1, std::max({u[0].x, u[1].x, u[2].x})});
     if (x_first > x_last) return;
-    const std::vector<scanline_column> buffer = algorithm::triangle_scanline(u[0], u[1], u[2], x_first, x_last);
+    algorithm::triangle_scanline(u[0], u[1], u[2], x_first, x_last, scanline_);
+    const std::vector<scanline_column>& buffer = scanline_;
     // The set-up in the `scalar` knob's type; a zero-area triangle has no barycentric coordinates.
     const lab_setup<double> setup_d(u);
     const lab_setup<float> setup_f(u);
@@ -141,9 +148,9 @@ void image_drawable::scanline_triangle(const P& program, const p2d u[3], const f
     // A flat triangle still needs its depth interpolated: barycentrically, or incrementally when degenerate.
     const bool flat = fill == triangle_fill::flat;
     if (flat) fill = degenerate ? triangle_fill::incremental : triangle_fill::barycentric;
-    const color flat_color = rounded(a[0]);
+    const color flat_color = rounded(*a[0]);
     const color* flat_fill = flat ? &flat_color : nullptr;
-    const fragment_attributes* const pa[3] = {&a[0], &a[1], &a[2]};
+    const fragment_attributes* const* pa = a;
 
     for (std::size_t k = 0; k < buffer.size(); ++k) {
         const scanline_data& low = buffer[k].first;
@@ -170,14 +177,14 @@ void image_drawable::scanline_triangle(const P& program, const p2d u[3], const f
 // Lab 4.2, the second method: first along each end's edge (by its alpha), then along the column between them.
 template <typename P>
 void image_drawable::scanline_column_incremental(const P& program, int x, const scanline_data& low,
-                                                 const scanline_data& high, const fragment_attributes a[3],
+                                                 const scanline_data& high, const fragment_attributes* const a[3],
                                                  std::int32_t id, const color* flat) {
     const auto lerp = [&](const fragment_attributes& p, const fragment_attributes& q, double t) {
         return state_.single_precision ? lerp_varyings<float>(p, q, t, program)
                                        : lerp_varyings<double>(p, q, t, program);
     };
     const auto edge_end = [&](const scanline_data& end) {
-        return stored(lerp(a[end.line_index], a[(end.line_index + 1) % 3], end.alpha));
+        return stored(lerp(*a[end.line_index], *a[(end.line_index + 1) % 3], end.alpha));
     };
     const fragment_attributes f_low = edge_end(low), f_high = edge_end(high);
     const double span = double(high.u.y) - low.u.y;
@@ -191,14 +198,14 @@ void image_drawable::scanline_column_incremental(const P& program, int x, const 
 // GL's path for the 2D stages, as the reference's vertex shader feeds it: the lab's pixel (x, y) is the window
 // position (x + 1/2, H - y - 1/2), handed over in clip space as window / viewport * 2 - 1.
 template <typename P>
-void image_drawable::halfspace_triangle_2d(const P& program, const p2d u[3], const fragment_attributes a[3],
+void image_drawable::halfspace_triangle_2d(const P& program, const p2d u[3], const fragment_attributes* const a[3],
                                            triangle_fill fill, std::int32_t id) {
     clip_space_vertex v[3];
     const float w = static_cast<float>(width()), h = static_cast<float>(height());
     for (int k = 0; k < 3; ++k) {
         const float wx = static_cast<float>(u[k].x + 0.5), wy = static_cast<float>(height() - u[k].y - 0.5);
         v[k] = {{wx / w * 2.0f - 1.0f, wy / h * 2.0f - 1.0f, 0.0f, 1.0f}, {}};
-        for (int i = varying::red; i <= varying::depth; ++i) v[k].attr[i] = static_cast<float>(a[k][i]);
+        for (int i = varying::red; i <= varying::depth; ++i) v[k].attr[i] = static_cast<float>((*a[k])[i]);
     }
     raster_triangle_clip_with(program, v, {fill, state_.subpixel_bits, false}, id, nullptr);
 }
@@ -213,7 +220,9 @@ void image_drawable::raster_triangle_window(const float x[3], const float y[3], 
         for (int k = 0; k < 3; ++k) y_gl[k] = static_cast<float>(height()) - y[k];
         const fragment_attributes* const pa[3] = {&a[0], &a[1], &a[2]};
         const color flat_color = rounded(a[0]);
-        fill_halfspace(program, x, y_gl, pa, s, id, s.fill == triangle_fill::flat ? &flat_color : nullptr);
+        const halfspace_triangle tri(gl_window_triangle{{x[0], x[1], x[2]}, {y_gl[0], y_gl[1], y_gl[2]}},
+                                     s.subpixel_bits);
+        fill_halfspace(program, tri, x, y_gl, pa, s, id, s.fill == triangle_fill::flat ? &flat_color : nullptr);
     });
 }
 
@@ -226,55 +235,91 @@ template <typename P>
 void image_drawable::raster_triangle_clip_with(const P& program, const clip_space_vertex v[3], triangle_setup setup,
                                                std::int32_t id, std::vector<float>* clipped) {
     setup.fill = program_fill(setup.fill, P::successive_only);
-    const std::vector<clip_space_vertex> polygon = clip_triangle_like_mesa(v, setup.fill != triangle_fill::perspective);
     if (clipped != nullptr) clipped->clear();
-    if (polygon.size() < 3) return;
+    // A triangle inside the view volume (most of them) is its own clipped polygon: no clipping, no copy.
+    const clip_space_vertex* polygon = v;
+    std::size_t n = 3;
+    if ((clip_mask(v[0].pos) | clip_mask(v[1].pos) | clip_mask(v[2].pos)) != 0) {
+        clipped_polygon_ = clip_triangle_like_mesa(v, setup.fill != triangle_fill::perspective);
+        polygon = clipped_polygon_.data();
+        n = clipped_polygon_.size();
+    }
+    if (n < 3) return;
     // The viewport transform (GL spec 13.8); GL's window z comes from the position.
     const viewport_transform viewport = viewport_transform::for_size(width(), height());
-    std::vector<float> wx(polygon.size()), wy(polygon.size());
-    std::vector<fragment_attributes> attributes(polygon.size());
-    for (std::size_t k = 0; k < polygon.size(); ++k) {
+    window_x_.resize(n);
+    window_y_.resize(n);
+    window_z_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
         float window[3];
         viewport.apply(polygon[k].pos, window, polygon[k].original && host_has_fma());
-        wx[k] = window[0];
-        wy[k] = window[1];
+        window_x_[k] = window[0];
+        window_y_[k] = window[1];
+        window_z_[k] = window[2];
         if (clipped != nullptr) clipped->insert(clipped->end(), {window[0], window[1]});
-        for (int i = 0; i < varying::count; ++i) attributes[k][i] = polygon[k].attr[i];
-        if (affine_depth()) attributes[k][varying::depth] = window[2];
-        attributes[k].w = polygon[k].pos[3];
     }
-    const color flat_color = rounded(attributes[0]);
-    const color* flat = setup.fill == triangle_fill::flat ? &flat_color : nullptr;
-    // Emitted as Mesa emits a clipped polygon: (poly[i-1], poly[i], poly[0]).
-    for (std::size_t i = 2; i < polygon.size(); ++i) {
+    // Emitted as Mesa emits a clipped polygon: (poly[i-1], poly[i], poly[0]). A lone triangle is set up (snapped,
+    // culled, rejected when of zero area) before its varyings are converted.
+    const auto fan = [&](std::size_t i, float x[3], float y[3]) {
         const std::size_t k[3] = {i - 1, i, 0};
-        const float x[3] = {wx[k[0]], wx[k[1]], wx[k[2]]}, y[3] = {wy[k[0]], wy[k[1]], wy[k[2]]};
-        const fragment_attributes* const pa[3] = {&attributes[k[0]], &attributes[k[1]], &attributes[k[2]]};
-        fill_halfspace(program, x, y, pa, setup, id, flat);
+        for (int j = 0; j < 3; ++j) x[j] = window_x_[k[j]], y[j] = window_y_[k[j]];
+    };
+    const auto set_up = [&](const float x[3], const float y[3]) {
+        return halfspace_triangle(gl_window_triangle{{x[0], x[1], x[2]}, {y[0], y[1], y[2]}}, setup.subpixel_bits);
+    };
+    const auto varyings = [&](std::size_t k, fragment_attributes& a) {
+        for (int i = 0; i < varying::count; ++i) a[i] = polygon[k].attr[i];
+        if (affine_depth()) a[varying::depth] = window_z_[k];
+        a.w = polygon[k].pos[3];
+    };
+    if (n == 3) {
+        float x[3], y[3];
+        fan(2, x, y);
+        const halfspace_triangle tri = set_up(x, y);
+        if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) return;
+        fragment_attributes attributes[3];
+        for (std::size_t k = 0; k < 3; ++k) varyings(k, attributes[k]);
+        const color flat_color = rounded(attributes[0]);
+        const fragment_attributes* const pa[3] = {&attributes[1], &attributes[2], &attributes[0]};
+        fill_halfspace(program, tri, x, y, pa, setup, id, setup.fill == triangle_fill::flat ? &flat_color : nullptr);
+        return;
+    }
+    window_attributes_.resize(n);
+    for (std::size_t k = 0; k < n; ++k) varyings(k, window_attributes_[k]);
+    const color flat_color = rounded(window_attributes_[0]);
+    const color* flat = setup.fill == triangle_fill::flat ? &flat_color : nullptr;
+    for (std::size_t i = 2; i < n; ++i) {
+        float x[3], y[3];
+        fan(i, x, y);
+        const halfspace_triangle tri = set_up(x, y);
+        const fragment_attributes* const pa[3] = {&window_attributes_[i - 1], &window_attributes_[i],
+                                                  &window_attributes_[0]};
+        fill_halfspace(program, tri, x, y, pa, setup, id, flat);
     }
 }
 
 // One triangle in GL window coordinates (y up): coverage from the snapped edge functions (raster_halfspace), the
 // varyings from the unsnapped positions (interpolate): barycentric, or the lab's incremental columns.
 template <typename P>
-void image_drawable::fill_halfspace(const P& program, const float x[3], const float y_gl[3],
-                                    const fragment_attributes* const a[3], const triangle_setup& setup, std::int32_t id,
-                                    const color* flat) {
-    const halfspace_triangle tri(gl_window_triangle{{x[0], x[1], x[2]}, {y_gl[0], y_gl[1], y_gl[2]}},
-                                 setup.subpixel_bits);
+void image_drawable::fill_halfspace(const P& program, const halfspace_triangle& tri, const float x[3],
+                                    const float y_gl[3], const fragment_attributes* const a[3],
+                                    const triangle_setup& setup, std::int32_t id, const color* flat) {
     if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) return;
     const std::int64_t cx0 = std::max<std::int64_t>(0, tri.x_min()),
                        cx1 = std::min<std::int64_t>(width() - 1, tri.x_max());
-    std::vector<column_ends> columns;
-    if (setup.fill == triangle_fill::incremental && cx0 <= cx1)
-        columns = state_.single_precision ? incremental_columns<float>(x, y_gl, a, cx0, cx1, program)
-                                          : incremental_columns<double>(x, y_gl, a, cx0, cx1, program);
+    const bool incremental = setup.fill == triangle_fill::incremental && cx0 <= cx1;
+    if (incremental) {
+        if (state_.single_precision)
+            incremental_columns<float>(x, y_gl, a, cx0, cx1, program, columns_);
+        else
+            incremental_columns<double>(x, y_gl, a, cx0, cx1, program, columns_);
+    }
     const plane_setup<double> setup_d(x, y_gl);
     const plane_setup<float> setup_f(x, y_gl);
     const bool perspective = setup.fill == triangle_fill::perspective;
     tri.rasterize(0, width() - 1, 0, height() - 1, [&](std::int64_t px, std::int64_t py_gl, const int128*) {
         const int column = static_cast<int>(px), row = height() - 1 - static_cast<int>(py_gl);
-        const column_ends* c = columns.empty() ? nullptr : &columns[static_cast<std::size_t>(px - cx0)];
+        const column_ends* c = incremental ? &columns_[static_cast<std::size_t>(px - cx0)] : nullptr;
         if (c != nullptr && c->valid) {
             const double span = c->y_high - c->y_low;
             const double s = span > 0.0 ? (py_gl + 0.5 - c->y_low) / span : 0.0;
@@ -305,7 +350,8 @@ void image_drawable::triangle(const p2d& u0, const p2d& u1, const p2d& u2, const
     const p2d u[3] = {u0, u1, u2};
     const fragment_attributes a[3] = {fragment_attributes::from(c0), fragment_attributes::from(c1),
                                       fragment_attributes::from(c2)};
-    raster_triangle_with(interpolation, u, a, fill, take_primitive_id());
+    const fragment_attributes* const pa[3] = {&a[0], &a[1], &a[2]};
+    raster_triangle_with(interpolation, u, pa, fill, take_primitive_id());
 }
 
 // The fixed set of programmable interpolations the template entry points are compiled for.

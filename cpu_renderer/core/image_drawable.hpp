@@ -69,6 +69,8 @@ public:
                      std::int32_t id, bool perspective = false);
     // The state's rasterizer: the lab's scanline, or (half-space) GL's path through raster_triangle_clip.
     void raster_triangle(const p2d u[3], const fragment_attributes a[3], triangle_fill fill, std::int32_t id);
+    // The same with the vertices' varyings where they are (the engine's vertex stage output): no copy.
+    void raster_triangle(const p2d u[3], const fragment_attributes* const a[3], triangle_fill fill, std::int32_t id);
     // The half-space rasterizer on window coordinates (ours: x right, y down, pixel (i, j) covering
     // [i, i+1) x [j, j+1)), float32 as GL receives them, unclipped.
     void raster_triangle_window(const float x[3], const float y[3], const fragment_attributes a[3],
@@ -153,23 +155,24 @@ private:
     void raster_line_with(const P& program, const p2d& u0, const p2d& u1, const fragment_attributes& a0,
                           const fragment_attributes& a1, std::int32_t id, bool perspective);
     template <typename P>
-    void raster_triangle_with(const P& program, const p2d u[3], const fragment_attributes a[3], triangle_fill fill,
-                              std::int32_t id);
+    void raster_triangle_with(const P& program, const p2d u[3], const fragment_attributes* const a[3],
+                              triangle_fill fill, std::int32_t id);
     template <typename P>
-    void scanline_triangle(const P& program, const p2d u[3], const fragment_attributes a[3], triangle_fill fill,
+    void scanline_triangle(const P& program, const p2d u[3], const fragment_attributes* const a[3], triangle_fill fill,
                            std::int32_t id);
     template <typename P>
     void scanline_column_incremental(const P& program, int x, const scanline_data& low, const scanline_data& high,
-                                     const fragment_attributes a[3], std::int32_t id, const color* flat);
+                                     const fragment_attributes* const a[3], std::int32_t id, const color* flat);
     template <typename P>
-    void halfspace_triangle_2d(const P& program, const p2d u[3], const fragment_attributes a[3], triangle_fill fill,
-                               std::int32_t id);
+    void halfspace_triangle_2d(const P& program, const p2d u[3], const fragment_attributes* const a[3],
+                               triangle_fill fill, std::int32_t id);
     template <typename P>
     void raster_triangle_clip_with(const P& program, const clip_space_vertex v[3], triangle_setup setup,
                                    std::int32_t id, std::vector<float>* clipped);
     template <typename P>
-    void fill_halfspace(const P& program, const float x[3], const float y_gl[3], const fragment_attributes* const a[3],
-                        const triangle_setup& setup, std::int32_t id, const color* flat);
+    void fill_halfspace(const P& program, const halfspace_triangle& tri, const float x[3], const float y_gl[3],
+                        const fragment_attributes* const a[3], const triangle_setup& setup, std::int32_t id,
+                        const color* flat);
     // The fill a program draws with: its successive interpolations need the incremental fill.
     triangle_fill program_fill(triangle_fill fill, bool successive_only) const {
         const bool successive = successive_only || state_.program.kind == interpolator_kind::step;
@@ -182,6 +185,13 @@ private:
     std::vector<double> texcoords_;
     std::vector<std::int32_t> primitive_id_;
     std::int32_t next_id_ = 0;
+    // Scratch reused from primitive to primitive (no allocation per triangle once they have grown): the lab's
+    // scanline buffer, the incremental fill's column ends, a clipped polygon's vertices and window positions.
+    std::vector<scanline_column> scanline_;
+    std::vector<column_ends> columns_;
+    std::vector<clip_space_vertex> clipped_polygon_;
+    std::vector<float> window_x_, window_y_, window_z_;
+    std::vector<fragment_attributes> window_attributes_;
 };
 
 // Lab 2.2.7: lines and triangles drawn through the z-buffer, so that what is nearer wins whatever the order.

@@ -121,9 +121,9 @@ struct column_ends {
 
 // The column ends of pixel columns x0..x1 of a triangle in window coordinates x[3], y[3].
 template <typename S, typename P>
-std::vector<column_ends> incremental_columns(const float x[3], const float y[3], const fragment_attributes* const a[3],
-                                             std::int64_t x0, std::int64_t x1, const P& program) {
-    std::vector<column_ends> columns(static_cast<std::size_t>(x1 - x0 + 1));
+void incremental_columns(const float x[3], const float y[3], const fragment_attributes* const a[3], std::int64_t x0,
+                         std::int64_t x1, const P& program, std::vector<column_ends>& columns) {
+    columns.assign(static_cast<std::size_t>(x1 - x0 + 1), column_ends{});
     for (std::int64_t px = x0; px <= x1; ++px) {
         const double cx = px + 0.5;
         column_ends& c = columns[static_cast<std::size_t>(px - x0)];
@@ -139,7 +139,6 @@ std::vector<column_ends> incremental_columns(const float x[3], const float y[3],
             c.valid = true;
         }
     }
-    return columns;
 }
 
 }  // namespace cpu_renderer

@@ -19,7 +19,11 @@ bool before(const p2d& a, const p2d& b) {
 }  // namespace
 
 bresenham_segment::bresenham_segment(const p2d& u0, const p2d& u1)
-    : u0_(u0), u1_(u1), start_(before(u1, u0) ? u1 : u0), end_(before(u1, u0) ? u0 : u1) {
+    : u0_(u0),
+      u1_(u1),
+      length_(std::hypot(double(u1.x) - u0.x, double(u1.y) - u0.y)),
+      start_(before(u1, u0) ? u1 : u0),
+      end_(before(u1, u0) ? u0 : u1) {
     const std::int64_t dx = std::int64_t(end_.x) - start_.x;  // >= 0 by the canonical order
     const std::int64_t dy = std::int64_t(end_.y) - start_.y;
     x_major_ = dx >= std::llabs(dy);
@@ -50,10 +54,8 @@ p2d bresenham_segment::pixel(std::int64_t step) const {
 }
 
 double bresenham_segment::alpha(const p2d& u) const {
-    const double lx = double(u1_.x) - u0_.x, ly = double(u1_.y) - u0_.y;
-    const double length = std::hypot(lx, ly);
-    if (length == 0.0) return 0.0;
-    const double a = std::hypot(double(u.x) - u0_.x, double(u.y) - u0_.y) / length;
+    if (length_ == 0.0) return 0.0;
+    const double a = std::hypot(double(u.x) - u0_.x, double(u.y) - u0_.y) / length_;
     return std::min(1.0, a);
 }
 
@@ -137,7 +139,14 @@ void scanline_buffer(const std::vector<pixel_interp>& vec, const int& line_numbe
 }
 
 std::vector<scanline_column> triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first, int x_last) {
-    std::vector<scanline_column> buffer(x_last >= x_first ? static_cast<std::size_t>(x_last - x_first + 1) : 0);
+    std::vector<scanline_column> buffer;
+    triangle_scanline(u0, u1, u2, x_first, x_last, buffer);
+    return buffer;
+}
+
+void triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first, int x_last,
+                       std::vector<scanline_column>& buffer) {
+    buffer.assign(x_last >= x_first ? static_cast<std::size_t>(x_last - x_first + 1) : 0, scanline_column{});
     const p2d vertices[3] = {u0, u1, u2};
     for (int edge = 0; edge < 3; ++edge) {
         const bresenham_segment seg(vertices[edge], vertices[(edge + 1) % 3]);
@@ -153,7 +162,6 @@ std::vector<scanline_column> triangle_scanline(const p2d& u0, const p2d& u1, con
             widen(column, b, seg.alpha(b), edge);
         }
     }
-    return buffer;
 }
 
 }  // namespace algorithm

@@ -34,16 +34,18 @@ v3 render_engine::project(const v3& x) {
 
 void render_engine::begin(const image_drawable_zbuffer& im) {
     clipper_ = view_clipper(camera_, im.width(), im.height(), state_.raster, im.depth_model() == depth_mode::window_z);
+    projection_ = camera_.gl_projection(im.width(), im.height());
 }
 
-void render_engine::add_outline(const std::vector<screen_point>& points) {
+void render_engine::add_outline(const screen_point* points, std::size_t count) {
+    if (!record_outlines_) return;
     const double nan = std::numeric_limits<double>::quiet_NaN();
     for (std::size_t k = 0; k < max_outline; ++k) {
-        if (points.empty()) {
+        if (count == 0) {
             outlines_.push_back(nan);
             outlines_.push_back(nan);
         } else {
-            const screen_point& p = points[k < points.size() ? k : 0];
+            const screen_point& p = points[k < count ? k : 0];
             outlines_.push_back(p.x);
             outlines_.push_back(p.y);
         }
@@ -58,24 +60,112 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
     const lighting lit{sha, light};
     const bool per_fragment = state_.shading == shading_mode::per_fragment && sha != nullptr;
     im.set_fragment_shading(per_fragment ? sha : nullptr, light, camera_.projection == projection_kind::orthographic);
-    const std::vector<view_vertex> vertices = vertex_stage(arrays, lit, per_fragment);
-    std::vector<view_vertex> polygon;
+    vertex_stage(arrays, lit, per_fragment);
+    if (record_outlines_) outlines_.reserve(outlines_.size() + 2 * max_outline * arrays.face_count);
+    // Faces sharing their vertices' shaded values: each vertex's clip position (or lab pixel) once per draw.
+    if (arrays.face_colors == nullptr) {
+        if (state_.raster == raster_mode::halfspace)
+            draw_halfspace_faces(im, arrays);
+        else
+            draw_lab_faces(im, arrays);
+        return;
+    }
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
         const std::int32_t id = im.take_primitive_id();
-        assemble_face(arrays, vertices, f, lit, per_fragment, polygon);
+        assemble_face(arrays, vertices_, f, lit, per_fragment, polygon_);
         if (state_.raster == raster_mode::halfspace)
-            draw_halfspace(im, polygon, id);
+            draw_halfspace(im, polygon_, id);
         else
-            draw_lab(im, polygon, id);
+            draw_lab(im, polygon_, id);
+    }
+}
+
+const std::int32_t* render_engine::checked_face(const triangle_arrays& arrays, std::size_t f) const {
+    const std::int32_t* face = arrays.faces + 3 * f;
+    for (int k = 0; k < 3; ++k)
+        if (face[k] < 0 || static_cast<std::size_t>(face[k]) >= arrays.vertex_count)
+            throw std::invalid_argument("face " + std::to_string(f) + ": vertex index " + std::to_string(face[k]) +
+                                        " out of range 0.." + std::to_string(arrays.vertex_count - 1));
+    return face;
+}
+
+// GL's path for faces of shared vertices: each vertex in clip space once (float32, as gl_Position), then per face
+// what draw_halfspace does.
+void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
+    const std::size_t n = arrays.vertex_count;
+    clip_vertices_.resize(n);
+    vertex_flag_.resize(n);
+    const float margin = static_cast<float>(clipper_.eye_margin());
+    for (std::size_t i = 0; i < n; ++i) {
+        const view_vertex& c = vertices_[i];
+        const std::array<float, 4> pos = camera::clip(c.view, projection_);
+        clip_space_vertex& v = clip_vertices_[i];
+        v = {{pos[0], pos[1], pos[2], pos[3]}, {}};
+        for (int k = 0; k < varying::count; ++k) v.attr[k] = static_cast<float>(c.attributes[k]);
+        vertex_flag_[i] = !(pos[3] > margin);
+    }
+    std::vector<float>* window = record_outlines_ ? &window_ : nullptr;
+    for (std::size_t f = 0; f < arrays.face_count; ++f) {
+        const std::int32_t id = im.take_primitive_id();
+        const std::int32_t* face = checked_face(arrays, f);
+        const std::size_t i0 = static_cast<std::size_t>(face[0]), i1 = static_cast<std::size_t>(face[1]),
+                          i2 = static_cast<std::size_t>(face[2]);
+        const clip_space_vertex v[3] = {clip_vertices_[i0], clip_vertices_[i1], clip_vertices_[i2]};
+        const bool behind_eye = vertex_flag_[i0] || vertex_flag_[i1] || vertex_flag_[i2];
+        const triangle_setup setup{behind_eye ? triangle_fill::perspective : state_.fill, state_.subpixel_bits,
+                                   state_.cull_back_faces};
+        im.raster_triangle_clip(v, setup, id, window);
+        if (!record_outlines_) continue;
+        outline_.clear();
+        for (std::size_t k = 0; k + 1 < window_.size(); k += 2)
+            outline_.push_back({window_[k] - 0.5, (clipper_.height - double(window_[k + 1])) - 0.5});
+        add_outline(outline_);
+    }
+}
+
+// The lab's path for faces of shared vertices: each vertex's lab pixel once; a face inside the view volume goes
+// to the rasterizer without a copy of its vertices, the others through draw_lab.
+void render_engine::draw_lab_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
+    const std::size_t n = arrays.vertex_count;
+    vertex_flag_.resize(n);
+    pixels_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        vertex_flag_[i] = clipper_.inside(vertices_[i].view);
+        if (vertex_flag_[i]) pixels_[i] = clipper_.raster_position(vertices_[i].view);
+    }
+    const bool perspective = camera_.projection == projection_kind::perspective;
+    for (std::size_t f = 0; f < arrays.face_count; ++f) {
+        const std::int32_t id = im.take_primitive_id();
+        const std::int32_t* face = checked_face(arrays, f);
+        const std::size_t k[3] = {static_cast<std::size_t>(face[0]), static_cast<std::size_t>(face[1]),
+                                  static_cast<std::size_t>(face[2])};
+        if (!(vertex_flag_[k[0]] && vertex_flag_[k[1]] && vertex_flag_[k[2]])) {
+            polygon_.assign({vertices_[k[0]], vertices_[k[1]], vertices_[k[2]]});
+            draw_lab(im, polygon_, id);
+            continue;
+        }
+        const view_vertex* t[3] = {&vertices_[k[0]], &vertices_[k[1]], &vertices_[k[2]]};
+        if (state_.cull_back_faces && back_facing(t[0]->view, t[1]->view, t[2]->view)) {
+            add_outline(nullptr, 0);
+            continue;
+        }
+        bool behind_eye = false;
+        for (const view_vertex* v : t) behind_eye = behind_eye || (perspective && !(v->view.z > clipper_.eye_margin()));
+        const triangle_fill fill = behind_eye ? triangle_fill::perspective : state_.fill;
+        const screen_point outline[3] = {pixels_[k[0]], pixels_[k[1]], pixels_[k[2]]};
+        add_outline(outline, 3);
+        const p2d u[3] = {{int(outline[0].x), int(outline[0].y)},
+                          {int(outline[1].x), int(outline[1].y)},
+                          {int(outline[2].x), int(outline[2].y)}};
+        const fragment_attributes* const a[3] = {&t[0]->attributes, &t[1]->attributes, &t[2]->attributes};
+        im.raster_triangle(u, a, fill, id);
     }
 }
 
 // The vertex stage (lab question 8, GL spec 11.1): each vertex moved into the camera's frame and shaded once.
-std::vector<view_vertex> render_engine::vertex_stage(const triangle_arrays& arrays, const lighting& lit,
-                                                     bool per_fragment) const {
-    std::vector<view_vertex> vertices(arrays.vertex_count);
-    for (std::size_t i = 0; i < arrays.vertex_count; ++i) vertices[i] = shade_vertex(arrays, i, lit, per_fragment);
-    return vertices;
+void render_engine::vertex_stage(const triangle_arrays& arrays, const lighting& lit, bool per_fragment) {
+    vertices_.resize(arrays.vertex_count);
+    for (std::size_t i = 0; i < arrays.vertex_count; ++i) vertices_[i] = shade_vertex(arrays, i, lit, per_fragment);
 }
 
 view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
@@ -84,7 +174,7 @@ view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size
     if (!finite(world)) throw std::invalid_argument("vertex " + std::to_string(i) + ": coordinates must be finite");
     const v3 view = camera_.to_view(world);
     const std::uint8_t* c = arrays.colors + 3 * i;
-    const double depth = clipper_.window_depth ? camera_.window_z(view, clipper_.width, clipper_.height) : view.z;
+    const double depth = clipper_.window_depth ? camera::window_z(view, projection_) : view.z;
     fragment_attributes a = fragment_attributes::from({c[0], c[1], c[2]}, depth);
     a.w = camera_.projection == projection_kind::perspective ? view.z : 1.0;
     if (arrays.uvs != nullptr) {
@@ -138,9 +228,9 @@ void render_engine::assemble_face(const triangle_arrays& arrays, const std::vect
 }
 
 // Face culling (GL spec 14.6.1): front faces wind counter-clockwise seen from the camera, their normal towards it.
-bool render_engine::back_facing(const std::vector<view_vertex>& triangle) const {
-    const v3 n = (triangle[1].view - triangle[0].view).cross(triangle[2].view - triangle[0].view);
-    const double facing = camera_.projection == projection_kind::orthographic ? -n.z : -n.dot(triangle[0].view);
+bool render_engine::back_facing(const v3& p0, const v3& p1, const v3& p2) const {
+    const v3 n = (p1 - p0).cross(p2 - p0);
+    const double facing = camera_.projection == projection_kind::orthographic ? -n.z : -n.dot(p0);
     return !(facing > 0.0);
 }
 
@@ -149,7 +239,7 @@ bool render_engine::back_facing(const std::vector<view_vertex>& triangle) const 
 // screen-space image for the lab's interpolation: it is interpolated perspective-correctly, as GL's smooth
 // varyings (the reference does the same).
 void render_engine::draw_lab(image_drawable_zbuffer& im, std::vector<view_vertex>& polygon, std::int32_t id) {
-    if (state_.cull_back_faces && back_facing(polygon)) {
+    if (state_.cull_back_faces && back_facing(polygon[0].view, polygon[1].view, polygon[2].view)) {
         add_outline({});
         return;
     }
@@ -165,7 +255,8 @@ void render_engine::draw_lab(image_drawable_zbuffer& im, std::vector<view_vertex
     for (std::size_t k = 1; k + 1 < polygon.size(); ++k) {
         const auto pixel = [&](std::size_t i) { return p2d{int(outline_[i].x), int(outline_[i].y)}; };
         const p2d u[3] = {pixel(0), pixel(k), pixel(k + 1)};
-        const fragment_attributes a[3] = {polygon[0].attributes, polygon[k].attributes, polygon[k + 1].attributes};
+        const fragment_attributes* const a[3] = {&polygon[0].attributes, &polygon[k].attributes,
+                                                 &polygon[k + 1].attributes};
         im.raster_triangle(u, a, fill, id);
     }
 }
@@ -179,18 +270,18 @@ void render_engine::draw_halfspace(image_drawable_zbuffer& im, const std::vector
     bool behind_eye = false;
     for (int k = 0; k < 3; ++k) {
         const view_vertex& c = triangle[static_cast<std::size_t>(k)];
-        const std::array<float, 4> pos = camera_.clip(c.view, clipper_.width, clipper_.height);
+        const std::array<float, 4> pos = camera::clip(c.view, projection_);
         v[k] = {{pos[0], pos[1], pos[2], pos[3]}, {}};
         for (int i = 0; i < varying::count; ++i) v[k].attr[i] = static_cast<float>(c.attributes[i]);
         behind_eye = behind_eye || !(pos[3] > static_cast<float>(clipper_.eye_margin()));
     }
     const triangle_setup setup{behind_eye ? triangle_fill::perspective : state_.fill, state_.subpixel_bits,
                                state_.cull_back_faces};
-    std::vector<float> window;
-    im.raster_triangle_clip(v, setup, id, &window);
+    im.raster_triangle_clip(v, setup, id, record_outlines_ ? &window_ : nullptr);
+    if (!record_outlines_) return;
     outline_.clear();
-    for (std::size_t k = 0; k + 1 < window.size(); k += 2)
-        outline_.push_back({window[k] - 0.5, (clipper_.height - double(window[k + 1])) - 0.5});
+    for (std::size_t k = 0; k + 1 < window_.size(); k += 2)
+        outline_.push_back({window_[k] - 0.5, (clipper_.height - double(window_[k + 1])) - 0.5});
     add_outline(outline_);
 }
 

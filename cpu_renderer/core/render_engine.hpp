@@ -3,6 +3,7 @@
 // clipping (clip) and the fill through the z-buffer (image_drawable's rasterizers).
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <cstdint>
 #include <vector>
@@ -67,26 +68,45 @@ public:
     // pixel coordinates (integers at pixel centres): max_outline (x, y) points, the polygon padded by repeating its
     // first point; all NaN when nothing of it was drawn (culled, or outside the view volume).
     const std::vector<double>& outlines() const { return outlines_; }
+    // Whether outlines are recorded (the default): a caller that only wants the picture turns it off and the
+    // engine skips that work and memory.
+    void set_record_outlines(bool record) { record_outlines_ = record; }
+    bool record_outlines() const { return record_outlines_; }
 
 private:
     void begin(const image_drawable_zbuffer& im);
-    std::vector<view_vertex> vertex_stage(const triangle_arrays& arrays, const lighting& lit, bool per_fragment) const;
+    void vertex_stage(const triangle_arrays& arrays, const lighting& lit, bool per_fragment);
+    const std::int32_t* checked_face(const triangle_arrays& arrays, std::size_t f) const;
+    void draw_halfspace_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays);
+    void draw_lab_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     view_vertex shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
                              bool per_fragment) const;
     void assemble_face(const triangle_arrays& arrays, const std::vector<view_vertex>& vertices, std::size_t f,
                        const lighting& lit, bool per_fragment, std::vector<view_vertex>& polygon) const;
-    bool back_facing(const std::vector<view_vertex>& triangle) const;
+    bool back_facing(const v3& p0, const v3& p1, const v3& p2) const;
     void draw_lab(image_drawable_zbuffer& im, std::vector<view_vertex>& polygon, std::int32_t id);
     void draw_halfspace(image_drawable_zbuffer& im, const std::vector<view_vertex>& triangle, std::int32_t id);
     void draw_line(image_drawable_zbuffer& im, const view_vertex ends[2], std::int32_t id);
     view_vertex line_point(const view_vertex ends[2], double t, bool in_front) const;
-    void add_outline(const std::vector<screen_point>& points);
+    void add_outline(const std::vector<screen_point>& points) { add_outline(points.data(), points.size()); }
+    void add_outline(const screen_point* points, std::size_t count);
 
     camera camera_;
     render_state state_;
-    view_clipper clipper_;  // the camera at the current image's size
+    view_clipper clipper_;               // the camera at the current image's size
+    std::array<double, 16> projection_;  // camera_.gl_projection at that size
+    bool record_outlines_ = true;
     std::vector<double> outlines_;
-    std::vector<screen_point> outline_;  // scratch, one primitive's
+    // Scratch reused from draw to draw: one primitive's outline and polygon, and the vertex stage's output (each
+    // vertex transformed and shaded once; in clip space for the half-space path, with its lab pixel for the
+    // lab's path).
+    std::vector<screen_point> outline_;
+    std::vector<float> window_;
+    std::vector<view_vertex> polygon_;
+    std::vector<view_vertex> vertices_;
+    std::vector<clip_space_vertex> clip_vertices_;
+    std::vector<unsigned char> vertex_flag_;  // half-space: behind the eye margin; lab: inside the view volume
+    std::vector<screen_point> pixels_;
 };
 
 }  // namespace cpu_renderer

@@ -46,7 +46,10 @@ double camera::focal_pixels(int height) const {
 }
 
 v3 camera::project(const v3& view, int width, int height) const {
-    const double f = focal_pixels(height);
+    return project(view, width, height, focal_pixels(height));
+}
+
+v3 camera::project(const v3& view, int width, int height, double f) const {
     // The principal point is the centre of pixel (W/2, H/2), not a pixel corner: geometry symmetric about the
     // view axis (x = 0) then lands on pixel centres rather than on the boundaries between pixels, where
     // floor() in float32 (GL) and in double (here) could choose different pixels.
@@ -107,7 +110,10 @@ std::array<double, 16> camera::gl_projection(int width, int height) const {
 }
 
 std::array<float, 4> camera::clip(const v3& view, int width, int height) const {
-    const std::array<double, 16> m = gl_projection(width, height);
+    return clip(view, gl_projection(width, height));
+}
+
+std::array<float, 4> camera::clip(const v3& view, const std::array<double, 16>& m) {
     const double eye[4] = {view.x, -view.y, -view.z, 1.0};
     std::array<float, 4> out{};
     for (int r = 0; r < 4; ++r)
@@ -117,7 +123,10 @@ std::array<float, 4> camera::clip(const v3& view, int width, int height) const {
 }
 
 double camera::window_z(const v3& view, int width, int height) const {
-    const std::array<double, 16> m = gl_projection(width, height);
+    return window_z(view, gl_projection(width, height));
+}
+
+double camera::window_z(const v3& view, const std::array<double, 16>& m) {
     const double z_clip = m[10] * -view.z + m[11], w_clip = m[14] * -view.z + m[15];
     return 0.5 * (z_clip / w_clip) + 0.5;
 }

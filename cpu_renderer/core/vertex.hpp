@@ -43,6 +43,8 @@ struct camera {
     // Window coordinates of a point in the camera's frame; z keeps the view depth for the z-buffer.
     // Perspective needs z > 0: callers clip first.
     v3 project(const v3& view, int width, int height) const;
+    // The same with focal_pixels(height) computed once (the clipper's per-draw constant): identical values.
+    v3 project(const v3& view, int width, int height, double focal) const;
     // The point moved within its plane z = const so that it projects onto the centre of its lab pixel
     // floor(w): the lab rasterizes integer vertices, and moving the 3D point (rather than rounding after
     // clipping) keeps the clipped edges on the same lines GL clips. Points with z <= 0 (perspective) have no
@@ -54,8 +56,11 @@ struct camera {
     // Clip coordinates of a point in the camera's frame: gl_projection * (x, -y, -z, 1), rounded to float32
     // as GL receives gl_Position.
     std::array<float, 4> clip(const v3& view, int width, int height) const;
+    // The same with gl_projection computed once per draw (the engine's vertex stage): identical values.
+    static std::array<float, 4> clip(const v3& view, const std::array<double, 16>& projection);
     // GL's window z of a point in the camera's frame: NDC z of gl_projection mapped to [0, 1] (glDepthRange).
     double window_z(const v3& view, int width, int height) const;
+    static double window_z(const v3& view, const std::array<double, 16>& projection);
     // The unit vector from a point in the camera's frame towards the camera: -p for perspective, the
     // reversed view direction for orthographic (the camera at infinity).
     v3 to_camera(const v3& view) const;

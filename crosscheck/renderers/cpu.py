@@ -80,7 +80,7 @@ def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str
     pipeline (render_scene_3d).
     """
     if scene.is_3d:
-        return render_scene_3d(scene, knobs, dispatch).frame
+        return render_scene_3d(scene, knobs, dispatch, outlines=False).frame
     started = time.perf_counter()
     image = ImageDrawable(scene.width, scene.height)
     # The lab's step is defined by the lab's walk of its raster (Bresenham edges, columns): always drawn by it.
@@ -162,7 +162,8 @@ def render_state(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS) -> RenderStat
 
 @dataclass(frozen=True)
 class Drawing3D:
-    """A 3D scene drawn: the frame, and the outline of every primitive's clipped part in pixels [P, 9, 2]."""
+    """A 3D scene drawn: the frame, and the outline of every primitive's clipped part in pixels [P, 9, 2] (empty
+    [0, 9, 2] when they were not asked for)."""
 
     frame: Frame
     outlines: npt.NDArray[np.float64]
@@ -197,8 +198,10 @@ def render_scene_3d(
     *,
     resolve_mesh: MeshResolver | None = None,
     flip_texture_rows: bool = False,
+    outlines: bool = True,
 ) -> Drawing3D:
-    """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer."""
+    """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer.
+    `outlines`: record each primitive's clipped outline (the comparison's; a picture alone does not need them)."""
     started = time.perf_counter()
     # resolve_mesh and flip_texture_rows draw a changed scene: the diagnoses' hypotheses (crosscheck.hypotheses).
     geometry = scene_geometry(scene, resolve_mesh or cpu_mesh)
@@ -217,6 +220,7 @@ def render_scene_3d(
         setattr(state, name, value)
     image.set_state(state)
     engine = RenderEngine(make_camera(scene.camera), state)
+    engine.record_outlines = outlines
     lighting = scene.lighting
     if lighting is None:
         engine.render_triangles(image, geometry.positions, geometry.colors, geometry.faces, uvs=geometry.uvs)
