@@ -1,9 +1,12 @@
 """`crosscheck bench`: the speed/accuracy trade, measured. For every combination of the CPU renderer's knobs, its
 time per frame and its distance to GL (compared with the GL equivalent of the same choice) on the same scenes,
-moderngl's own time per frame in the same run, and the cost of meshes of growing size."""
+moderngl's own time per frame in the same run; on the mesh scenes the anchor, each mode's time as a user calls the
+renderer against llvmpipe drawing the same mesh from resident buffers (reference.resident) at one and all threads;
+and the cost of meshes of growing size."""
 
 from __future__ import annotations
 
+import os
 import statistics
 import time
 from collections.abc import Callable
@@ -14,8 +17,9 @@ from typing import Any
 
 import numpy as np
 
+import cpu_renderer._core as core
 from crosscheck.frame import Frame
-from crosscheck.knobs import RenderKnobs
+from crosscheck.knobs import MODES, RenderKnobs
 from crosscheck.renderers import Renderer
 from crosscheck.renderers.cpu import render_scene
 from reports.compare import Primitives, compare
@@ -47,6 +51,16 @@ COMBINATIONS: tuple[RenderKnobs, ...] = (
 COST_SIZES = {1_000: 32, 10_000: 100, 100_000: 316, 500_000: 707}
 
 
+# A combination counts as faster than another only when its slowest run beats the other's quickest and its median
+# is at least this much lower: a shared 2-core machine moves single runs by more than that.
+NOISE_FLOOR = 0.05
+# The anchor (CPU renderer against llvmpipe on the mesh scenes) times this many times more runs than --repeats:
+# it gives the headline ratios.
+ANCHOR_REPEAT_FACTOR = 3
+# The image the cost curve's ns/pixel divides by (the spheres fill a 500x500 image).
+COST_IMAGE = (500, 500)
+
+
 @dataclass(frozen=True)
 class Timing:
     median: float
@@ -71,15 +85,46 @@ def time_frames(draw: Callable[[], Frame], repeats: int, warmup: int = 2) -> tup
     return Timing(statistics.median(times), min(times), max(times), repeats), frame
 
 
-def pareto_front(points: list[tuple[float, float]]) -> list[int]:
-    """Indices of the points no other point beats on both axes (lower is better), by increasing x."""
-    order = sorted(range(len(points)), key=lambda i: (points[i][0], points[i][1]))
-    front, best = [], float("inf")
-    for i in order:
-        if points[i][1] < best:
-            front.append(i)
-            best = points[i][1]
-    return front
+@dataclass(frozen=True)
+class TradePoint:
+    """One combination on a trade chart: its time per frame (median, quickest and slowest run) and its error."""
+
+    median_s: float
+    min_s: float
+    max_s: float
+    error: float
+
+
+def faster_beyond_noise(a: TradePoint, b: TradePoint) -> bool:
+    """Whether `a` is faster than `b` by more than the measured noise: its slowest run beats b's quickest, and its
+    median is lower by NOISE_FLOOR at least (with one run, min = max = median)."""
+    return a.max_s < b.min_s and a.median_s * (1 + NOISE_FLOOR) < b.median_s
+
+
+def dominates(a: TradePoint, b: TradePoint) -> bool:
+    """Pareto dominance with time differences inside the noise taken as ties: `a` is no less accurate and either
+    faster beyond the noise, or tied in time (neither faster beyond the noise) and strictly more accurate."""
+    if a.error > b.error:
+        return False
+    if faster_beyond_noise(a, b):
+        return True
+    return a.error < b.error and not faster_beyond_noise(b, a)
+
+
+def pareto_front(points: list[TradePoint]) -> list[int]:
+    """Indices of the points no other point dominates (dominates: lower is better on both axes), by median time."""
+    front = [i for i, p in enumerate(points) if not any(dominates(q, p) for j, q in enumerate(points) if j != i)]
+    return sorted(front, key=lambda i: (points[i].median_s, points[i].error))
+
+
+def effective_knobs(knobs: RenderKnobs, is_3d: bool) -> RenderKnobs:
+    """The knobs as they act on a stage: a 2D scene has no depth buffer, no lighting and no w, so its renderer
+    reads neither the depth knobs nor the shading, and perspective interpolation is the barycentric one there
+    (crosscheck.renderers.cpu.render_scene); the GL side draws 2D scenes whatever the knobs."""
+    if is_3d:
+        return knobs
+    interpolation = "barycentric" if knobs.interpolation == "perspective" else knobs.interpolation
+    return replace(knobs, interpolation=interpolation, depth="view_z", depth_format="float", shading="vertex")
 
 
 def bench_scene(
@@ -87,11 +132,23 @@ def bench_scene(
 ) -> dict[str, Any]:
     """Every combination on one scene: CPU time, distance to GL, and GL's time under each combination. The CPU
     runs are timed together, then the GL ones: llvmpipe's rasterizer threads stay busy a while after a draw
-    and would otherwise slow the CPU renderer's next run on a small machine."""
-    cpu_runs = [time_frames(partial(render_scene, scene, knobs), repeats) for knobs in combinations]
-    gl_runs = [time_frames(partial(reference.render, scene, knobs=knobs), repeats) for knobs in combinations]
-    rows = []
-    for knobs, (cpu_time, cpu), (gl_time, gl) in zip(combinations, cpu_runs, gl_runs, strict=True):
+    and would otherwise slow the CPU renderer's next run on a small machine. A combination that acts as an
+    earlier one on this scene (effective_knobs) is not drawn again: its row is the earlier one's, `same_as` it."""
+    first: dict[RenderKnobs, int] = {}
+    for i, knobs in enumerate(combinations):
+        first.setdefault(effective_knobs(knobs, scene.is_3d), i)
+    measured = sorted(first.values())
+    cpu_runs = {i: time_frames(partial(render_scene, scene, combinations[i]), repeats) for i in measured}
+    gl_runs = {i: time_frames(partial(reference.render, scene, knobs=combinations[i]), repeats) for i in measured}
+    rows: list[dict[str, Any]] = []
+    for i, knobs in enumerate(combinations):
+        original = first[effective_knobs(knobs, scene.is_3d)]
+        if original != i:
+            rows.append(
+                rows[original] | {"knobs": knobs.as_dict(), "label": knobs.label(), "same_as": rows[original]["label"]}
+            )
+            continue
+        (cpu_time, cpu), (gl_time, gl) = cpu_runs[i], gl_runs[i]
         result = compare(cpu, gl, "moderngl", scene, tolerance_for(scene, knobs), Primitives.from_scene(scene, knobs))
         rows.append(
             {
@@ -105,9 +162,13 @@ def bench_scene(
                 "ssim": result.ssim,
                 "classes": result.classes,
                 "passed": result.passed,
+                "same_as": None,
             }
         )
-    return {"id": scene.id, "stage": scene.stage, "name": scene.name, "size": list(scene.size), "rows": rows}
+    return {
+        "id": scene.id, "stage": scene.stage, "name": scene.name, "size": list(scene.size), "is_3d": scene.is_3d,
+        "rows": rows,
+    }  # fmt: skip
 
 
 def sphere_scene(triangles: int) -> Scene:
@@ -116,7 +177,7 @@ def sphere_scene(triangles: int) -> Scene:
     return Scene(
         name=f"sphere of {triangles} triangles",
         stage="mesh",
-        size=(500, 500),
+        size=COST_IMAGE,
         meshes=(
             MeshInstance(
                 source="procedural:sphere",
@@ -131,40 +192,136 @@ def sphere_scene(triangles: int) -> Scene:
     )
 
 
-def cost_curve(reference: Renderer, sizes: tuple[int, ...], repeats: int) -> list[dict[str, Any]]:
-    """Time per frame against triangle count, for each raster mode and for GL."""
-    modes = (RenderKnobs("lab", 8, "barycentric"), RenderKnobs("halfspace", 8, "barycentric"))
+class ApiFrames:
+    """The CPU renderer as a user calls it (the README's part III main) on a mesh scene: the mesh arrays (from the
+    renderer's own mesh stage), the render state and the engine made once; per frame a new z-buffered image,
+    filled, the triangles drawn, the colour copied out. No primitive ids, depths or outlines are read."""
+
+    def __init__(self, scene: Scene, knobs: RenderKnobs) -> None:
+        from crosscheck.renderers.cpu import cpu_mesh, make_camera, render_state
+        from reference.resident import unsupported
+        from scenes.geometry import scene_geometry
+
+        reason = unsupported(scene)
+        if reason is not None:
+            raise ValueError(f"{scene.id}: the anchor draws lit or coloured triangles, not {reason}")
+        self.scene = scene
+        geometry = scene_geometry(scene, cpu_mesh)
+        self.arrays = (geometry.positions, geometry.colors, geometry.faces)
+        self.normals = geometry.normals
+        self.state = render_state(scene, knobs)
+        self.engine = core.RenderEngine(make_camera(scene.camera), self.state)
+        lighting = scene.lighting
+        self.lighting = None
+        if lighting is not None:
+            self.lighting = (
+                core.ShadingParameters(lighting.ambient, lighting.diffuse, lighting.specular, lighting.exponent),
+                core.LightParameters(lighting.light_position, lighting.light_color),
+            )
+
+    def __call__(self) -> Frame:
+        image = core.ImageDrawableZBuffer(self.scene.width, self.scene.height)
+        image.fill(self.scene.background)
+        image.set_state(self.state)
+        if self.lighting is None:
+            self.engine.render_triangles(image, *self.arrays)
+        else:
+            shading, light = self.lighting
+            self.engine.render_triangles(image, *self.arrays, normals=self.normals, shading=shading, light=light)
+        return Frame(color=np.array(image.pixels))
+
+
+def anchor_cpu(scene: Scene, reference: Renderer, repeats: int) -> dict[str, Any]:
+    """One mesh scene's CPU time per mode (as a user calls it: ApiFrames) and the harness's GL path time (the
+    lab's mode: the mesh uploaded and three attachments read each frame), in this process."""
     from scenes.geometry import scene_geometry
 
+    cpu = {mode: time_frames(ApiFrames(scene, knobs), repeats)[0].as_dict() for mode, knobs in MODES.items()}
+    gl_path = time_frames(partial(reference.render, scene, knobs=MODES["lab"]), repeats)[0].as_dict()
+    return {
+        "id": scene.id, "name": scene.name, "size": list(scene.size),
+        "triangles": scene_geometry(scene).triangle_count, "cpu": cpu, "gl_path": gl_path,
+        "cgal": any(m.source.startswith("cgal:") for m in scene.meshes),
+    }  # fmt: skip
+
+
+def anchor_threads() -> tuple[int, ...]:
+    """llvmpipe's thread counts the anchor is measured at: one, and all the machine's (its default)."""
+    return tuple(dict.fromkeys((1, os.cpu_count() or 1)))
+
+
+def with_resident(rows: list[dict[str, Any]], resident: dict[int, list[dict[str, Any]]]) -> list[dict[str, Any]]:
+    """Each row with its llvmpipe resident timing per thread count and the ratios of its CPU modes: CPU median
+    over resident median (per thread count) and over the GL path's."""
+    out = []
+    for i, row in enumerate(rows):
+        timings = {str(threads): resident[threads][i] for threads in resident}
+        ratios = {
+            mode: {
+                **{f"resident_{threads}": cpu["median_s"] / timing["median_s"] for threads, timing in timings.items()},
+                "gl_path": cpu["median_s"] / row["gl_path"]["median_s"],
+            }
+            for mode, cpu in row["cpu"].items()
+        }
+        out.append(row | {"resident": timings, "ratios": ratios})
+    return out
+
+
+def cost_curve_cpu(reference: Renderer, sizes: tuple[int, ...], repeats: int) -> list[dict[str, Any]]:
+    """Per sphere size: every mode's CPU time (ApiFrames) and the GL path's, `repeats` runs each at every size."""
+    return [anchor_cpu(sphere_scene(size), reference, repeats) for size in sizes]
+
+
+def cost_points(rows: list[dict[str, Any]], threads: tuple[int, ...]) -> list[dict[str, Any]]:
+    """The cost chart's points of anchor rows (with_resident): one per row and renderer, with ns per triangle
+    and ns per image pixel of the median."""
     points = []
-    for size in sizes:
-        scene = sphere_scene(size)
-        runs = max(2, repeats if size <= 10_000 else repeats // 2)
-        triangles = scene_geometry(scene).triangle_count
-        for knobs in modes:
-            timing, frame = time_frames(partial(render_scene, scene, knobs), runs)
-            del frame
-            points.append({"triangles": triangles, "renderer": f"cpu {knobs.label()}", **timing.as_dict()})
-        timing, _ = time_frames(partial(reference.render, scene, knobs=modes[0]), runs)
-        points.append({"triangles": triangles, "renderer": "moderngl (llvmpipe)", **timing.as_dict()})
+    for row in rows:
+        pixels = row["size"][0] * row["size"][1]
+        timings = [(f"cpu {mode}", t) for mode, t in row["cpu"].items()]
+        timings.append(("moderngl GL path", row["gl_path"]))
+        timings += [(_resident_name(n), row["resident"][str(n)]) for n in threads]
+        for renderer, timing in timings:
+            points.append(
+                {
+                    "triangles": row["triangles"], "renderer": renderer, "mesh": row["id"], **timing,
+                    "ns_per_triangle": 1e9 * timing["median_s"] / row["triangles"],
+                    "ns_per_pixel": 1e9 * timing["median_s"] / pixels,
+                }
+            )  # fmt: skip
     return points
+
+
+def _resident_name(threads: int) -> str:
+    return f"llvmpipe resident, {threads} thread{'s' if threads > 1 else ''}"
 
 
 def stage_summary(
     scenes: list[dict[str, Any]], combinations: tuple[RenderKnobs, ...] = COMBINATIONS
 ) -> dict[str, list[dict[str, Any]]]:
-    """Per stage and combination: total CPU and GL time per frame over the stage's scenes, and the distance."""
+    """Per stage and distinct combination: total CPU and GL time per frame over the stage's scenes (median, and
+    the sums of the quickest and slowest runs: the noise), and the distance; the Pareto front within the noise.
+    Combinations that act alike on the stage (effective_knobs: depth knobs on 2D stages) are one row, `also`
+    naming the others."""
     out: dict[str, list[dict[str, Any]]] = {}
     for stage in dict.fromkeys(s["stage"] for s in scenes):
-        rows = []
         members = [s for s in scenes if s["stage"] == stage]
+        is_3d = any(s["is_3d"] for s in members)
+        groups: dict[RenderKnobs, list[int]] = {}
         for i, knobs in enumerate(combinations):
+            groups.setdefault(effective_knobs(knobs, is_3d), []).append(i)
+        rows = []
+        for indices in groups.values():
+            i = indices[0]
             picked = [s["rows"][i] for s in members]
             rows.append(
                 {
-                    "label": knobs.label(),
-                    "knobs": knobs.as_dict(),
+                    "label": combinations[i].label(),
+                    "knobs": combinations[i].as_dict(),
+                    "also": [combinations[j].label() for j in indices[1:]],
                     "cpu_s": sum(r["cpu"]["median_s"] for r in picked),
+                    "cpu_min_s": sum(r["cpu"]["min_s"] for r in picked),
+                    "cpu_max_s": sum(r["cpu"]["max_s"] for r in picked),
                     "moderngl_s": sum(r["moderngl"]["median_s"] for r in picked),
                     "differing_pixels": sum(r["differing_pixels"] for r in picked),
                     "max_error": max(r["max_error"] for r in picked),
@@ -173,60 +330,76 @@ def stage_summary(
                     "scenes": len(picked),
                 }
             )
-        front = pareto_front([(r["cpu_s"], r["differing_pixels"]) for r in rows])
+        points = [TradePoint(r["cpu_s"], r["cpu_min_s"], r["cpu_max_s"], r["differing_pixels"]) for r in rows]
+        front = pareto_front(points)
         for i, row in enumerate(rows):
             row["pareto"] = i in front
         out[stage] = rows
     return out
 
 
-def cgal_points(scenes: list[dict[str, Any]], paths: list[Path]) -> list[dict[str, Any]]:
-    """The library's CGAL meshes on the cost chart: their triangle count and their times (lab, half-space 8 bits
-    and GL), from the scene rows already measured."""
-    from scenes.geometry import scene_geometry
-
-    points = []
-    for result, path in zip(scenes, paths, strict=True):
-        scene = load_scene(path)
-        if not any(m.source.startswith("cgal:") for m in scene.meshes):
-            continue
-        triangles = scene_geometry(scene).triangle_count
-        for row in result["rows"]:
-            if row["label"] in ("lab barycentric", "halfspace/8 barycentric"):
-                points.append({"triangles": triangles, "renderer": f"cpu {row['label']}", "mesh": scene.id,
-                               **row["cpu"]})  # fmt: skip
-                if row["label"] == "halfspace/8 barycentric":
-                    points.append({"triangles": triangles, "renderer": "moderngl (llvmpipe)", "mesh": scene.id,
-                                   **row["moderngl"]})  # fmt: skip
-    return points
-
-
 def run_bench(paths: list[Path], platform: str, repeats: int, sizes: tuple[int, ...],
               combinations: tuple[RenderKnobs, ...] = COMBINATIONS,
               on_scene: Callable[[str], None] | None = None, depth: bool = True) -> dict[str, Any]:  # fmt: skip
+    """The whole bench: every combination on every scene, the anchor on the mesh scenes (CPU modes against the GL
+    path and llvmpipe's resident draw at 1 and all threads), the cost curve, the depth-precision study."""
     from crosscheck.renderers import RendererConfig, create_renderer
+    from reference.resident import GL_PATH_KNOBS, image_difference, measure_resident, unsupported
 
     reference = create_renderer("moderngl", RendererConfig(platform))
     try:
-        scenes = []
+        scenes, anchored = [], []
         for path in paths:
             scene = load_scene(path)
             if on_scene:
                 on_scene(scene.id)
             scenes.append(bench_scene(scene, reference, repeats, combinations))
-        curve = cost_curve(reference, sizes, repeats) if sizes else []
-        return {
-            "gl": reference.info.as_dict(),
-            "repeats": repeats,
-            "combinations": [replace(k).as_dict() | {"label": k.label()} for k in combinations],
-            "scenes": scenes,
-            "stages": stage_summary(scenes, combinations),
-            "cost_curve": curve,
-            "cgal_points": cgal_points(scenes, paths),
-            "depth_precision": depth_precision(reference) if depth else [],
-        }
+            if scene.stage == "mesh" and unsupported(scene) is None:
+                anchored.append(scene)
+        if on_scene and (anchored or sizes):
+            on_scene("anchor: CPU modes and the GL path")
+        anchor_repeats = ANCHOR_REPEAT_FACTOR * repeats
+        anchor = [anchor_cpu(scene, reference, anchor_repeats) for scene in anchored]
+        # What the anchor must draw: the GL path's image under the knobs that draw as it does.
+        gl_images = [reference.render(scene, knobs=GL_PATH_KNOBS) for scene in anchored]
+        curve = cost_curve_cpu(reference, sizes, repeats)
+        depth_rows = depth_precision(reference) if depth else []
+        gl = reference.info.as_dict()
     finally:
         reference.release()
+    # llvmpipe's resident draws last, each thread count in its own process, after this process's GL is released.
+    jobs = [(scene, anchor_repeats) for scene in anchored] + [(sphere_scene(size), repeats) for size in sizes]
+    resident: dict[int, list[dict[str, Any]]] = {}
+    resident_renderer = None
+    for threads in anchor_threads() if jobs else ():
+        if on_scene:
+            on_scene(f"anchor: llvmpipe resident, {threads} thread(s)")
+        measured = measure_resident(jobs, threads, platform)
+        resident[threads], resident_renderer = measured["timings"], measured["renderer"]
+        for row, scene, gl_image, color in zip(anchor, anchored, gl_images, measured["colors"], strict=False):
+            row.setdefault("gl_path_match", {})[str(threads)] = image_difference(
+                Frame(color=color), gl_image, scene.background
+            )
+    anchor = with_resident(anchor, {n: t[: len(anchor)] for n, t in resident.items()})
+    curve = with_resident(curve, {n: t[len(anchor) :] for n, t in resident.items()})
+    return {
+        "gl": gl,
+        "repeats": repeats,
+        "noise_floor": NOISE_FLOOR,
+        "combinations": [replace(k).as_dict() | {"label": k.label()} for k in combinations],
+        "scenes": scenes,
+        "stages": stage_summary(scenes, combinations),
+        "anchor": {
+            "repeats": anchor_repeats,
+            "threads": list(resident),
+            "renderer": resident_renderer,
+            "scenes": anchor,
+        },
+        "cost_curve": cost_points(curve, tuple(resident)),
+        "cost_image": list(COST_IMAGE),
+        "cgal_points": cost_points([row for row in anchor if row["cgal"]], tuple(resident)),
+        "depth_precision": depth_rows,
+    }
 
 
 # The depth-precision study: two parallel squares filling the view, DEPTH_SEPARATION apart, at each distance,
@@ -287,3 +460,58 @@ def depth_precision(reference: Renderer) -> list[dict[str, Any]]:
                 }
             )
     return rows
+
+
+def bench_tables(bench: dict[str, Any]) -> list[Any]:
+    """What `crosscheck bench` prints: the anchor (each mesh scene's CPU modes against llvmpipe's resident draw at
+    one and all threads and the GL path, with the ratios), the stages' trade (distinct combinations, median and
+    quickest..slowest, Pareto within the noise), and the cost curve in ns per triangle."""
+    from rich.table import Table
+
+    tables = []
+    anchor = bench.get("anchor") or {}
+    threads = anchor.get("threads", [])
+    if anchor.get("scenes"):
+        table = Table(title=f"CPU renderer against llvmpipe (ms, median of {anchor['repeats']} runs)")
+        for column in ("scene", "mode", "CPU", *(f"llvmpipe resident {n}T" for n in threads), "GL path"):
+            table.add_column(column, justify="left" if column in ("scene", "mode") else "right")
+        for column in (*(f"÷ resident {n}T" for n in threads), "÷ GL path"):
+            table.add_column(column, justify="right")
+        for row in anchor["scenes"]:
+            references = (
+                *(f"{1000 * row['resident'][str(n)]['median_s']:.1f}" for n in threads),
+                f"{1000 * row['gl_path']['median_s']:.1f}",
+            )
+            for k, mode in enumerate(row["cpu"]):
+                ratios = row["ratios"][mode]
+                table.add_row(
+                    f"{row['name']} ({row['triangles']} tri.)" if k == 0 else "", mode,
+                    f"{1000 * row['cpu'][mode]['median_s']:.1f}", *(references if k == 0 else ("",) * len(references)),
+                    *(f"{ratios[f'resident_{n}']:.2f}×" for n in threads), f"{ratios['gl_path']:.2f}×",
+                    end_section=k == len(row["cpu"]) - 1,
+                )  # fmt: skip
+        tables.append(table)
+    table = Table(title="speed against accuracy (whole stages, distinct combinations)")
+    for column in ("stage", "combination", "CPU ms", "quickest..slowest", "GL path ms", "px ≠ GL", "Pareto"):
+        table.add_column(column)
+    for stage, rows in bench["stages"].items():
+        for row in rows:
+            table.add_row(
+                stage, row["label"] + (f" (= {len(row['also'])} more)" if row["also"] else ""),
+                f"{1000 * row['cpu_s']:.2f}", f"{1000 * row['cpu_min_s']:.2f}..{1000 * row['cpu_max_s']:.2f}",
+                f"{1000 * row['moderngl_s']:.2f}", str(row["differing_pixels"]), "★" if row["pareto"] else "",
+            )  # fmt: skip
+    tables.append(table)
+    curve = bench.get("cost_curve") or []
+    if curve:
+        sizes = sorted({p["triangles"] for p in curve})
+        runs = sorted({p["runs"] for p in curve})
+        table = Table(title=f"cost curve: ns per triangle (median of {'/'.join(map(str, runs))} runs, lit spheres)")
+        table.add_column("renderer")
+        for size in sizes:
+            table.add_column(f"{size}", justify="right")
+        for renderer in dict.fromkeys(p["renderer"] for p in curve):
+            by_size = {p["triangles"]: p for p in curve if p["renderer"] == renderer}
+            table.add_row(renderer, *(f"{by_size[s]['ns_per_triangle']:.0f}" if s in by_size else "" for s in sizes))
+        tables.append(table)
+    return tables

@@ -22,6 +22,7 @@ import moderngl
 import numpy as np
 
 from crosscheck.frame import Frame
+from crosscheck.knobs import RenderKnobs
 from reference.moderngl_3d import LAB_SHADING_GLSL, camera_basis, projection_matrix
 from scenes.geometry import scene_geometry
 from scenes.model import Scene
@@ -57,6 +58,30 @@ in vec3 v_color;
 out vec4 f_color;
 void main() { f_color = vec4(v_color, 1.0); }
 """
+
+
+# The harness's GL path draws what this anchor draws under these knobs: the CPU renderer's float32 clip
+# coordinates (GL's own float transform here: the same to an ulp), smooth varyings and GL's window depth. The two
+# images agree in coverage and within this many levels per channel (measured on the library's mesh scenes:
+# identical coverage, colours at most 1 apart, from the float32 rounding of the vertices and of the lighting).
+GL_PATH_KNOBS = RenderKnobs(raster="halfspace", subpixel_bits=8, interpolation="perspective", depth="window_z")
+COLOUR_TOLERANCE = 1
+
+
+def image_difference(anchor: Frame, gl_path: Frame, background: tuple[int, int, int]) -> dict[str, Any]:
+    """How the anchor's image differs from the GL path's: pixels covered on one side only (told by the
+    background colour), the largest channel difference, and whether that is within the anchor's tolerance."""
+    a, b = anchor.color.astype(np.int16), gl_path.color.astype(np.int16)
+    if a.shape != b.shape:
+        raise ValueError(f"the anchor's image is {a.shape[1]}x{a.shape[0]}, the GL path's {b.shape[1]}x{b.shape[0]}")
+    empty = np.array(background, np.int16)
+    coverage = int(np.count_nonzero((a != empty).any(axis=2) != (b != empty).any(axis=2)))
+    largest = int(np.abs(a - b).max(initial=0))
+    return {
+        "coverage_differences": coverage,
+        "max_colour_difference": largest,
+        "within_tolerance": coverage == 0 and largest <= COLOUR_TOLERANCE,
+    }
 
 
 def unsupported(scene: Scene) -> str | None:
@@ -164,20 +189,22 @@ class ResidentTiming:
         return {"median_s": self.median_s, "min_s": self.min_s, "max_s": self.max_s, "runs": self.runs}
 
 
-def time_resident(ctx: moderngl.Context, scene: Scene, repeats: int, warmup: int = 2) -> ResidentTiming:
+def time_resident(ctx: moderngl.Context, scene: Scene, repeats: int, warmup: int = 2) -> tuple[ResidentTiming, Frame]:
+    """The anchor's timing of `scene` on `ctx`, and its last frame."""
     mesh = ResidentMesh(ctx, scene)
     try:
         with ctx:
-            for _ in range(warmup):
-                mesh.frame()
+            frame = mesh.frame()
+            for _ in range(warmup - 1):
+                frame = mesh.frame()
             times = []
             for _ in range(repeats):
                 started = time.perf_counter()
-                mesh.frame()
+                frame = mesh.frame()
                 times.append(time.perf_counter() - started)
     finally:
         mesh.release()
-    return ResidentTiming(statistics.median(times), min(times), max(times), repeats)
+    return ResidentTiming(statistics.median(times), min(times), max(times), repeats), frame
 
 
 def _measure_here(jobs: list[tuple[Scene, int]], threads: int, platform: str) -> dict[str, Any]:
@@ -189,15 +216,21 @@ def _measure_here(jobs: list[tuple[Scene, int]], threads: int, platform: str) ->
     try:
         with ctx:
             renderer = str(ctx.info["GL_RENDERER"])
-        timings = [time_resident(ctx, scene, repeats).as_dict() for scene, repeats in jobs]
-        return {"renderer": renderer, "threads": threads, "timings": timings}
+        measured = [time_resident(ctx, scene, repeats) for scene, repeats in jobs]
+        return {
+            "renderer": renderer,
+            "threads": threads,
+            "timings": [timing.as_dict() for timing, _ in measured],
+            "colors": [frame.color for _, frame in measured],
+        }
     finally:
         ctx.release()
 
 
 def measure_resident(jobs: list[tuple[Scene, int]], threads: int, platform: str = "egl") -> dict[str, Any]:
     """Each (scene, repeats)'s anchor timing with llvmpipe on `threads` threads, in a fresh (spawned) process:
-    {"renderer": GL_RENDERER, "threads": threads, "timings": [ResidentTiming.as_dict() per job]}."""
+    {"renderer": GL_RENDERER, "threads": threads, "timings": [ResidentTiming.as_dict() per job], "colors": [each
+    job's last image, uint8 [H, W, 3]]}."""
     if threads < 1:
         raise ValueError(f"threads must be at least 1, got {threads}")
     with multiprocessing.get_context("spawn").Pool(1) as pool:
