@@ -156,7 +156,8 @@ def collect(
     mode: str | None,
     argv: Sequence[str] | None = None,
 ) -> dict[str, Any]:
-    """The provenance of a run over `scene_paths` (with their ids) that gave `results`."""
+    """The provenance of a run over `scene_paths` (with their ids) that gave `results`; `argv`: the command's
+    arguments (default: this process's)."""
     cache: dict[Path, str] = {}
     scenes = {scene_id: scene_inputs(path, cache) for path, scene_id in zip(scene_paths, scene_ids, strict=True)}
     return {
@@ -165,7 +166,7 @@ def collect(
         "drivers": drivers(results),
         "knobs": dict(knobs),
         "mode": mode,
-        "command": list(sys.argv if argv is None else argv),
+        "command": ["crosscheck", *(sys.argv[1:] if argv is None else argv)],
         "machine": {"platform": platform.platform(), "processor": platform.machine(), "cpus": os.cpu_count()},
         "scenes": scenes,
         "inputs_sha256": inputs_digest(scenes),
