@@ -49,7 +49,14 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT})")
     run.add_argument("--junit", type=Path, help="also write JUnit XML here")
     run.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes (default: cores)")
-    run.add_argument("--candidate", help='an external renderer under test: "CMD {scene} {out}" ({scene_json} too)')
+    run.add_argument(
+        "--candidate", action="append", default=[],
+        help='an external renderer under test: "CMD {scene} {out}" ({scene_json} too); "NAME=CMD ..." names it; '
+        "repeat it to judge a class of renderers in one run",
+    )  # fmt: skip
+    run.add_argument(
+        "--candidates", type=Path, help="a file of candidates, one NAME=COMMAND per line (# comments), judged together"
+    )
     run.add_argument("--candidate-timeout", type=float, default=60.0, help="seconds per scene (default 60)")
     run.add_argument(
         "--time-limit", type=float, help="seconds for all candidates' runs together; once spent, none is started"
@@ -132,16 +139,10 @@ def command_run(args: argparse.Namespace) -> int:
     for option, value in (("--candidate-timeout", args.candidate_timeout), ("--time-limit", args.time_limit)):
         if value is not None and not value > 0:
             raise UsageError(f"{option} must be a positive number of seconds, got {value}")
-    if args.candidate:
-        from crosscheck.candidate import check_template
-
-        try:
-            check_template(args.candidate)
-        except ValueError as error:
-            raise UsageError(str(error)) from error
+    candidates = _candidates(args.candidate, args.candidates)
     os.environ["PYOPENGL_PLATFORM"] = args.platform
     chosen = args.reference or ["all"]
-    everything = CANDIDATE_REFERENCES if args.candidate else REFERENCES
+    everything = CANDIDATE_REFERENCES if candidates else REFERENCES
     references = everything if "all" in chosen else tuple(dict.fromkeys(chosen))
     paths = _scene_paths(args.stage, args.scene)
     ids = tuple(scene_ids(paths, [load_scene(p).stage for p in paths]))
@@ -154,7 +155,7 @@ def command_run(args: argparse.Namespace) -> int:
             references=references,
             platform=args.platform,
             jobs=min(args.jobs, len(paths)),
-            candidate=args.candidate,
+            candidates=candidates,
             candidate_timeout=args.candidate_timeout,
             deadline=None if args.time_limit is None else time.monotonic() + args.time_limit,
             knobs=_knobs(args),
@@ -167,15 +168,16 @@ def command_run(args: argparse.Namespace) -> int:
         ) as progress:  # fmt: skip
             task = progress.add_task("cross-checking", total=len(paths))
 
-            def advance(result: SceneResult) -> None:
-                progress.update(task, advance=1, description=result.id)
+            def advance(scene_results: list[SceneResult]) -> None:
+                progress.update(task, advance=1, description=scene_results[0].id if scene_results else "")
 
             # Paths the candidate's rerun lines name are the report's, once it is in place.
             results = [_relocated(r.to_json(), folder.staging, out) for r in run(options, on_result=advance)]
         seconds = time.perf_counter() - started
         meta = {
             "references": list(references),
-            "candidate": args.candidate or "cpu_renderer",
+            "candidate": " · ".join(name for name, _ in candidates) or "cpu_renderer",
+            "candidates": [{"name": name, "command": template} for name, template in candidates],
             "platform": args.platform,
             "run_seconds": seconds,
             "jobs": options.jobs,
@@ -190,6 +192,29 @@ def command_run(args: argparse.Namespace) -> int:
         _write_atomically(args.junit, lambda path: write_junit(results, path))
     _print_summary(results, references, seconds, out / "index.html")
     return exit_code(results)
+
+
+def _candidates(given: list[str], listed: Path | None) -> tuple[tuple[str, str], ...]:
+    """(name, template) of every candidate from --candidate (repeatable) and --candidates FILE; names unique."""
+    from crosscheck.candidate import load_candidates_file, parse_candidate_spec
+
+    try:
+        specs = [parse_candidate_spec(spec) for spec in given]
+        if listed is not None:
+            specs += load_candidates_file(listed)
+    except ValueError as error:
+        raise UsageError(str(error)) from error
+    except OSError as error:
+        raise UsageError(f"--candidates {listed}: cannot read ({error.strerror})") from error
+    seen: set[str] = set()
+    for name, _ in specs:
+        if name in seen:
+            raise UsageError(
+                f"two candidates are named {name!r}: name each one, --candidate NAME=COMMAND"
+                if len(specs) > 1 else f"candidate {name!r} given twice"
+            )  # fmt: skip
+        seen.add(name)
+    return tuple(specs)
 
 
 class Interrupted(BaseException):

@@ -137,7 +137,9 @@ class SceneResult:
     diagnoses: list[dict[str, Any]] = field(default_factory=list)  # for a failed scene (reports.diagnose)
 
     @staticmethod
-    def unloadable(path: Path, message: str, scene: Scene | None = None, scene_id: str | None = None) -> SceneResult:
+    def unloadable(
+        path: Path, message: str, scene: Scene | None = None, scene_id: str | None = None, candidate: str = "candidate"
+    ) -> SceneResult:
         """A scene that could not be cross-checked: its verdict is the error."""
         stage = scene.stage if scene is not None else path.parent.name
         if scene_id is None:
@@ -153,7 +155,7 @@ class SceneResult:
             tolerance=ToleranceSummary("none", 0, "not judged", None),
             interpolator=scene.interpolator if scene is not None else "linear",
             texture=None,
-            candidate=CandidateOutcome("candidate"),
+            candidate=CandidateOutcome(candidate),
             knobs=RenderKnobs(),
             stem=scene_id.replace("/", "-"),
             error=message,

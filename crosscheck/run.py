@@ -22,7 +22,7 @@ import numpy as np
 from cpu_renderer.io import save_image
 from crosscheck.frame import Frame
 from crosscheck.hypotheses import hypotheses
-from crosscheck.knobs import RenderKnobs
+from crosscheck.knobs import MODES, RenderKnobs
 from crosscheck.renderers import REFERENCES, Renderer, RendererConfig, create_renderer
 from crosscheck.results import CandidateOutcome, ReferenceOutcome, SceneResult, ToleranceSummary
 from reference.context import GLUnavailableError
@@ -39,6 +39,7 @@ from reports.geometry_judge import (
     snap_for,
 )
 from reports.geometry_oracle import GeometryOracle
+from reports.html import IDS_SUFFIX
 from reports.images import class_mask, depth_error_image, heat_map, ssim_image
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, HALFSPACE_DEPTH_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
 from scenes.geometry import scene_geometry
@@ -56,6 +57,8 @@ class RunOptions:
     platform: str = "egl"
     jobs: int = 1
     candidate: str | None = None  # an external command template, or None for the built-in cpu_renderer
+    # A class: (name, command template) per candidate, each judged on every scene (the references drawn once).
+    candidates: tuple[tuple[str, str], ...] = ()
     candidate_timeout: float = 60.0
     knobs: RenderKnobs = field(default_factory=RenderKnobs)  # the CPU renderer's; the references follow
     deadline: float | None = None  # time.monotonic() by which every candidate must have finished (--time-limit)
@@ -71,6 +74,17 @@ class RunOptions:
             keep_dir=self.out_dir / "candidates",
         )
 
+    @property
+    def candidate_specs(self) -> tuple[tuple[str, str], ...]:
+        """Every external candidate as (name, template); () for the built-in cpu_renderer."""
+        if self.candidates:
+            return self.candidates
+        return (("candidate", self.candidate),) if self.candidate is not None else ()
+
+    @property
+    def external(self) -> bool:
+        return bool(self.candidate_specs)
+
 
 @dataclass
 class _Worker:
@@ -78,11 +92,29 @@ class _Worker:
 
     options: RunOptions
     renderers: dict[str, Renderer] = field(default_factory=dict)
+    # The current scene's reference frames: drawn once, judged against every candidate of a class.
+    frames: dict[str, Frame] = field(default_factory=dict)
 
     def renderer(self, name: str) -> Renderer:
         if name not in self.renderers:
             self.renderers[name] = create_renderer(name, self.options.renderer_config)
         return self.renderers[name]
+
+    def candidate_renderer(self, spec: tuple[str, str] | None) -> Renderer:
+        """The built-in cpu_renderer for None, else the named external candidate."""
+        if spec is None:
+            return self.renderer("cpu")
+        key = f"candidate:{spec[0]}"
+        if key not in self.renderers:
+            config = dataclasses.replace(self.options.renderer_config, candidate=spec[1], candidate_name=spec[0])
+            self.renderers[key] = create_renderer("candidate", config)
+        return self.renderers[key]
+
+    def frame(self, name: str, scene: Scene) -> Frame:
+        """Reference `name`'s frame of the current scene, drawn on first use."""
+        if name not in self.frames:
+            self.frames[name] = self.renderer(name).render(scene, knobs=self.options.knobs)
+        return self.frames[name]
 
     def release(self) -> None:
         """Free every renderer's GL objects and contexts (pyrender's would otherwise be torn down noisily at
@@ -93,10 +125,6 @@ class _Worker:
             with contextlib.suppress(Exception):
                 renderer.release()
         self.renderers.clear()
-
-    @property
-    def candidate(self) -> Renderer:
-        return self.renderer("cpu" if self.options.candidate is None else "candidate")
 
 
 _worker: _Worker | None = None
@@ -119,26 +147,40 @@ def _texture_summary(scene: Scene) -> dict[str, Any]:
             "wrap": scene.texture.wrap}  # fmt: skip
 
 
-def process_scene(path: Path, scene_id: str | None = None) -> SceneResult:
-    """Render one scene on every side, compare, write its images. Whatever goes wrong becomes the scene's
-    verdict: a reference that raises is an "error" for that reference (the scene could not be judged), a
-    candidate that fails is a failed verdict; the run goes on."""
+def process_scene(path: Path, scene_id: str | None = None) -> list[SceneResult]:
+    """Render one scene on every side, compare, write its images: one result per candidate (the built-in
+    cpu_renderer, or each external one of a class, in order). Whatever goes wrong becomes the scene's verdict: a
+    reference that raises is an "error" for that reference (the scene could not be judged), a candidate that
+    fails is a failed verdict; the run goes on."""
     assert _worker is not None, "process_scene runs in an initialised worker"
+    specs: list[tuple[str, str] | None] = list(_worker.options.candidate_specs) or [None]
+    names = [_candidate_name(spec) for spec in specs]
     try:
         scene = load_scene(path)
     except Exception as error:  # validated before the run; a file changed under it, or unreadable since
-        return SceneResult.unloadable(path, _describe(error), scene_id=scene_id)
+        return [SceneResult.unloadable(path, _describe(error), scene_id=scene_id, candidate=n) for n in names]
     if scene_id is not None:
         scene = dataclasses.replace(scene, scene_id=scene_id)
     try:
         if scene.is_3d:
             scene_geometry(scene)  # the harness's own reading of the scene's meshes: bad input is no verdict
     except Exception as error:
-        return SceneResult.unloadable(path, _describe(error), scene)
+        return [SceneResult.unloadable(path, _describe(error), scene, candidate=n) for n in names]
+    _worker.frames.clear()
+    results = []
     try:
-        return _process_scene(path, scene)
-    except Exception as error:  # a bug of the harness on this scene: reported, and the run goes on
-        return SceneResult.unloadable(path, f"{scene.id}: {_describe(error)}", scene)
+        for spec, name in zip(specs, names, strict=True):
+            try:
+                results.append(_process_scene(path, scene, spec))
+            except Exception as error:  # a bug of the harness on this scene: reported, and the run goes on
+                results.append(SceneResult.unloadable(path, f"{scene.id}: {_describe(error)}", scene, candidate=name))
+    finally:
+        _worker.frames.clear()
+    return results
+
+
+def _candidate_name(spec: tuple[str, str] | None) -> str:
+    return "cpu_renderer" if spec is None else spec[0]
 
 
 def _describe(error: BaseException) -> str:
@@ -153,13 +195,17 @@ def _describe(error: BaseException) -> str:
     )
 
 
-def _process_scene(path: Path, scene: Scene) -> SceneResult:
+def _process_scene(path: Path, scene: Scene, spec: tuple[str, str] | None = None) -> SceneResult:
+    """One candidate (`spec`: None for the built-in cpu_renderer) on one scene."""
     assert _worker is not None
     options = _worker.options
     stem = scene.id.replace("/", "-")
-    # img/<id>-<what>.png: the id's folders (stage, and the path of a file outside the library) keep names unique.
-    # (A scene without a file is named after its name: no component of that may leave img/.)
+    # img/<id>-<what>.png: the id's folders (stage, and the path of a file outside the library) keep names unique;
+    # a class's candidates each under img/by-candidate/<name>/. (A scene without a file is named after its name:
+    # no component of that may leave img/.)
     parts = [part for part in scene.id.split("/") if part not in ("", ".", "..")] or ["scene"]
+    if len(options.candidate_specs) > 1 and spec is not None:
+        parts = ["by-candidate", spec[0], *parts]
     image_base = options.out_dir.joinpath("img", *parts)
     image_base.parent.mkdir(parents=True, exist_ok=True)
 
@@ -174,8 +220,9 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
     # tolerance.
     oracle_judged = _worker.renderer("oracle").supports(scene).drawn
     shown = ORACLE_TOLERANCE if oracle_judged else tolerance
-    candidate_renderer = _worker.candidate
-    candidate_name = "cpu_renderer" if options.candidate is None else "candidate"
+    candidate_renderer = _worker.candidate_renderer(spec)
+    candidate_name = _candidate_name(spec)
+    external = spec is not None
     result = SceneResult(
         id=scene.id,
         name=scene.name,
@@ -203,7 +250,7 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
             with contextlib.suppress(Exception):  # the reference's picture, to show what was expected
                 renderer = _worker.renderer(name)
                 if renderer.supports(scene).drawn:
-                    outcome.images["reference"] = write(name, renderer.render(scene, knobs=options.knobs).color)
+                    outcome.images["reference"] = write(name, _worker.frame(name, scene).color)
                     outcome.gl = renderer.info.as_dict()
             result.references[name] = outcome
         return result
@@ -213,11 +260,12 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
         result.candidate.stdout, result.candidate.stderr = last_run.stdout, last_run.stderr
         result.candidate.rerun = last_run.rerun
     result.images["candidate"] = write(candidate_name, candidate.color)
+    _write_side_buffers(options.out_dir / result.images["candidate"], candidate)
     primitives = Primitives.from_scene(scene, options.knobs)
     # The candidate against the geometry first: an external program may snap its vertices as the lab does or
     # keep GL's exact ones (either is legal); the CPU renderer by its own mode's.
     mode_oracle = oracle_for(scene, snap_for(options.knobs.raster))
-    oracles = [mode_oracle] if options.candidate is None else [oracle_for(scene, "lab"), oracle_for(scene, "none")]
+    oracles = [oracle_for(scene, "lab"), oracle_for(scene, "none")] if external else [mode_oracle]
     geometry = judge_geometry_any(scene, oracles, candidate)
     result.geometry = geometry.to_json()
     # A legal tie rule followed consistently (a crack is the geometry's own failure, judged there).
@@ -230,7 +278,9 @@ def _process_scene(path: Path, scene: Scene) -> SceneResult:
     pictures: dict[str, Frame] = {}
     for name in references:
         try:
-            result.references[name], picture = _judge_against(name, scene, candidate, primitives, write, ties_legal)
+            result.references[name], picture = _judge_against(
+                name, scene, candidate, primitives, write, ties_legal, external
+            )
             if picture is not None:
                 pictures[name] = picture
         except Exception as error:  # the reference could not draw or be compared: not judged
@@ -277,12 +327,12 @@ def _diagnoses(
     return [d.to_json() for d in diagnose(evidence)]
 
 
-def _vertex_stage(name: str, scene: Scene, renderer: Renderer) -> VertexCheck | None:
+def _vertex_stage(name: str, scene: Scene, renderer: Renderer, external: bool) -> VertexCheck | None:
     """In the half-space modes GL is handed the CPU's clip coordinates, so the vertex stage is checked on its
     own: the CPU's against GL's own transform of the same world positions."""
     assert _worker is not None
     options = _worker.options
-    if name != "moderngl" or options.candidate is not None or options.knobs.raster != "halfspace" or not scene.is_3d:
+    if name != "moderngl" or external or options.knobs.raster != "halfspace" or not scene.is_3d:
         return None
     transform = getattr(renderer, "vertex_clip_coordinates", None)
     if transform is None:
@@ -293,12 +343,12 @@ def _vertex_stage(name: str, scene: Scene, renderer: Renderer) -> VertexCheck | 
     return compare_clip(clip_coordinates(scene, options.knobs, positions), transform(scene, positions))
 
 
-def judging_tolerance(scene: Scene, options: RunOptions, renderer: Renderer) -> Tolerance:
+def judging_tolerance(scene: Scene, options: RunOptions, renderer: Renderer, external: bool | None = None) -> Tolerance:
     """The model a comparison is judged by. `gl-exact` (the coverage model) is exact for llvmpipe's rasterizer
     and this project's renderer, which reproduces it; an external candidate, or a GL driver with another
     rasterizer (softpipe, a GPU's), is judged by its stage's conformance model (edge pixels and ties excused,
     the tie rule measured on the driver at start, reference.profile)."""
-    if options.candidate is None and _rasterizer(renderer) in (None, "llvmpipe"):
+    if not (options.external if external is None else external) and _rasterizer(renderer) in (None, "llvmpipe"):
         return tolerance_for(scene, options.knobs)
     conformance = tolerance_for(scene, None)
     if options.knobs.raster == "halfspace" and conformance.depth is None:
@@ -342,17 +392,24 @@ def _judge_against(
     primitives: Primitives,
     write: Callable[[str, Any], str],
     ties_legal: bool,
+    external: bool,
 ) -> tuple[ReferenceOutcome, Frame | None]:
     """Draw the scene with reference `name`, judge its image against the geometry (a broken reference judges
     nothing: an error), then the candidate's frame against it."""
     assert _worker is not None
     options = _worker.options
     renderer = _worker.renderer(name)
-    tolerance = judging_tolerance(scene, options, renderer)
+    tolerance = judging_tolerance(scene, options, renderer, external)
     support = renderer.supports(scene)
     if not support.drawn:
         return ReferenceOutcome.skipped_because(support.reason), None
-    reference = renderer.render(scene, knobs=options.knobs)
+    if name == "lab" and external and scene.is_3d and options.knobs != MODES["lab"]:
+        # The lab's 3D pipeline interpolates in screen space with its own depth: another model than the mode
+        # GL is asked for, so a renderer correct for that mode could not pass both.
+        return ReferenceOutcome.skipped_because(
+            f"the lab's 3D pipeline is not the mode judged ({options.knobs.label()}): GL judges this scene"
+        ), None
+    reference = _worker.frame(name, scene)
     # GL's own vertices: snapped to the lab's pixels by the moderngl reference in the lab's mode, exact otherwise
     # (the half-space modes, and pyrender always).
     snap = "lab" if name == "lab" else snap_for(options.knobs.raster) if name in ("moderngl", "oracle") else "none"
@@ -368,7 +425,7 @@ def _judge_against(
     geometry_only = support.geometry_only
     oracle = oracle_for(scene, snap_for(options.knobs.raster))
     if geometry_only:
-        shapes = silhouettes(candidate, reference)
+        shapes = silhouettes(candidate, reference, scene.background)
         comparison = compare(
             *shapes, name, scene, SILHOUETTE_TOLERANCE, primitives, math.inf, oracle=oracle, ties_legal=ties_legal
         )
@@ -379,7 +436,7 @@ def _judge_against(
             candidate, reference, name, scene, tolerance, primitives, oracle=oracle, ties_legal=ties_legal
         )
     passed, verdict = comparison.passed, comparison.verdict_reason
-    vertex = _vertex_stage(name, scene, renderer)
+    vertex = _vertex_stage(name, scene, renderer, external)
     if vertex is not None and not vertex.passed:
         passed = False
         verdict = (
@@ -406,8 +463,10 @@ def _judge_against(
     )
     if vertex is not None:
         outcome.metrics["vertex_stage"] = vertex.to_json()
+    reference_image = write(name, reference.color)
+    _write_side_buffers(options.out_dir / reference_image, reference)
     outcome.images = {
-        "reference": write(name, reference.color),
+        "reference": reference_image,
         "diff": write(f"{name}-diff", heat_map(comparison.diff)),
         "ssim": write(f"{name}-ssim", ssim_image(comparison.ssim_map, reference.color.shape[:2])),
         "classes": write(f"{name}-classes", class_mask(comparison.class_map, candidate.color)),
@@ -416,6 +475,18 @@ def _judge_against(
         shape = reference.color.shape[:2]
         outcome.images["depth"] = write(f"{name}-depth", depth_error_image(comparison.depth.error_map, shape))
     return outcome, None if geometry_only else reference
+
+
+def _write_side_buffers(image: Path, frame: Frame) -> None:
+    """The frame's primitive ids and depth beside its image (`<image>.ids.npz`, reports.html), for the pages'
+    pixel tooltips; nothing for a frame that has neither (an external candidate)."""
+    arrays = {
+        name: array
+        for name, array in (("primitive_id", frame.primitive_id), ("depth", frame.depth))
+        if array is not None
+    }
+    if arrays:
+        np.savez_compressed(image.with_name(image.name + IDS_SUFFIX), **arrays)  # type: ignore[arg-type]
 
 
 def _start(name: str) -> Renderer:
@@ -442,10 +513,11 @@ def _scene_ids(options: RunOptions) -> tuple[str, ...]:
     return tuple(scene_ids(options.scene_paths, stages))
 
 
-def run(options: RunOptions, on_result: Callable[[SceneResult], None] | None = None) -> list[SceneResult]:
-    """Cross-check every scene; results come back in the order of `options.scene_paths`. An interrupt
-    (KeyboardInterrupt) ends every worker process before it propagates."""
-    results: dict[Path, SceneResult] = {}
+def run(options: RunOptions, on_result: Callable[[list[SceneResult]], None] | None = None) -> list[SceneResult]:
+    """Cross-check every scene; results come back in the order of `options.scene_paths`, each scene's candidates
+    in their order (`on_result` gets each scene's as it ends). An interrupt (KeyboardInterrupt) ends every worker
+    process before it propagates."""
+    results: dict[Path, list[SceneResult]] = {}
     ids = dict(zip(options.scene_paths, _scene_ids(options), strict=True))
     if options.jobs <= 1 or len(options.scene_paths) <= 1:
         _init_worker(options)
@@ -473,7 +545,7 @@ def run(options: RunOptions, on_result: Callable[[SceneResult], None] | None = N
             _end_pool(pool)
             raise
         pool.shutdown(wait=True)
-    return [results[p] for p in options.scene_paths]
+    return [result for p in options.scene_paths for result in results[p]]
 
 
 def _init_pool_worker(options: RunOptions) -> None:

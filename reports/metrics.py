@@ -87,15 +87,21 @@ def ssim(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> tuple[float | No
     return float(value), np.asarray(full, dtype=np.float64).mean(axis=2)
 
 
-def silhouettes(candidate: Frame, reference: Frame) -> tuple[Frame, Frame]:
+def silhouettes(
+    candidate: Frame, reference: Frame, background: tuple[int, int, int] | None = None
+) -> tuple[Frame, Frame]:
     """Both frames as coverage images: white where drawn, black where empty, and on the reference grey where
-    the two sides drew different known primitives (a visible-surface difference). Depth and ids are kept."""
+    the two sides drew different known primitives (a visible-surface difference). Depth and ids are kept. A
+    frame with neither ids nor depth (an external program's image) is drawn where its colour is not the scene's
+    `background` (the only evidence it gives), everywhere when no background is given."""
 
     def drawn(frame: Frame) -> npt.NDArray[np.bool_]:
         if frame.primitive_id is not None:
             return np.asarray(frame.primitive_id != -1)
         if frame.depth is not None:
             return np.asarray(np.isfinite(frame.depth))
+        if background is not None:
+            return np.asarray(np.any(frame.color != np.array(background, np.uint8), axis=2))
         return np.ones(frame.color.shape[:2], bool)
 
     def image(mask: npt.NDArray[np.bool_], other: npt.NDArray[np.bool_] | None = None) -> npt.NDArray[np.uint8]:

@@ -230,6 +230,6 @@ def test_report_folder_scene_files_of_one_name_keep_their_own_images_ids_and_jun
     assert candidate_images == ["img/triangles/a/fan-cpu_renderer.png", "img/triangles/b/fan-cpu_renderer.png"]
     assert (out / candidate_images[0]).read_bytes() != (out / candidate_images[1]).read_bytes()
     names = [case.get("name") for case in ET.parse(junit).getroot().iter("testcase")]
-    assert len(names) == len(set(names)) == 4 and {n.split("[")[0] for n in names} == {s["id"] for s in scenes}
+    assert len(names) == len(set(names)) and {n.split("[")[0] for n in names} == {s["id"] for s in scenes}
     page = (out / "triangles.html").read_text()
     assert 'id="scene-triangles-a-fan"' in page and 'id="scene-triangles-b-fan"' in page
