@@ -48,6 +48,12 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--platform", choices=PLATFORMS, default="egl", help="headless GL platform (default egl)")
     run.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT})")
     run.add_argument("--junit", type=Path, help="also write JUnit XML here")
+    run.add_argument(
+        "--shard", metavar="K/N", help="only shard K of N (a split balanced by cost, stable as scenes are added)"
+    )
+    run.add_argument(
+        "--shard-costs", type=Path, metavar="RESULTS", help="split by the scene times of a previous results.json"
+    )
     run.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes (default: cores)")
     run.add_argument(
         "--candidate", action="append", default=[],
@@ -92,6 +98,18 @@ def _parser() -> argparse.ArgumentParser:
     selftest.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes")
     selftest.add_argument("--platform", choices=PLATFORMS, default="egl")
     selftest.add_argument("--out", type=Path, help="also write selftest.json here")
+
+    merge = sub.add_parser("merge", help="one report from the reports of a run's shards (run --shard K/N)")
+    merge.add_argument("shards", nargs="+", type=Path, help="the shards' report folders, all N of them")
+    merge.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"report folder (default {DEFAULT_OUT})")
+    merge.add_argument("--junit", type=Path, help="also write JUnit XML here")
+    merge.add_argument(
+        "--force", action="store_true", help="merge shards of different commits, knobs, modes, candidates or drivers"
+    )
+    diff = sub.add_parser("diff", help="what changed between two runs' reports (exit 1 when a verdict regressed)")
+    diff.add_argument("old", type=Path, help="the earlier run's report folder")
+    diff.add_argument("new", type=Path, help="the later run's report folder")
+    diff.add_argument("--out", type=Path, help="also write the page of changed scenes, diff.html, into this folder")
 
     scenes = sub.add_parser("scenes", help="list the built-in scene library")
     scenes.add_argument("--stage", action="append", default=[], choices=STAGES)
@@ -146,6 +164,11 @@ def command_run(args: argparse.Namespace) -> int:
     references = everything if "all" in chosen else tuple(dict.fromkeys(chosen))
     paths = _scene_paths(args.stage, args.scene)
     ids = tuple(scene_ids(paths, [load_scene(p).stage for p in paths]))
+    shard = None
+    if args.shard is not None:  # ids come from the whole selection, so that every shard names a scene alike
+        from crosscheck.shard import parse_shard, select
+
+        paths, ids, shard = select(paths, ids, parse_shard(args.shard), args.shard_costs)
     out = args.out.resolve()
     junit_inside = args.junit is not None and args.junit.resolve().is_relative_to(out)
     with ReportFolder(out) as folder, _interrupts_as_exceptions():
@@ -184,12 +207,17 @@ def command_run(args: argparse.Namespace) -> int:
             "knobs": options.knobs.as_dict(),
             "mode": args.mode,
         }
+        from crosscheck.provenance import collect
+
+        meta["provenance"] = collect(paths, ids, results, knobs=meta["knobs"], mode=args.mode)
+        if shard is not None:
+            meta["shard"] = shard
         write_report(results, folder.staging, meta)
         if junit_inside:  # part of the report, swapped in with it
-            write_junit(results, folder.staging / args.junit.resolve().relative_to(out))
+            write_junit(results, folder.staging / args.junit.resolve().relative_to(out), report_dir=out, meta=meta)
         folder.publish()
     if args.junit is not None and not junit_inside:
-        _write_atomically(args.junit, lambda path: write_junit(results, path))
+        _write_atomically(args.junit, lambda path: write_junit(results, path, report_dir=out, meta=meta))
     _print_summary(results, references, seconds, out / "index.html")
     return exit_code(results)
 
@@ -402,11 +430,30 @@ def command_scenes(args: argparse.Namespace) -> int:
     return EXIT_PASS
 
 
+def command_merge(args: argparse.Namespace) -> int:
+    from crosscheck.merge import merge_reports
+
+    results, _ = merge_reports(args.shards, args.out, force=args.force, junit=args.junit)
+    console.print(f"merged {len(args.shards)} shards, {len(results)} results: {args.out.resolve() / 'index.html'}")
+    return exit_code(results)
+
+
+def command_diff(args: argparse.Namespace) -> int:
+    from crosscheck.diff import compare_runs, print_diff, read_run
+    from reports.diff_page import write_diff_page
+
+    diff = compare_runs(read_run(args.old, "OLD"), read_run(args.new, "NEW"))
+    print_diff(diff, Console())
+    if args.out is not None:
+        console.print(f"page: {write_diff_page(diff, args.out.resolve())}")
+    return EXIT_FAIL if diff.regressed else EXIT_PASS
+
+
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     commands = {
         "run": command_run, "render": command_render, "bench": command_bench, "scenes": command_scenes,
-        "selftest": command_selftest,
+        "selftest": command_selftest, "merge": command_merge, "diff": command_diff,
     }  # fmt: skip
     try:
         return commands[args.command](args)
