@@ -298,6 +298,50 @@ void image_drawable::raster_triangle_clip_with(const P& program, const clip_spac
     }
 }
 
+void image_drawable::prepare_gl_vertex(const clip_space_vertex& v, int subpixel_bits, gl_vertex& out) const {
+    out.clip = v;
+    out.mask = clip_mask(v.pos);
+    viewport_transform::for_size(width(), height()).apply(v.pos, out.window, v.original && host_has_fma());
+    out.snappable = halfspace_triangle::snappable(out.window[0], out.window[1]);
+    if (out.snappable) {
+        out.fx = halfspace_triangle::snap(out.window[0], subpixel_bits);
+        out.fy = halfspace_triangle::snap(out.window[1], subpixel_bits);
+    }
+}
+
+void image_drawable::raster_face(const gl_vertex* const v[3], const triangle_setup& setup, std::int32_t id,
+                                 std::vector<float>* clipped) {
+    if ((v[0]->mask | v[1]->mask | v[2]->mask) != 0 || !(v[0]->snappable && v[1]->snappable && v[2]->snappable)) {
+        const clip_space_vertex c[3] = {v[0]->clip, v[1]->clip, v[2]->clip};
+        raster_triangle_clip(c, setup, id, clipped);
+        return;
+    }
+    if (clipped != nullptr) {
+        clipped->clear();
+        for (int k = 0; k < 3; ++k) clipped->insert(clipped->end(), {v[k]->window[0], v[k]->window[1]});
+    }
+    // Mesa's fan of a lone triangle: (v1, v2, v0).
+    const gl_vertex* const t[3] = {v[1], v[2], v[0]};
+    const std::int64_t fx[3] = {t[0]->fx, t[1]->fx, t[2]->fx}, fy[3] = {t[0]->fy, t[1]->fy, t[2]->fy};
+    const halfspace_triangle tri(fx, fy, setup.subpixel_bits);
+    if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) return;
+    fragment_attributes attributes[3];
+    for (int k = 0; k < 3; ++k) {
+        for (int i = 0; i < varying::count; ++i) attributes[k][i] = t[k]->clip.attr[i];
+        if (affine_depth()) attributes[k][varying::depth] = t[k]->window[2];
+        attributes[k].w = t[k]->clip.pos[3];
+    }
+    const float x[3] = {t[0]->window[0], t[1]->window[0], t[2]->window[0]};
+    const float y[3] = {t[0]->window[1], t[1]->window[1], t[2]->window[1]};
+    const fragment_attributes* const pa[3] = {&attributes[0], &attributes[1], &attributes[2]};
+    const color flat_color = rounded(attributes[2]);
+    with_program(program_, [&](const auto& program) {
+        triangle_setup s = setup;
+        s.fill = program_fill(s.fill, std::decay_t<decltype(program)>::successive_only);
+        fill_halfspace(program, tri, x, y, pa, s, id, s.fill == triangle_fill::flat ? &flat_color : nullptr);
+    });
+}
+
 // One triangle in GL window coordinates (y up): coverage from the snapped edge functions (raster_halfspace), the
 // varyings from the unsnapped positions (interpolate): barycentric, or the lab's incremental columns.
 template <typename P>

@@ -32,6 +32,16 @@ struct triangle_setup {
     bool cull_back_faces = false;
 };
 
+// A vertex through GL's clip test, viewport transform and snapping once per draw (the engine's indexed faces
+// share it): what raster_face needs of it for a face inside the view volume.
+struct gl_vertex {
+    clip_space_vertex clip;
+    unsigned mask = 0;            // clip_mask(clip.pos)
+    float window[3] = {};         // the viewport transform of an original vertex
+    bool snappable = false;       // halfspace_triangle::snappable(window x, y)
+    std::int64_t fx = 0, fy = 0;  // snapped window x, y
+};
+
 class image_drawable : public image {
 public:
     image_drawable(int width, int height);
@@ -81,6 +91,12 @@ public:
     // (GL frame).
     void raster_triangle_clip(const clip_space_vertex v[3], const triangle_setup& setup, std::int32_t id,
                               std::vector<float>* clipped = nullptr);
+    // The same for vertices prepared once per draw (prepare_gl_vertex, at this image's size and subpixel bits): a
+    // face inside the view volume is snapped from its vertices' fixed point, culled, then filled; the others go
+    // through raster_triangle_clip. Identical results.
+    void prepare_gl_vertex(const clip_space_vertex& v, int subpixel_bits, gl_vertex& out) const;
+    void raster_face(const gl_vertex* const v[3], const triangle_setup& setup, std::int32_t id,
+                     std::vector<float>* clipped = nullptr);
 
     // Every knob at once; throws std::invalid_argument naming a knob out of range (render_state::validate).
     // The 24-bit depth keys start afresh when the depth format changes.

@@ -8,12 +8,6 @@
 namespace cpu_renderer {
 
 namespace {
-// llvmpipe: _mm_cvtps_epi32((v - 0.5f) * FIXED_ONE), float32 arithmetic, rounding to nearest even.
-std::int64_t snap(float v, int bits) {
-    const float scaled = (v - 0.5f) * static_cast<float>(std::int64_t{1} << bits);
-    return static_cast<std::int64_t>(std::nearbyint(static_cast<double>(scaled)));
-}
-
 std::int64_t floor_shift(std::int64_t v, int bits) {
     return v >= 0 ? v >> bits : -((-v + (std::int64_t{1} << bits) - 1) >> bits);
 }
@@ -23,12 +17,23 @@ halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel
     if (subpixel_bits < 0 || subpixel_bits > 16)
         throw std::invalid_argument("subpixel_bits must be in 0..16, got " + std::to_string(subpixel_bits));
     for (int k = 0; k < 3; ++k) {
-        if (!std::isfinite(t.x[k]) || !std::isfinite(t.y[k]) || std::fabs(t.x[k]) > 1e9f || std::fabs(t.y[k]) > 1e9f)
+        if (!snappable(t.x[k], t.y[k]))
             throw std::invalid_argument("halfspace: window coordinates must be finite and within 1e9 pixels");
+        // llvmpipe: _mm_cvtps_epi32((v - 0.5f) * FIXED_ONE), float32 arithmetic, rounding to nearest even.
         fx_[k] = snap(t.x[k], bits_);
         fy_[k] = snap(t.y[k], bits_);
-        order_[k] = k;
     }
+    set_up();
+}
+
+halfspace_triangle::halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], int subpixel_bits)
+    : bits_(subpixel_bits) {
+    for (int k = 0; k < 3; ++k) fx_[k] = fx[k], fy_[k] = fy[k];
+    set_up();
+}
+
+void halfspace_triangle::set_up() {
+    for (int k = 0; k < 3; ++k) order_[k] = k;
     // The signed area of llvmpipe's calc_fixed_position; a clockwise triangle has v0 and v1 swapped.
     const auto area = [&]() {
         return static_cast<int128>(fx_[0] - fx_[1]) * (fy_[2] - fy_[0]) -

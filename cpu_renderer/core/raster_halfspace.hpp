@@ -3,6 +3,7 @@
 // for pixel. The lab's rasterizer (Bresenham edges, column scanline) is raster_lab.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 namespace cpu_renderer {
@@ -23,6 +24,18 @@ class halfspace_triangle {
 public:
     // Snaps and orients; empty() when the snapped triangle has zero area (GL draws nothing then).
     halfspace_triangle(const gl_window_triangle& t, int subpixel_bits);
+    // From vertices already snapped (snap() of window coordinates checked by snappable()): the same set-up.
+    halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], int subpixel_bits);
+
+    // Whether window coordinates are ones the constructor accepts (finite, within 1e9 pixels), and their snapped
+    // fixed point (llvmpipe's: (v - 1/2) * 2^bits rounded to nearest even, in float32).
+    static bool snappable(float x, float y) {
+        return std::isfinite(x) && std::isfinite(y) && std::fabs(x) <= 1e9f && std::fabs(y) <= 1e9f;
+    }
+    static std::int64_t snap(float v, int bits) {
+        const float scaled = (v - 0.5f) * static_cast<float>(std::int64_t{1} << bits);
+        return static_cast<std::int64_t>(std::nearbyint(static_cast<double>(scaled)));
+    }
 
     bool empty() const { return area_ == 0; }
     // Whether the snapped triangle winds clockwise in GL's window frame (y up): a back face under GL's default
@@ -42,6 +55,7 @@ public:
     void rasterize(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment&& fragment) const;
 
 private:
+    void set_up();
     template <typename Integer, typename Fragment>
     void walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment& fragment) const;
 

@@ -60,14 +60,15 @@ void render_engine::render_triangles(image_drawable_zbuffer& im, const triangle_
     const lighting lit{sha, light};
     const bool per_fragment = state_.shading == shading_mode::per_fragment && sha != nullptr;
     im.set_fragment_shading(per_fragment ? sha : nullptr, light, camera_.projection == projection_kind::orthographic);
-    vertex_stage(arrays, lit, per_fragment);
     if (record_outlines_) outlines_.reserve(outlines_.size() + 2 * max_outline * arrays.face_count);
     // Faces sharing their vertices' shaded values: each vertex's clip position (or lab pixel) once per draw.
+    if (arrays.face_colors == nullptr && state_.raster == raster_mode::halfspace) {
+        draw_halfspace_faces(im, arrays, lit, per_fragment);
+        return;
+    }
+    vertex_stage(arrays, lit, per_fragment);
     if (arrays.face_colors == nullptr) {
-        if (state_.raster == raster_mode::halfspace)
-            draw_halfspace_faces(im, arrays);
-        else
-            draw_lab_faces(im, arrays);
+        draw_lab_faces(im, arrays);
         return;
     }
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
@@ -91,17 +92,18 @@ const std::int32_t* render_engine::checked_face(const triangle_arrays& arrays, s
 
 // GL's path for faces of shared vertices: each vertex in clip space once (float32, as gl_Position), then per face
 // what draw_halfspace does.
-void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
+void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays, const lighting& lit,
+                                         bool per_fragment) {
     const std::size_t n = arrays.vertex_count;
-    clip_vertices_.resize(n);
+    gl_vertices_.resize(n);
     vertex_flag_.resize(n);
     const float margin = static_cast<float>(clipper_.eye_margin());
     for (std::size_t i = 0; i < n; ++i) {
-        const view_vertex& c = vertices_[i];
+        const view_vertex c = shade_vertex(arrays, i, lit, per_fragment);
         const std::array<float, 4> pos = camera::clip(c.view, projection_);
-        clip_space_vertex& v = clip_vertices_[i];
-        v = {{pos[0], pos[1], pos[2], pos[3]}, {}};
+        clip_space_vertex v{{pos[0], pos[1], pos[2], pos[3]}, {}};
         for (int k = 0; k < varying::count; ++k) v.attr[k] = static_cast<float>(c.attributes[k]);
+        im.prepare_gl_vertex(v, state_.subpixel_bits, gl_vertices_[i]);
         vertex_flag_[i] = !(pos[3] > margin);
     }
     std::vector<float>* window = record_outlines_ ? &window_ : nullptr;
@@ -110,11 +112,11 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
         const std::int32_t* face = checked_face(arrays, f);
         const std::size_t i0 = static_cast<std::size_t>(face[0]), i1 = static_cast<std::size_t>(face[1]),
                           i2 = static_cast<std::size_t>(face[2]);
-        const clip_space_vertex v[3] = {clip_vertices_[i0], clip_vertices_[i1], clip_vertices_[i2]};
+        const gl_vertex* const v[3] = {&gl_vertices_[i0], &gl_vertices_[i1], &gl_vertices_[i2]};
         const bool behind_eye = vertex_flag_[i0] || vertex_flag_[i1] || vertex_flag_[i2];
         const triangle_setup setup{behind_eye ? triangle_fill::perspective : state_.fill, state_.subpixel_bits,
                                    state_.cull_back_faces};
-        im.raster_triangle_clip(v, setup, id, window);
+        im.raster_face(v, setup, id, window);
         if (!record_outlines_) continue;
         outline_.clear();
         for (std::size_t k = 0; k + 1 < window_.size(); k += 2)

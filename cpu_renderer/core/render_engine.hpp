@@ -77,7 +77,8 @@ private:
     void begin(const image_drawable_zbuffer& im);
     void vertex_stage(const triangle_arrays& arrays, const lighting& lit, bool per_fragment);
     const std::int32_t* checked_face(const triangle_arrays& arrays, std::size_t f) const;
-    void draw_halfspace_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays);
+    void draw_halfspace_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays, const lighting& lit,
+                              bool per_fragment);
     void draw_lab_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     view_vertex shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
                              bool per_fragment) const;
@@ -104,7 +105,7 @@ private:
     std::vector<float> window_;
     std::vector<view_vertex> polygon_;
     std::vector<view_vertex> vertices_;
-    std::vector<clip_space_vertex> clip_vertices_;
+    std::vector<gl_vertex> gl_vertices_;
     std::vector<unsigned char> vertex_flag_;  // half-space: behind the eye margin; lab: inside the view volume
     std::vector<screen_point> pixels_;
 };
