@@ -358,7 +358,7 @@ def command_render(args: argparse.Namespace) -> int:
 
 
 def command_bench(args: argparse.Namespace) -> int:
-    from crosscheck.bench import COST_SIZES, run_bench
+    from crosscheck.bench import COST_SIZES, anchor_threads, bench_tables, run_bench
     from reports.trade import write_trade_page
 
     if args.repeats < 1:
@@ -372,22 +372,15 @@ def command_bench(args: argparse.Namespace) -> int:
     started = time.perf_counter()
     with Progress(TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
                   console=console, transient=True) as progress:  # fmt: skip
-        task = progress.add_task("benchmarking", total=len(paths))
+        # The scenes, then the anchor: the CPU modes and the GL path, and llvmpipe's resident draw per thread count.
+        task = progress.add_task("benchmarking", total=len(paths) + 1 + len(anchor_threads()))
         bench = run_bench(
             paths, args.platform, args.repeats, tuple(args.sizes), combinations,
             on_scene=lambda name: progress.update(task, advance=1, description=name),
         )  # fmt: skip
     page = write_trade_page(bench, args.out.resolve())
-    table = Table(title="speed against accuracy (whole stages)")
-    for column in ("stage", "combination", "CPU ms", "moderngl ms", "px ≠ GL", "Pareto"):
-        table.add_column(column)
-    for stage, rows in bench["stages"].items():
-        for row in rows:
-            table.add_row(
-                stage, row["label"], f"{1000 * row['cpu_s']:.2f}", f"{1000 * row['moderngl_s']:.2f}",
-                str(row["differing_pixels"]), "★" if row["pareto"] else "",
-            )  # fmt: skip
-    Console().print(table)
+    for table in bench_tables(bench):
+        Console().print(table)
     console.print(f"trade page: {page}  ({time.perf_counter() - started:.1f} s)")
     return EXIT_PASS
 
