@@ -57,7 +57,7 @@ class ShardReport:
 
 
 def _gl_strings(gl: dict[str, Any]) -> dict[str, Any]:
-    return {k: gl.get(k) for k in ("vendor", "renderer", "version", "platform")}
+    return {k: gl.get(k) for k in ("vendor", "renderer", "version", "platform")} if gl.get("renderer") else {}
 
 
 def read_shard(folder: Path) -> ShardReport:
@@ -142,11 +142,11 @@ def disagreements(shards: Sequence[ShardReport]) -> list[str]:
     drivers), one line each naming the shards' values."""
     lines = []
     for what, read in _AGREEMENT:
-        values = [read(s.document) for s in shards]
-        if any(v != values[0] for v in values[1:]):
-            shown = "; ".join(
-                f"{s.shard['index']}/{s.shard['count']}: {json.dumps(v)}" for s, v in zip(shards, values, strict=True)
-            )
+        pairs = [(s, read(s.document)) for s in shards]
+        if what == "GL drivers":  # a shard that drew nothing (more shards than scenes) met no driver
+            pairs = [(s, v) for s, v in pairs if v]
+        if any(v != pairs[0][1] for _, v in pairs[1:]):
+            shown = "; ".join(f"{s.shard['index']}/{s.shard['count']}: {json.dumps(v)}" for s, v in pairs)
             lines.append(f"{what} differ: {shown}")
     return lines
 
