@@ -350,7 +350,8 @@ def print_diff(diff: RunDiff, console: Any) -> None:
         console.print(surroundings)
     references = list(dict.fromkeys(r.name for s in diff.scenes for r in s.references))
     table = Table(title=f"{len(diff.changed)} of {len(diff.scenes)} scenes changed")
-    for column in ("scene", "verdict", "candidate image", *(f"vs {r}" for r in references), "candidate ms"):
+    table.add_column("scene", no_wrap=True)  # ids whole, so that they can be searched for and copied
+    for column in ("verdict", "candidate image", *(f"vs {r}" for r in references), "candidate ms"):
         table.add_column(column)
     style = {REGRESSED: "red", FIXED: "green", ADDED: "cyan", REMOVED: "yellow", CHANGED: ""}
     for scene in diff.changed:

@@ -3,7 +3,7 @@
 DIR gets diff.html, diff.json (the comparison as data), and under old/ and new/ copies of the images it shows
 (each run's candidate image, and per changed reference its image, difference and classes), at their paths in
 their reports, so that the page stands alone once the two reports are gone (a CI artifact). Each scene also gets
-changes/<id>-candidate.png: the new candidate image, grey where it equals the old one, magenta where it differs.
+changes/<id>-<candidate>.png: the new candidate image, grey where it equals the old one, magenta where it differs.
 """
 
 from __future__ import annotations
@@ -39,7 +39,7 @@ def _copy(run_folder: Path, relative: Any, target_root: Path, side: str) -> str 
 
 
 def _change_image(diff: RunDiff, scene: SceneChange, out: Path) -> str | None:
-    """changes/<id>-candidate.png: the new candidate image in grey, magenta where the old one differs."""
+    """changes/<id>-<candidate>.png: the new candidate image in grey, magenta where the old one differs."""
     from PIL import Image
 
     from crosscheck.diff import _read_rgb
@@ -53,7 +53,7 @@ def _change_image(diff: RunDiff, scene: SceneChange, out: Path) -> str | None:
     grey = after.astype(np.float32) @ np.array([0.299, 0.587, 0.114], np.float32)
     faded = np.repeat((160 + grey * (95 / 255)).astype(np.uint8)[:, :, None], 3, axis=2)
     faded[np.any(before != after, axis=2)] = CHANGE_COLOR
-    relative = f"changes/{scene.id}{'-' + scene.candidate if scene.candidate else ''}-candidate.png"
+    relative = f"changes/{scene.id}-{scene.candidate or 'candidate'}.png"
     path = out / relative
     if not path.resolve().is_relative_to(out.resolve()):
         return None
