@@ -142,17 +142,30 @@ def trade_chart(stage: str, rows: list[dict[str, Any]]) -> str:
     front = sorted((i for i, r in enumerate(rows) if r["pareto"]), key=lambda i: xs[i])
     axes.plot([xs[i] for i in front], [ys[i] for i in front], color="#cf222e", linewidth=1.2, label="Pareto front")
     gl_ms = 1000 * sorted(r["moderngl_s"] for r in rows)[len(rows) // 2]
-    axes.axvline(gl_ms, color="#0969da", linestyle="--", linewidth=1, label=f"moderngl GL path {gl_ms:.2f} ms")
+    gl_label = f"moderngl GL path {gl_ms:.2f} ms"
+    # The GL path is drawn where it lies unless it would squeeze the combinations into a corner: then it is named
+    # at the edge it lies beyond.
+    data_left = min(1000 * r["cpu_min_s"] for r in rows)
+    data_right = max(1000 * r["cpu_max_s"] for r in rows)
+    gl_inside = data_left / 2 <= gl_ms <= 2 * data_right
+    if gl_inside:
+        axes.axvline(gl_ms, color="#0969da", linestyle="--", linewidth=1, label=gl_label)
     axes.scatter([], [], marker="o", color="#57606a", label="lab raster")
     axes.scatter([], [], marker="s", color="#57606a", label="half-space raster")
     axes.plot([], [], color="#57606a", alpha=0.45, linewidth=1.6, label="quickest..slowest run")
     axes.set_yscale("symlog", linthresh=1)
     axes.set_ylim(bottom=-0.3, top=max(max(ys) * 6, 30))
     # The axis spans the measurements (not from 0): the combinations often lie within a few per cent of each other.
-    left = min(min(1000 * r["cpu_min_s"] for r in rows), gl_ms)
-    right = max(max(1000 * r["cpu_max_s"] for r in rows), gl_ms)
+    left, right = (min(data_left, gl_ms), max(data_right, gl_ms)) if gl_inside else (data_left, data_right)
     margin = 0.08 * (right - left) or 0.1 * right
     axes.set_xlim(left=max(0.0, left - margin), right=right + margin)
+    if not gl_inside:
+        beyond_right = gl_ms > data_right
+        axes.annotate(
+            f"{gl_label} {'→' if beyond_right else '←'}", (1.0 if beyond_right else 0.0, 1.0), xycoords="axes fraction",
+            xytext=(-4 if beyond_right else 4, -4), textcoords="offset points", fontsize=7, color="#0969da",
+            ha="right" if beyond_right else "left", va="top",
+        )  # fmt: skip
     axes.set_xlabel("CPU renderer time per frame, whole stage (ms, median)")
     axes.set_ylabel("pixels differing from GL")
     axes.set_title(f"{stage}: speed against distance to GL")
