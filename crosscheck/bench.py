@@ -465,35 +465,40 @@ def depth_precision(reference: Renderer) -> list[dict[str, Any]]:
 def bench_tables(bench: dict[str, Any]) -> list[Any]:
     """What `crosscheck bench` prints: the anchor (each mesh scene's CPU modes against llvmpipe's resident draw at
     one and all threads and the GL path, with the ratios), the stages' trade (distinct combinations, median and
-    quickest..slowest, Pareto within the noise), and the cost curve in ns per triangle."""
+    quickest..slowest, Pareto within the noise), and the cost curve in ns per triangle. Narrow enough for 80
+    columns; cells fold rather than lose digits."""
     from rich.table import Table
 
     tables = []
     anchor = bench.get("anchor") or {}
     threads = anchor.get("threads", [])
     if anchor.get("scenes"):
-        table = Table(title=f"CPU renderer against llvmpipe (ms, median of {anchor['repeats']} runs)")
-        for column in ("scene", "mode", "CPU", *(f"llvmpipe resident {n}T" for n in threads), "GL path"):
-            table.add_column(column, justify="left" if column in ("scene", "mode") else "right")
-        for column in (*(f"÷ resident {n}T" for n in threads), "÷ GL path"):
-            table.add_column(column, justify="right")
+        table = Table(
+            title=f"CPU renderer (ms) against llvmpipe resident at {', '.join(f'{n}T' for n in threads)} "
+            f"(LP_NUM_THREADS) and the GL path; median of {anchor['repeats']} runs, ratios CPU ÷ each"
+        )
+        for column in ("scene", "mode", "CPU", *(f"{n}T" for n in threads), "GL path"):
+            table.add_column(column, justify="left" if column in ("scene", "mode") else "right", overflow="fold")
+        for column in (*(f"÷{n}T" for n in threads), "÷GL"):
+            table.add_column(column, justify="right", overflow="fold")
         for row in anchor["scenes"]:
             references = (
                 *(f"{1000 * row['resident'][str(n)]['median_s']:.1f}" for n in threads),
                 f"{1000 * row['gl_path']['median_s']:.1f}",
             )
+            names = (row["name"], f"{row['triangles']} tri.")
             for k, mode in enumerate(row["cpu"]):
                 ratios = row["ratios"][mode]
                 table.add_row(
-                    f"{row['name']} ({row['triangles']} tri.)" if k == 0 else "", mode,
-                    f"{1000 * row['cpu'][mode]['median_s']:.1f}", *(references if k == 0 else ("",) * len(references)),
-                    *(f"{ratios[f'resident_{n}']:.2f}×" for n in threads), f"{ratios['gl_path']:.2f}×",
+                    names[k] if k < len(names) else "", mode, f"{1000 * row['cpu'][mode]['median_s']:.1f}",
+                    *(references if k == 0 else ("",) * len(references)),
+                    *(f"{ratios[f'resident_{n}']:.2f}" for n in threads), f"{ratios['gl_path']:.2f}",
                     end_section=k == len(row["cpu"]) - 1,
                 )  # fmt: skip
         tables.append(table)
-    table = Table(title="speed against accuracy (whole stages, distinct combinations)")
-    for column in ("stage", "combination", "CPU ms", "quickest..slowest", "GL path ms", "px ≠ GL", "Pareto"):
-        table.add_column(column)
+    table = Table(title="speed against accuracy (whole stages, distinct combinations; ms)")
+    for column in ("stage", "combination", "CPU", "min..max", "GL path", "px ≠ GL", "Pareto"):
+        table.add_column(column, overflow="fold")
     for stage, rows in bench["stages"].items():
         for row in rows:
             table.add_row(
@@ -507,9 +512,9 @@ def bench_tables(bench: dict[str, Any]) -> list[Any]:
         sizes = sorted({p["triangles"] for p in curve})
         runs = sorted({p["runs"] for p in curve})
         table = Table(title=f"cost curve: ns per triangle (median of {'/'.join(map(str, runs))} runs, lit spheres)")
-        table.add_column("renderer")
+        table.add_column("renderer", overflow="fold")
         for size in sizes:
-            table.add_column(f"{size}", justify="right")
+            table.add_column(f"{size}", justify="right", overflow="fold")
         for renderer in dict.fromkeys(p["renderer"] for p in curve):
             by_size = {p["triangles"]: p for p in curve if p["renderer"] == renderer}
             table.add_row(renderer, *(f"{by_size[s]['ns_per_triangle']:.0f}" if s in by_size else "" for s in sizes))
