@@ -231,18 +231,26 @@ class ApiFrames:
         return Frame(color=np.array(image.pixels))
 
 
-def anchor_cpu(scene: Scene, reference: Renderer, repeats: int) -> dict[str, Any]:
-    """One mesh scene's CPU time per mode (as a user calls it: ApiFrames) and the harness's GL path time (the
-    lab's mode: the mesh uploaded and three attachments read each frame), in this process."""
+def anchor_cpu(scenes: list[Scene], reference: Renderer, repeats: int) -> list[dict[str, Any]]:
+    """Each mesh scene's CPU time per mode (as a user calls it: ApiFrames), then each one's GL path time (the
+    lab's mode: the mesh uploaded and three attachments read each frame), in this process: all CPU runs before
+    any GL one, as in bench_scene."""
     from scenes.geometry import scene_geometry
 
-    cpu = {mode: time_frames(ApiFrames(scene, knobs), repeats)[0].as_dict() for mode, knobs in MODES.items()}
-    gl_path = time_frames(partial(reference.render, scene, knobs=MODES["lab"]), repeats)[0].as_dict()
-    return {
-        "id": scene.id, "name": scene.name, "size": list(scene.size),
-        "triangles": scene_geometry(scene).triangle_count, "cpu": cpu, "gl_path": gl_path,
-        "cgal": any(m.source.startswith("cgal:") for m in scene.meshes),
-    }  # fmt: skip
+    cpu = [{m: time_frames(ApiFrames(s, knobs), repeats)[0].as_dict() for m, knobs in MODES.items()} for s in scenes]
+    gl_path = [time_frames(partial(reference.render, s, knobs=MODES["lab"]), repeats)[0].as_dict() for s in scenes]
+    return [
+        {
+            "id": scene.id,
+            "name": scene.name,
+            "size": list(scene.size),
+            "triangles": scene_geometry(scene).triangle_count,
+            "cpu": cpu[i],
+            "gl_path": gl_path[i],
+            "cgal": any(m.source.startswith("cgal:") for m in scene.meshes),
+        }
+        for i, scene in enumerate(scenes)
+    ]
 
 
 def anchor_threads() -> tuple[int, ...]:
@@ -269,7 +277,7 @@ def with_resident(rows: list[dict[str, Any]], resident: dict[int, list[dict[str,
 
 def cost_curve_cpu(reference: Renderer, sizes: tuple[int, ...], repeats: int) -> list[dict[str, Any]]:
     """Per sphere size: every mode's CPU time (ApiFrames) and the GL path's, `repeats` runs each at every size."""
-    return [anchor_cpu(sphere_scene(size), reference, repeats) for size in sizes]
+    return anchor_cpu([sphere_scene(size) for size in sizes], reference, repeats)
 
 
 def cost_points(rows: list[dict[str, Any]], threads: tuple[int, ...]) -> list[dict[str, Any]]:
@@ -359,7 +367,7 @@ def run_bench(paths: list[Path], platform: str, repeats: int, sizes: tuple[int, 
         if on_scene and (anchored or sizes):
             on_scene("anchor: CPU modes and the GL path")
         anchor_repeats = ANCHOR_REPEAT_FACTOR * repeats
-        anchor = [anchor_cpu(scene, reference, anchor_repeats) for scene in anchored]
+        anchor = anchor_cpu(anchored, reference, anchor_repeats)
         # What the anchor must draw: the GL path's image under the knobs that draw as it does.
         gl_images = [reference.render(scene, knobs=GL_PATH_KNOBS) for scene in anchored]
         curve = cost_curve_cpu(reference, sizes, repeats)
