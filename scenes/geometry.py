@@ -17,7 +17,6 @@ from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
-import trimesh
 
 from scenes import meshes
 from scenes.loader import MAX_WORLD  # the limit on scene coordinates, also the limit on a mesh file's
@@ -269,6 +268,8 @@ def _trimesh_off(text: str, name: str) -> tuple[npt.NDArray[np.float64], npt.NDA
     if "\f" in text or "\v" in text or "\r" in text.replace("\r\n", ""):
         return None  # trimesh's splitlines() ends a line there, the lab's parser only at '\n'
     try:
+        import trimesh.exchange.off  # here: importing trimesh costs a second, and few scenes read OFF files
+
         loaded = trimesh.exchange.off.load_off(io.StringIO(text))
     except (ValueError, IndexError, TypeError, OverflowError):  # an index past int64, for one
         return None
