@@ -13,7 +13,7 @@ from __future__ import annotations
 import json
 import shutil
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,7 +22,7 @@ from crosscheck.provenance import inputs_digest
 
 COPIED = ("img", "candidates")  # what a run writes besides its pages and results.json (sidecars are re-written)
 # What two shards must agree on, as (what the message calls it, how to read it from results.json).
-_AGREEMENT = (
+_AGREEMENT: tuple[tuple[str, Callable[[dict[str, Any]], Any]], ...] = (
     ("commit", lambda d: (d.get("provenance") or {}).get("commit")),
     ("uncommitted changes (dirty tree)", lambda d: (d.get("provenance") or {}).get("dirty")),
     ("knobs", lambda d: d.get("knobs")),
@@ -30,7 +30,6 @@ _AGREEMENT = (
     ("candidate", lambda d: d.get("candidates") or d.get("candidate")),
     ("references", lambda d: d.get("references")),
     ("platform", lambda d: d.get("platform")),
-    ("GL drivers", lambda d: (d.get("provenance") or {}).get("drivers") or _gl_strings(d.get("gl") or {})),
 )
 
 
@@ -56,8 +55,13 @@ class ShardReport:
         return f"{self.folder} (shard {self.shard['index']}/{self.shard['count']})"
 
 
-def _gl_strings(gl: dict[str, Any]) -> dict[str, Any]:
-    return {k: gl.get(k) for k in ("vendor", "renderer", "version", "platform")} if gl.get("renderer") else {}
+def _drivers(document: dict[str, Any]) -> dict[str, Any]:
+    """Each reference's GL driver strings (provenance), or the report's one GL line where it has no provenance."""
+    recorded = (document.get("provenance") or {}).get("drivers")
+    if isinstance(recorded, dict):
+        return recorded
+    gl = document.get("gl") or {}
+    return {"gl": {k: gl.get(k) for k in ("vendor", "renderer", "version", "platform")}} if gl.get("renderer") else {}
 
 
 def read_shard(folder: Path) -> ShardReport:
@@ -140,14 +144,22 @@ def check_complete(shards: Sequence[ShardReport]) -> list[str]:
 def disagreements(shards: Sequence[ShardReport]) -> list[str]:
     """What the shards do not agree on (commit, dirty tree, knobs, mode, candidate, references, platform, GL
     drivers), one line each naming the shards' values."""
+
+    def shown(pairs: list[tuple[ShardReport, Any]]) -> str:
+        return "; ".join(f"{s.shard['index']}/{s.shard['count']}: {json.dumps(v)}" for s, v in pairs)
+
     lines = []
     for what, read in _AGREEMENT:
         pairs = [(s, read(s.document)) for s in shards]
-        if what == "GL drivers":  # a shard that drew nothing (more shards than scenes) met no driver
-            pairs = [(s, v) for s, v in pairs if v]
         if any(v != pairs[0][1] for _, v in pairs[1:]):
-            shown = "; ".join(f"{s.shard['index']}/{s.shard['count']}: {json.dumps(v)}" for s, v in pairs)
-            lines.append(f"{what} differ: {shown}")
+            lines.append(f"{what} differ: {shown(pairs)}")
+    # Each reference's driver among the shards that used it: a shard meets only the references its scenes need
+    # (the numpy oracle draws the lab's step variants alone), and one that drew nothing meets none.
+    drivers = [(s, _drivers(s.document)) for s in shards]
+    for name in dict.fromkeys(n for _, d in drivers for n in d):
+        pairs = [(s, d[name]) for s, d in drivers if name in d]
+        if any(v != pairs[0][1] for _, v in pairs[1:]):
+            lines.append(f"GL drivers differ ({name}): {shown(pairs)}")
     return lines
 
 

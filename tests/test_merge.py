@@ -118,7 +118,11 @@ def _merge(shards: list[Path], out: Path, *extra: str) -> int:
         ("knobs", lambda d: d["knobs"].update(raster="halfspace"), "knobs differ"),
         ("mode", lambda d: d.update(mode="gl-exact"), "mode differ"),
         ("candidate", lambda d: d.update(candidate="student"), "candidate differ"),
-        ("driver", lambda d: d["provenance"]["drivers"]["moderngl"].update(renderer="softpipe"), "GL drivers differ"),
+        (
+            "driver",
+            lambda d: d["provenance"]["drivers"]["moderngl"].update(renderer="softpipe"),
+            "GL drivers differ (moderngl)",
+        ),
     ],
 )
 def test_merge_refuses_shards_run_differently_unless_forced(
@@ -148,6 +152,16 @@ def test_merge_refuses_missing_or_repeated_shards(
     shards = [runs[f"shard{k}"] for k in range(1, SHARDS + 1)]
     assert _merge(pick(shards), tmp_path / "out", "--force") == 2
     assert message in " ".join(capsys.readouterr().err.split())
+
+
+def test_merge_takes_a_reference_only_one_shard_met(runs: dict[str, Path], tmp_path: Path) -> None:
+    """The numpy oracle draws only the lab's step variants: a shard without them has no oracle driver."""
+    shards = _copy_shards(runs, tmp_path)
+    oracle = {"vendor": "numpy", "renderer": "numpy oracle", "version": "-", "platform": "numpy"}
+    _edit(shards[0], lambda d: d["provenance"]["drivers"].update(oracle=oracle))
+    assert _merge(shards, tmp_path / "out") == 0
+    _edit(shards[1], lambda d: d["provenance"]["drivers"].update(oracle={**oracle, "renderer": "another"}))
+    assert _merge(shards, tmp_path / "out2") == 2
 
 
 def test_merge_refuses_overlapping_and_foreign_shards(
