@@ -37,8 +37,9 @@ def git_state(root: Path = PROJECT_ROOT) -> dict[str, Any]:
     def git(*args: str) -> str | None:
         try:
             done = subprocess.run(
-                ["git", "-C", str(root), *args], capture_output=True, text=True, timeout=_GIT_TIMEOUT,
-                env=environment, stdin=subprocess.DEVNULL, check=False,
+                # safe.directory: a CI container's root reading a checkout another user owns (read only).
+                ["git", "-c", "safe.directory=*", "-C", str(root), *args], capture_output=True, text=True,
+                timeout=_GIT_TIMEOUT, env=environment, stdin=subprocess.DEVNULL, check=False,
             )  # fmt: skip
         except (OSError, subprocess.SubprocessError):
             return None
