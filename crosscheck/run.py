@@ -19,7 +19,6 @@ from typing import Any
 
 import numpy as np
 
-from cpu_renderer.io import save_image
 from crosscheck.frame import Frame
 from crosscheck.hypotheses import hypotheses
 from crosscheck.knobs import MODES, RenderKnobs
@@ -40,7 +39,7 @@ from reports.geometry_judge import (
 )
 from reports.geometry_oracle import GeometryOracle
 from reports.html import IDS_SUFFIX
-from reports.images import class_mask, depth_error_image, heat_map, ssim_image
+from reports.images import class_mask, depth_error_image, heat_map, save_png, ssim_image
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, HALFSPACE_DEPTH_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
 from scenes.geometry import scene_geometry
 from scenes.loader import load_scene, scene_ids
@@ -211,7 +210,7 @@ def _process_scene(path: Path, scene: Scene, spec: tuple[str, str] | None = None
 
     def write(suffix: str, pixels: Any) -> str:
         file = image_base.parent / f"{image_base.name}-{suffix}.png"
-        save_image(pixels, file)
+        save_png(pixels, file)
         return str(file.relative_to(options.out_dir))
 
     tolerance = tolerance_for(scene, options.knobs)

@@ -171,7 +171,8 @@ def _pack(array: npt.NDArray[Any], delta: str | None = None) -> dict[str, Any]:
     packed = {
         "dtype": dtype,
         "shape": list(data.shape),
-        "data": base64.b64encode(zlib.compress(data.tobytes(), 6)).decode("ascii"),
+        # Level 1: two to three times faster than 6 on ids and depth, for files 5-15 % larger.
+        "data": base64.b64encode(zlib.compress(data.tobytes(), 1)).decode("ascii"),
     }
     return packed | ({"delta": delta} if delta else {})
 

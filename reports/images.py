@@ -1,6 +1,9 @@
-"""Images for the report: the difference heat map, the SSIM map and the class mask, as RGB uint8 arrays."""
+"""Images for the report: the difference heat map, the SSIM map and the class mask, as RGB uint8 arrays, and
+the PNG writer of the report's images."""
 
 from __future__ import annotations
+
+from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
@@ -16,6 +19,24 @@ CLASS_COLORS: dict[str, tuple[int, int, int]] = {
     "depth_order": (145, 30, 180),
     "shading": (255, 225, 25),
 }
+# zlib level of the report's PNGs: level 1 encodes in two thirds of the time of Pillow's 6 for files about 10 %
+# larger (a 500 x 500 render: 76 ms and 106 kB against 114 ms and 94 kB); a report holds hundreds of them.
+PNG_COMPRESS_LEVEL = 1
+
+
+def save_png(pixels: npt.NDArray[np.uint8], path: Path) -> None:
+    """Write uint8 [H, W, 3] pixels as a PNG; a write that does not reach the disk raises OSError naming it."""
+    from PIL import Image
+
+    picture = Image.fromarray(np.ascontiguousarray(pixels), mode="RGB")
+    try:
+        with open(path, "wb") as file:  # a full disk shows at flush or close, both inside this `with`
+            picture.save(file, format="PNG", compress_level=PNG_COMPRESS_LEVEL)
+            file.flush()
+    except OSError as error:
+        raise OSError(error.errno, f"cannot write '{path}': {error.strerror or error}") from error
+
+
 # Heat-map ramp: 1 LSB is already dark red, 255 LSB is white, logarithmic in between so small errors show.
 _RAMP = np.array([(0, 0, 0), (110, 0, 0), (230, 30, 0), (255, 170, 0), (255, 255, 140), (255, 255, 255)], float)
 

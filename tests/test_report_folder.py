@@ -13,6 +13,7 @@ import time
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from crosscheck import report_folder
@@ -233,3 +234,10 @@ def test_report_folder_scene_files_of_one_name_keep_their_own_images_ids_and_jun
     assert len(names) == len(set(names)) and {n.split("[")[0] for n in names} == {s["id"] for s in scenes}
     page = (out / "triangles.html").read_text()
     assert 'id="scene-triangles-a-fan"' in page and 'id="scene-triangles-b-fan"' in page
+
+
+def test_report_folder_image_that_does_not_reach_the_disk_fails_loudly() -> None:
+    from reports.images import save_png
+
+    with pytest.raises(OSError, match="cannot write '/dev/full'"):
+        save_png(np.zeros((64, 64, 3), np.uint8), Path("/dev/full"))
