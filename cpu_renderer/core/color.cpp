@@ -22,12 +22,6 @@ color color::from_ints(int r, int g, int b) {
     return {static_cast<std::uint8_t>(r), static_cast<std::uint8_t>(g), static_cast<std::uint8_t>(b)};
 }
 
-std::uint8_t to_channel(double value) {
-    if (!(value > 0.0)) return 0;  // also catches NaN
-    if (value >= 255.0) return 255;
-    return static_cast<std::uint8_t>(std::floor(value + 0.5));
-}
-
 color color::interpolate_linear(const color& c0, const color& c1, double alpha) {
     const double a = std::isnan(alpha) ? 0.0 : std::fmin(1.0, std::fmax(0.0, alpha));
     const auto mix = [a](std::uint8_t v0, std::uint8_t v1) { return to_channel((1.0 - a) * v0 + a * v1); };

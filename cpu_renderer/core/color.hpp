@@ -1,6 +1,7 @@
 // color: an (r, g, b) triple of integers in 0..255, as in the lab (2.2.4).
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 
 namespace cpu_renderer {
@@ -24,7 +25,12 @@ struct color {
     constexpr bool operator!=(const color& o) const { return !(*this == o); }
 };
 
-// Rounds a channel value to the nearest integer and clamps it to 0..255 (NaN becomes 0).
-std::uint8_t to_channel(double value);
+// Rounds a channel value to the nearest integer and clamps it to 0..255 (NaN becomes 0). Inline: every fragment
+// calls it.
+inline std::uint8_t to_channel(double value) {
+    if (!(value > 0.0)) return 0;  // also catches NaN
+    if (value >= 255.0) return 255;
+    return static_cast<std::uint8_t>(std::floor(value + 0.5));
+}
 
 }  // namespace cpu_renderer

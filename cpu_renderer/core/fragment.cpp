@@ -22,20 +22,8 @@ shaded_color shading(const v3& p, const v3& n, const v3& to_camera, const color&
 }
 
 color fragment_shader::shade(const fragment_attributes& f) const {
-    color c = rounded(f);
-    if (per_fragment_lighting) {
-        const v3 position{f[varying::position_x], f[varying::position_y], f[varying::position_z]};
-        const v3 normal = v3{f[varying::normal_x], f[varying::normal_y], f[varying::normal_z]}.normalized();
-        const v3 to_camera = orthographic ? v3{0.0, 0.0, -1.0} : (-position).normalized();
-        const shaded_color s = shading(position, normal, to_camera, c, sha, light);
-        c = {to_channel(s.r), to_channel(s.g), to_channel(s.b)};
-    }
-    if (tex != nullptr) {
-        const color t = tex->sample(f[varying::tex_u], f[varying::tex_v], arithmetic);
-        const auto modulate = [](int texel, int channel) { return to_channel(texel * channel / 255.0); };
-        c = {modulate(t.r, c.r), modulate(t.g, c.g), modulate(t.b, c.b)};
-    }
-    return c;
+    if (per_fragment_lighting) return tex != nullptr ? shade_as<true, true>(f) : shade_as<true, false>(f);
+    return tex != nullptr ? shade_as<false, true>(f) : shade_as<false, false>(f);
 }
 
 }  // namespace cpu_renderer

@@ -52,6 +52,28 @@ struct fragment_shader {
     texture_arithmetic arithmetic = texture_arithmetic::exact;
 
     color shade(const fragment_attributes& f) const;
+    // The same with the lighting and the texture chosen at compile time (the rasterizer's specialised loops): the
+    // fragment needs only the varyings these read (colour; normal and position when Lit; u, v when Textured).
+    template <bool Lit, bool Textured>
+    color shade_as(const fragment_attributes& f) const;
 };
+
+template <bool Lit, bool Textured>
+color fragment_shader::shade_as(const fragment_attributes& f) const {
+    color c{to_channel(f[varying::red]), to_channel(f[varying::green]), to_channel(f[varying::blue])};
+    if constexpr (Lit) {
+        const v3 position{f[varying::position_x], f[varying::position_y], f[varying::position_z]};
+        const v3 normal = v3{f[varying::normal_x], f[varying::normal_y], f[varying::normal_z]}.normalized();
+        const v3 to_camera = orthographic ? v3{0.0, 0.0, -1.0} : (-position).normalized();
+        const shaded_color s = shading(position, normal, to_camera, c, sha, light);
+        c = {to_channel(s.r), to_channel(s.g), to_channel(s.b)};
+    }
+    if constexpr (Textured) {
+        const color t = tex->sample(f[varying::tex_u], f[varying::tex_v], arithmetic);
+        const auto modulate = [](int texel, int channel) { return to_channel(texel * channel / 255.0); };
+        c = {modulate(t.r, c.r), modulate(t.g, c.g), modulate(t.b, c.b)};
+    }
+    return c;
+}
 
 }  // namespace cpu_renderer

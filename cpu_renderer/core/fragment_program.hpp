@@ -66,9 +66,11 @@ inline color posterize_color(const color& c, int bands) {
 // Every variant has: `blend(p, q, t)`, one channel of the successive interpolations (in the `scalar` knob's type
 // S), `fragment(c, facing)`, the colour written for a fragment whose interpolated colour is c, and the lab's
 // signature `operator()(c0, c1, alpha)`. `successive_only`: the variant is defined by the successive
-// interpolations, so the rasterizer draws its triangles by the incremental fill.
+// interpolations, so the rasterizer draws its triangles by the incremental fill. `uses_facing`: fragment() reads
+// its `facing` argument, so the rasterizer interpolates the rim varying for it.
 struct linear_interpolation {
     static constexpr bool successive_only = false;
+    static constexpr bool uses_facing = false;
     template <typename S>
     S blend(S p, S q, S t) const {
         return (S(1) - t) * p + t * q;
@@ -81,6 +83,7 @@ struct linear_interpolation {
 
 struct step_interpolation {
     static constexpr bool successive_only = true;
+    static constexpr bool uses_facing = false;
     template <typename S>
     S blend(S p, S q, S t) const {
         return t > S(0.5) ? q : p;
@@ -90,6 +93,7 @@ struct step_interpolation {
 };
 
 struct cartoon_interpolation : linear_interpolation {
+    static constexpr bool uses_facing = true;
     int bands = 4;
     double silhouette = 0.0;
     color fragment(const color& c, double facing) const { return cartoon_color(c, bands, silhouette, facing); }
@@ -109,6 +113,7 @@ struct posterize_interpolation : linear_interpolation {
 // The same variants reached through function pointers: one indirect call per channel blend and per fragment.
 struct function_pointer_interpolation {
     static constexpr bool successive_only = false;  // the rasterizer forces the incremental fill for step itself
+    static constexpr bool uses_facing = true;
     double (*blend_fn)(double, double, double);
     color (*fragment_fn)(const program_settings&, const color&, double);
     program_settings settings;
@@ -123,6 +128,7 @@ struct function_pointer_interpolation {
 // And through std::function.
 struct std_function_interpolation {
     static constexpr bool successive_only = false;
+    static constexpr bool uses_facing = true;
     std::function<double(double, double, double)> blend_fn;
     std::function<color(const color&, double)> fragment_fn;
     template <typename S>

@@ -8,6 +8,14 @@
 
 namespace cpu_renderer {
 
+namespace {
+// The programs the specialised fills are compiled for (the pointer wrappers, kept to measure dispatch, and the
+// step, always incremental, take the general loops).
+template <typename P>
+constexpr bool specialisable = std::is_same_v<P, linear_interpolation> || std::is_same_v<P, cartoon_interpolation> ||
+                               std::is_same_v<P, posterize_interpolation>;
+}  // namespace
+
 image_drawable::image_drawable(int width, int height)
     : image(width, height), primitive_id_(static_cast<std::size_t>(width) * height, -1) {}
 
@@ -151,6 +159,15 @@ void image_drawable::scanline_triangle(const P& program, const p2d u[3], const f
     const color flat_color = rounded(*a[0]);
     const color* flat_fill = flat ? &flat_color : nullptr;
     const fragment_attributes* const* pa = a;
+    if constexpr (specialisable<P>) {
+        if (!flat && fill == triangle_fill::barycentric && with_specialisation(perspective, [&](auto kind) {
+                if constexpr (std::is_same_v<typename decltype(kind)::scalar, float>)
+                    scanline_specialised(program, kind, x_first, setup_f, a, id);
+                else
+                    scanline_specialised(program, kind, x_first, setup_d, a, id);
+            }))
+            return;
+    }
 
     for (std::size_t k = 0; k < buffer.size(); ++k) {
         const scanline_data& low = buffer[k].first;
@@ -349,6 +366,13 @@ void image_drawable::fill_halfspace(const P& program, const halfspace_triangle& 
                                     const float y_gl[3], const fragment_attributes* const a[3],
                                     const triangle_setup& setup, std::int32_t id, const color* flat) {
     if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) return;
+    const bool perspective = setup.fill == triangle_fill::perspective;
+    if constexpr (specialisable<P>) {
+        if (flat == nullptr && (setup.fill == triangle_fill::barycentric || perspective) &&
+            with_specialisation(perspective,
+                                [&](auto kind) { fill_halfspace_specialised(program, kind, tri, x, y_gl, a, id); }))
+            return;
+    }
     const std::int64_t cx0 = std::max<std::int64_t>(0, tri.x_min()),
                        cx1 = std::min<std::int64_t>(width() - 1, tri.x_max());
     const bool incremental = setup.fill == triangle_fill::incremental && cx0 <= cx1;
@@ -360,7 +384,6 @@ void image_drawable::fill_halfspace(const P& program, const halfspace_triangle& 
     }
     const plane_setup<double> setup_d(x, y_gl);
     const plane_setup<float> setup_f(x, y_gl);
-    const bool perspective = setup.fill == triangle_fill::perspective;
     tri.rasterize(0, width() - 1, 0, height() - 1, [&](std::int64_t px, std::int64_t py_gl, const int128*) {
         const int column = static_cast<int>(px), row = height() - 1 - static_cast<int>(py_gl);
         const column_ends* c = incremental ? &columns_[static_cast<std::size_t>(px - cx0)] : nullptr;
@@ -377,6 +400,123 @@ void image_drawable::fill_halfspace(const P& program, const halfspace_triangle& 
                                     : setup_d.at(px + 0.5, py_gl + 0.5, a, perspective, affine_depth());
         shade_and_write(program, column, row, f, id, flat);
     });
+}
+
+// A specialisation of the barycentric fill: the scalar type S of the lab's attributes, perspective-correct
+// weights, GL's affine window z beside them, per-fragment lighting, the texture.
+template <typename S, bool Perspective, bool AffineZ, bool Lit, bool Textured>
+struct specialisation {
+    using scalar = S;
+    static constexpr bool perspective = Perspective, affine_z = AffineZ, lit = Lit, textured = Textured;
+};
+
+template <typename F>
+bool image_drawable::with_specialisation(bool perspective, F&& f) const {
+    if (!has_depth()) return false;  // the 2D stages keep the general loop
+    const auto choose = [](bool value, auto&& next) {
+        if (value)
+            next(std::true_type{});
+        else
+            next(std::false_type{});
+    };
+    choose(state_.single_precision, [&](auto single) {
+        choose(perspective, [&](auto persp) {
+            choose(perspective && affine_depth(), [&](auto affine) {
+                choose(shader_.per_fragment_lighting, [&](auto lit) {
+                    choose(shader_.tex != nullptr, [&](auto textured) {
+                        using S = std::conditional_t<decltype(single)::value, float, double>;
+                        f(specialisation<S, decltype(persp)::value, decltype(affine)::value, decltype(lit)::value,
+                                         decltype(textured)::value>{});
+                    });
+                });
+            });
+        });
+    });
+    return true;
+}
+
+// What barycentric_varyings computes and shade_and_write does with it, for the varyings the draw reads only, in
+// the same order of operations: b are the fragment's screen-space weights, lab[k] vertex k's colour and depth in
+// S, w[k] its clip w in S.
+template <typename P, typename K>
+void image_drawable::barycentric_fragment(const P& program, K, typename K::scalar b[3],
+                                          const typename K::scalar lab[3][4], const typename K::scalar w[3],
+                                          const fragment_attributes* const a[3], int x, int row, std::int32_t id) {
+    using S = typename K::scalar;
+    const auto at = [&](int i) { return static_cast<double>(b[0] * lab[0][i] + b[1] * lab[1][i] + b[2] * lab[2][i]); };
+    fragment_attributes f;
+    double z_affine = 0.0;
+    if constexpr (K::affine_z) z_affine = at(varying::depth);
+    if constexpr (K::perspective) {
+        for (int k = 0; k < 3; ++k) b[k] /= w[k];
+        const S sum = b[0] + b[1] + b[2];
+        for (int k = 0; k < 3; ++k) b[k] /= sum;
+    }
+    for (int i = varying::red; i <= varying::blue; ++i) f[i] = at(i);
+    f[varying::depth] = K::affine_z ? z_affine : at(varying::depth);
+    const double bd[3] = {static_cast<double>(b[0]), static_cast<double>(b[1]), static_cast<double>(b[2])};
+    const auto extra = [&](int i) {
+        double sum = 0.0;
+        for (int k = 0; k < 3; ++k) sum += bd[k] * (*a[k])[i];
+        return sum;
+    };
+    if constexpr (K::lit)
+        for (int i = varying::normal_x; i <= varying::position_z; ++i) f[i] = extra(i);
+    if constexpr (K::textured)
+        for (int i = varying::tex_u; i <= varying::tex_v; ++i) f[i] = extra(i);
+    if constexpr (P::uses_facing) f[varying::rim] = extra(varying::rim);
+    const color c = program.fragment(shader_.shade_as<K::lit, K::textured>(f), 1.0 - f[varying::rim]);
+    write(x, row, c, id, f[varying::depth], K::textured ? f.uv() : nullptr);
+}
+
+namespace {
+// Each vertex's colour and depth, and its clip w, in the scalar type S.
+template <typename S>
+void vertex_scalars(const fragment_attributes* const a[3], S lab[3][4], S w[3]) {
+    for (int k = 0; k < 3; ++k) {
+        for (int i = varying::red; i <= varying::depth; ++i) lab[k][i] = static_cast<S>((*a[k])[i]);
+        w[k] = static_cast<S>(a[k]->w);
+    }
+}
+}  // namespace
+
+template <typename P, typename K>
+void image_drawable::fill_halfspace_specialised(const P& program, K kind, const halfspace_triangle& tri,
+                                                const float x[3], const float y_gl[3],
+                                                const fragment_attributes* const a[3], std::int32_t id) {
+    using S = typename K::scalar;
+    const plane_setup<S> plane(x, y_gl);
+    S lab[3][4], w[3];
+    vertex_scalars(a, lab, w);
+    const int h = height();
+    tri.rasterize(0, width() - 1, 0, h - 1, [&](std::int64_t px, std::int64_t py_gl, const int128*) {
+        S b[3];
+        plane_weights(static_cast<S>(px) + static_cast<S>(0.5), static_cast<S>(py_gl) + static_cast<S>(0.5), plane.v,
+                      plane.area, b);
+        barycentric_fragment(program, kind, b, lab, w, a, static_cast<int>(px), h - 1 - static_cast<int>(py_gl), id);
+    });
+}
+
+// The lab's column scanline (scanline_triangle's barycentric fill), its columns already in scanline_.
+template <typename P, typename K>
+void image_drawable::scanline_specialised(const P& program, K kind, int x_first,
+                                          const lab_setup<typename K::scalar>& setup,
+                                          const fragment_attributes* const a[3], std::int32_t id) {
+    using S = typename K::scalar;
+    S lab[3][4], w[3];
+    vertex_scalars(a, lab, w);
+    for (std::size_t k = 0; k < scanline_.size(); ++k) {
+        const scanline_data& low = scanline_[k].first;
+        const scanline_data& high = scanline_[k].second;
+        if (low.line_index < 0) continue;
+        const int x = x_first + static_cast<int>(k);
+        const int y_first = std::max(0, low.u.y), y_last = std::min(height() - 1, high.u.y);
+        for (int y = y_first; y <= y_last; ++y) {
+            S b[3];
+            lab_weights(static_cast<S>(x), static_cast<S>(y), setup.v, setup.denominator, b);
+            barycentric_fragment(program, kind, b, lab, w, a, x, y, id);
+        }
+    }
 }
 
 // Lab part 6: the template signatures.

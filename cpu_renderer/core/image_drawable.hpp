@@ -189,6 +189,22 @@ private:
     void fill_halfspace(const P& program, const halfspace_triangle& tri, const float x[3], const float y_gl[3],
                         const fragment_attributes* const a[3], const triangle_setup& setup, std::int32_t id,
                         const color* flat);
+    // The barycentric and perspective fills specialised on what the draw needs (a `specialisation`: the scalar
+    // type, perspective-correct weights and GL's affine window z beside them, per-fragment lighting, the
+    // texture): only the varyings those read are interpolated, chosen once per triangle (with_specialisation),
+    // never per pixel. Both rasterizers' loops end in barycentric_fragment.
+    template <typename F>
+    bool with_specialisation(bool perspective, F&& f) const;
+    template <typename P, typename K>
+    void fill_halfspace_specialised(const P& program, K kind, const halfspace_triangle& tri, const float x[3],
+                                    const float y_gl[3], const fragment_attributes* const a[3], std::int32_t id);
+    template <typename P, typename K>
+    void scanline_specialised(const P& program, K kind, int x_first, const lab_setup<typename K::scalar>& setup,
+                              const fragment_attributes* const a[3], std::int32_t id);
+    template <typename P, typename K>
+    void barycentric_fragment(const P& program, K kind, typename K::scalar b[3], const typename K::scalar lab[3][4],
+                              const typename K::scalar w[3], const fragment_attributes* const a[3], int x, int row,
+                              std::int32_t id);
     // The fill a program draws with: its successive interpolations need the incremental fill.
     triangle_fill program_fill(triangle_fill fill, bool successive_only) const {
         const bool successive = successive_only || state_.program.kind == interpolator_kind::step;
