@@ -220,6 +220,13 @@ class ApiFrames:
             )
 
     def __call__(self) -> Frame:
+        return Frame(color=np.array(self._draw().pixels))
+
+    def covered_pixels(self) -> int:
+        """How many pixels the mesh covers (a finite depth), for the cost per drawn pixel."""
+        return int(np.count_nonzero(np.isfinite(self._draw().depth)))
+
+    def _draw(self) -> core.ImageDrawableZBuffer:
         image = core.ImageDrawableZBuffer(self.scene.width, self.scene.height)
         image.fill(self.scene.background)
         image.set_state(self.state)
@@ -228,7 +235,7 @@ class ApiFrames:
         else:
             shading, light = self.lighting
             self.engine.render_triangles(image, *self.arrays, normals=self.normals, shading=shading, light=light)
-        return Frame(color=np.array(image.pixels))
+        return image
 
 
 def anchor_cpu(scenes: list[Scene], reference: Renderer, repeats: int) -> list[dict[str, Any]]:
@@ -248,6 +255,7 @@ def anchor_cpu(scenes: list[Scene], reference: Renderer, repeats: int) -> list[d
             "cpu": cpu[i],
             "gl_path": gl_path[i],
             "cgal": any(m.source.startswith("cgal:") for m in scene.meshes),
+            "covered_pixels": ApiFrames(scene, MODES["lab"]).covered_pixels(),
         }
         for i, scene in enumerate(scenes)
     ]
@@ -281,8 +289,8 @@ def cost_curve_cpu(reference: Renderer, sizes: tuple[int, ...], repeats: int) ->
 
 
 def cost_points(rows: list[dict[str, Any]], threads: tuple[int, ...]) -> list[dict[str, Any]]:
-    """The cost chart's points of anchor rows (with_resident): one per row and renderer, with ns per triangle
-    and ns per image pixel of the median."""
+    """The cost chart's points of anchor rows (with_resident): one per row and renderer, with the median's ns per
+    triangle, per image pixel and per pixel the mesh covers."""
     points = []
     for row in rows:
         pixels = row["size"][0] * row["size"][1]
@@ -295,6 +303,7 @@ def cost_points(rows: list[dict[str, Any]], threads: tuple[int, ...]) -> list[di
                     "triangles": row["triangles"], "renderer": renderer, "mesh": row["id"], **timing,
                     "ns_per_triangle": 1e9 * timing["median_s"] / row["triangles"],
                     "ns_per_pixel": 1e9 * timing["median_s"] / pixels,
+                    "ns_per_covered_pixel": 1e9 * timing["median_s"] / max(1, row["covered_pixels"]),
                 }
             )  # fmt: skip
     return points

@@ -143,6 +143,10 @@ def test_bench_times_the_same_image_as_the_harness_draws() -> None:
     for scene in (load_scene(TORUS_CUBE), sphere_scene(1_000)):
         for mode, knobs in MODES.items():
             assert np.array_equal(ApiFrames(scene, knobs)().color, render_scene(scene, knobs).color), mode
+        harness = render_scene(scene, MODES["lab"])
+        assert harness.depth is not None and harness.primitive_id is not None
+        covered = ApiFrames(scene, MODES["lab"]).covered_pixels()
+        assert covered == np.count_nonzero(np.isfinite(harness.depth)) == np.count_nonzero(harness.primitive_id >= 0)
 
 
 def test_bench_anchor_refuses_scenes_it_cannot_draw() -> None:
@@ -242,6 +246,7 @@ def test_bench_writes_bench_json_and_the_trade_page(tmp_path: Path) -> None:
     for p in bench["cost_curve"]:
         assert p["runs"] == 1 and p["ns_per_triangle"] == pytest.approx(1e9 * p["median_s"] / p["triangles"])
         assert p["ns_per_pixel"] == pytest.approx(1e9 * p["median_s"] / 250_000)
+        assert p["ns_per_pixel"] < p["ns_per_covered_pixel"] < 20 * p["ns_per_pixel"]  # the sphere fills a part
     page = (tmp_path / "trade.html").read_text()
     # The zbuffer, triangles and mesh charts, the cost curve, depth precision.
     assert page.count("<svg") == 5 and "Pareto" in page and 'id="anchor"' in page
