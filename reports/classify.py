@@ -288,6 +288,27 @@ def classify(
     return class_map
 
 
+def hidden_surfaces(candidate: Frame, reference: Frame, oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
+    """Pixels whose depth test the candidate failed, whatever their colours: the reference shows the triangle the
+    geometry says is nearest and strictly contains the centre (every legal rule covers it there, beyond
+    llvmpipe's 1/256-pixel snapping), the candidate another primitive at least HIDDEN_DEPTH_GAP farther. Both
+    sides must name their primitives and keep depth (the CPU renderer and GL do; an external image does not): a
+    flat colour (an ambient-lit sphere) hides a reversed depth test from the colours, not from this."""
+    none = np.zeros(candidate.color.shape[:2], bool)
+    if candidate.primitive_id is None or reference.primitive_id is None:
+        return none
+    if candidate.depth is None or reference.depth is None:
+        return none
+    a, b = candidate.primitive_id, reference.primitive_id
+    front = oracle.front
+    if front.shape != a.shape:
+        return none
+    clear = oracle.edge_distance > 2.0**-7
+    with np.errstate(invalid="ignore"):
+        deeper = candidate.depth.astype(np.float64) > reference.depth.astype(np.float64) * (1.0 + HIDDEN_DEPTH_GAP)
+    return np.asarray((a >= 0) & (b >= 0) & (a != b) & (b == front) & clear & deeper & np.isfinite(reference.depth))
+
+
 def oracle_radius(oracle: GeometryOracle) -> float:
     """How far the oracle's edge distances are exact (beyond, they read +inf)."""
     from reports.geometry_oracle import DISTANCE_RADIUS

@@ -19,6 +19,7 @@ from reports.classify import (
     Primitives,
     classify,
     depth_ties,
+    hidden_surfaces,
     line_pixels_of,
     texel_ties,
 )
@@ -134,6 +135,16 @@ def compare(
     passed, reason = judge(tolerance, error, class_map, a, b, ties, lines, texel_tie_pixels, ties_legal)
     if texel_tie_pixels is not None and tolerance.model != "texel":
         reason += f"; {int((texel_tie_pixels & (error > tolerance.lsb)).sum())} texel-boundary pixels excused"
+    if scene.needs_depth and oracle is not None and tolerance.model != "silhouette":
+        hidden = hidden_surfaces(candidate, reference, oracle)
+        if hidden.any():
+            class_map[hidden] = CLASS_INDEX["depth_order"]
+            differs = differs | hidden
+            passed = False
+            reason += (
+                f"; {int(hidden.sum())} pixels show a surface farther than the nearest one strictly containing "
+                "the centre (the depth test failed there, whatever the colours)"
+            )
     depth = compare_depth(candidate, reference, depth_tolerance, floor) if scene.needs_depth else None
     if depth is not None and not depth.passed:
         passed = False

@@ -504,15 +504,12 @@ UNDECIDED = {
 # Scenes where the judge as it stands lets a broken depth test through (strict xfail: when the judge learns to
 # catch them, the mark must go). A pixel where another primitive won is a depth-order pixel (not excused as an
 # edge) only where the reference shows the triangle the geometry says is nearest and strictly contains the centre
-# while the candidate shows a surface at least 1e-3 farther: on the ambient sphere every wrong pixel lies on
-# the facets' edges (the flat ambient colour hides the rest), and the reversed long lines only show where they
-# cross nothing that strictly contains a centre.
+# while the candidate shows a surface at least 1e-3 farther (colours alike or not: the ambient sphere's back
+# facets over its front ones are one flat colour, caught by ids and depth); the reversed long lines only show
+# where they cross nothing that strictly contains a centre.
 MISSED = {
-    "none": {
-        "shading/lab_fig10_ambient": "back facets over front ones: one flat colour, only the facets' edges differ",
-    },
+    "none": {},
     "greater": {
-        "shading/lab_fig10_ambient": "back facets over front ones: one flat colour, only the facets' edges differ",
         "extremes/long_lines": "lines: all edge pixels, over no triangle strictly containing a centre",
     },
 }
