@@ -339,6 +339,7 @@ def milliseconds(seconds: float | None) -> float | None:
 
 def print_diff(diff: RunDiff, console: Any) -> None:
     """The comparison as rich tables: what of the surroundings differs, then each changed scene."""
+    from rich.console import Console
     from rich.table import Table
 
     if diff.provenance:
@@ -369,7 +370,9 @@ def print_diff(diff: RunDiff, console: Any) -> None:
             *(reference_cell(by_name[r]) if r in by_name and by_name[r].changed else "" for r in references),
             _arrow(milliseconds(scene.old_seconds), milliseconds(scene.new_seconds), 1),
         )
-    console.print(table)
+    # Piped into a file or a CI log, rich would fold the table into 80 columns: give it room instead.
+    wide = console if console.is_terminal else Console(file=console.file, width=max(console.width, 240))
+    wide.print(table)
     old_seconds = diff.old.document.get("run_seconds")
     new_seconds = diff.new.document.get("run_seconds")
     counts = ", ".join(f"{diff.count(k)} {k}" for k in (REGRESSED, FIXED, CHANGED, ADDED, REMOVED) if diff.count(k))
