@@ -152,6 +152,6 @@ def test_diff_bad_input_exit_2(
     if content is not None:
         (bad / "results.json").write_text(content)
     assert main(["diff", str(reports[0]), str(bad)]) == 2
-    err = " ".join(capsys.readouterr().err.split())
-    assert "NEW" in err and "results.json" in err
-    assert re.search(message, err)
+    err = "".join(capsys.readouterr().err.split())  # the console folds long paths anywhere
+    assert "NEW" in err and f"{bad}/results.json" in err
+    assert re.search(message.replace(" ", ""), err)
