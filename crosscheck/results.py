@@ -135,6 +135,7 @@ class SceneResult:
     error: str | None = None  # the scene could not be judged at all (it no longer loads, the harness failed)
     geometry: dict[str, Any] | None = None  # the candidate's image against the scene's geometry (GeometryVerdict)
     diagnoses: list[dict[str, Any]] = field(default_factory=list)  # for a failed scene (reports.diagnose)
+    seconds: float = 0.0  # wall time judging this candidate on this scene (the shards' cost measure)
 
     @staticmethod
     def unloadable(
@@ -196,6 +197,7 @@ class SceneResult:
             "references": {name: o.to_json() for name, o in self.references.items()},
             "images": self.images,
             "stem": self.stem,
+            "seconds": self.seconds,
             "passed": self.passed,
             "status": self.status,
             **({"error": self.error} if self.error is not None else {}),

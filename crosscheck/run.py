@@ -11,6 +11,7 @@ import multiprocessing.util
 import os
 import signal
 import sys
+import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -169,10 +170,13 @@ def process_scene(path: Path, scene_id: str | None = None) -> list[SceneResult]:
     results = []
     try:
         for spec, name in zip(specs, names, strict=True):
+            started = time.perf_counter()  # the first candidate's time includes drawing the references
             try:
-                results.append(_process_scene(path, scene, spec))
+                result = _process_scene(path, scene, spec)
             except Exception as error:  # a bug of the harness on this scene: reported, and the run goes on
-                results.append(SceneResult.unloadable(path, f"{scene.id}: {_describe(error)}", scene, candidate=name))
+                result = SceneResult.unloadable(path, f"{scene.id}: {_describe(error)}", scene, candidate=name)
+            result.seconds = time.perf_counter() - started
+            results.append(result)
     finally:
         _worker.frames.clear()
     return results

@@ -484,6 +484,7 @@ def write_report(results: list[dict[str, Any]], out_dir: Path, meta: dict[str, A
         "run_seconds": meta.get("run_seconds", 0.0),
         "gl": gl,
         "trade": (out_dir / "trade.html").exists(),
+        "provenance": meta.get("provenance"),
     }
     groups = _candidates(results)
     if len(groups) <= 1:

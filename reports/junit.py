@@ -3,7 +3,8 @@
 - `testsuites` carries the totals (tests, failures, errors, time); each stage is a `testsuite` with tests,
   failures, errors, skipped, time, timestamp and hostname, and the run's provenance as properties;
 - each scene gives one `testcase` per reference (`<id>[<reference>]`, classname `crosscheck.<stage>`), and a
-  scene that could not be loaded one (`<id>`);
+  scene that could not be loaded one (`<id>`); a class run (several candidates) has a suite per candidate and
+  stage (`<candidate>/<stage>`, classname `crosscheck.<candidate>.<stage>`), so every case's name is unique;
 - an `error` is a scene or reference that could not be judged (status "error"), a `failure` a verdict judged
   wrong; both carry a `type` (not-judged, reference-error, candidate-<kind>, tolerance-<model>, or geometry: the
   candidate's image fails the scene's own geometry, a crack say, which fails the scene against every reference);
@@ -79,8 +80,18 @@ def _attachments(result: dict[str, Any], outcome: dict[str, Any] | None, report_
         if isinstance(value, str) and value:
             images.setdefault(name, value)
     ordered = sorted(images, key=lambda n: (_IMAGE_ORDER.index(n) if n in _IMAGE_ORDER else len(_IMAGE_ORDER), n))
-    files = [images[n] for n in ordered] + [f"{result.get('stage', 'index')}.html"]
+    files = [images[n] for n in ordered] + [_page_folder(result) + f"{result.get('stage', 'index')}.html"]
     return [f"[[ATTACHMENT|{_attachment(report_dir, f)}]]" for f in files]
+
+
+def _candidate(result: dict[str, Any]) -> str:
+    return str((result.get("candidate") or {}).get("name") or "candidate")
+
+
+def _page_folder(result: dict[str, Any]) -> str:
+    """Where the scene's stage page lies: a class run's candidate has its pages under by-candidate/<slug>/."""
+    folder = result.get("_page_folder")
+    return str(folder) if folder else ""
 
 
 def _candidate_failure_type(result: dict[str, Any]) -> str:
@@ -161,9 +172,9 @@ def _reference_case(
     return case
 
 
-def _scene_cases(result: dict[str, Any], report_dir: Path) -> list[ET.Element]:
+def _scene_cases(result: dict[str, Any], report_dir: Path, class_run: bool = False) -> list[ET.Element]:
     stage = str(result.get("stage", "unknown"))
-    classname = f"crosscheck.{stage}"
+    classname = f"crosscheck.{_candidate(result)}.{stage}" if class_run else f"crosscheck.{stage}"
     if result.get("error"):  # the scene could not be cross-checked at all
         case = _element("testcase", name=str(result["id"]), classname=classname, time="0")
         _element("error", case, result["error"], type="not-judged", message=str(result["error"])[:MESSAGE_LIMIT])
@@ -206,12 +217,19 @@ def junit_document(
     hostname = socket.gethostname()
     properties = _properties(meta or {})
     suites = _element("testsuites", name="crosscheck")
+    class_run = len({_candidate(r) for r in results if not r.get("error")}) > 1
     by_stage: dict[str, list[dict[str, Any]]] = {}
     for result in results:
-        by_stage.setdefault(str(result.get("stage", "unknown")), []).append(result)
+        stage = str(result.get("stage", "unknown"))
+        if class_run:
+            from reports.html import CLASS_PAGES, safe_id
+
+            result = {**result, "_page_folder": f"{CLASS_PAGES}/{safe_id(_candidate(result), {'index'})}/"}
+            stage = f"{_candidate(result)}/{stage}"
+        by_stage.setdefault(stage, []).append(result)
     totals = {"tests": 0, "failures": 0, "errors": 0, "time": 0.0}
     for stage, stage_results in by_stage.items():
-        cases = [case for result in stage_results for case in _scene_cases(result, report_dir)]
+        cases = [case for result in stage_results for case in _scene_cases(result, report_dir, class_run)]
         counts = {
             "tests": len(cases),
             "failures": sum(1 for c in cases if c.find("failure") is not None),

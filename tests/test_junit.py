@@ -51,7 +51,7 @@ def _results() -> list[dict[str, Any]]:
     failing["references"]["moderngl"] = _outcome(False, 40, 0.5)
     crashed = _scene("triangles/crashed")
     crashed["candidate"] = {
-        "name": "candidate",
+        "name": "cpu_renderer",  # one candidate's run: a crashed scene carries the same name
         "error": "exit status 3",
         "kind": "exit",
         "stdout": "bell\x07 nul\x00 escape\x1b[31m form\x0c lone\udcff fffe\ufffe done",
@@ -193,3 +193,23 @@ def test_the_schema_rejects_what_jenkins_would(tmp_path: Path) -> None:
     bad.write_text('<testsuites><testsuite name="x"><testcase name="a"/></testsuite></testsuites>', encoding="utf-8")
     with pytest.raises(xmlschema.XMLSchemaValidationError, match="tests"):
         xmlschema.XMLSchema(str(SCHEMA)).validate(str(bad))
+
+
+def test_a_class_run_has_a_suite_per_candidate_and_stage_and_unique_case_names(tmp_path: Path) -> None:
+    results = []
+    for name in ("alice", "bob.v2"):
+        for scene_id in ("triangles/fan", "lines/axis"):
+            result = _scene(scene_id, stage=scene_id.split("/")[0])
+            result["candidate"] = {"name": name, "timings": {"render": 0.1}}
+            results.append(result)
+    path = tmp_path / "junit.xml"
+    write_junit(results, path, report_dir=tmp_path)
+    xmlschema.XMLSchema(str(SCHEMA)).validate(str(path))
+    root = ET.parse(path).getroot()
+    assert [s.get("name") for s in root.iter("testsuite")] == ["alice/triangles", "alice/lines", "bob.v2/triangles",
+                                                               "bob.v2/lines"]  # fmt: skip
+    cases = [(c.get("classname"), c.get("name")) for c in root.iter("testcase")]
+    assert len(cases) == len(set(cases)) == 8
+    assert ("crosscheck.bob.v2.lines", "lines/axis[moderngl]") in cases
+    out = "".join(c.findtext("system-out") or "" for c in root.iter("testcase"))
+    assert f"[[ATTACHMENT|{tmp_path}/by-candidate/bob-v2/triangles.html]]" in out  # the candidate's own page

@@ -44,7 +44,11 @@ def _results(folder: Path) -> dict[str, Any]:
 def _without_times(value: Any) -> Any:
     """`value` without what differs between two runs of the same scenes: timings and the run's own times."""
     if isinstance(value, dict):
-        return {k: _without_times(v) for k, v in value.items() if k not in ("timings", "run_seconds", "generated")}
+        return {
+            k: _without_times(v)
+            for k, v in value.items()
+            if k not in ("timings", "run_seconds", "seconds", "generated")
+        }
     if isinstance(value, list):
         return [_without_times(v) for v in value]
     return value
