@@ -51,8 +51,8 @@ COMBINATIONS: tuple[RenderKnobs, ...] = (
 COST_SIZES = {1_000: 32, 10_000: 100, 100_000: 316, 500_000: 707}
 
 
-# A combination counts as faster than another only when its slowest run beats the other's quickest and its median
-# is at least this much lower: a shared 2-core machine moves single runs by more than that.
+# A combination counts as faster than another only when its median beats the other's quickest run and is at
+# least this much lower: a shared 2-core machine moves single runs by more than that.
 NOISE_FLOOR = 0.05
 # The anchor (CPU renderer against llvmpipe on the mesh scenes) times this many times more runs than --repeats:
 # it gives the headline ratios.
@@ -96,9 +96,11 @@ class TradePoint:
 
 
 def faster_beyond_noise(a: TradePoint, b: TradePoint) -> bool:
-    """Whether `a` is faster than `b` by more than the measured noise: its slowest run beats b's quickest, and its
-    median is lower by NOISE_FLOOR at least (with one run, min = max = median)."""
-    return a.max_s < b.min_s and a.median_s * (1 + NOISE_FLOOR) < b.median_s
+    """Whether `a` is faster than `b` by more than the measured noise: its median beats b's quickest run (so at
+    least half of a's runs are quicker than every one of b's), and is lower than b's by NOISE_FLOOR at least (with
+    one run, min = median). The slowest runs are not used: on a shared machine they measure the other processes
+    (one descheduled run would hide any speed-up); they are shown on the chart as the spread."""
+    return a.median_s < b.min_s and a.median_s * (1 + NOISE_FLOOR) < b.median_s
 
 
 def dominates(a: TradePoint, b: TradePoint) -> bool:

@@ -54,7 +54,7 @@ def test_bench_pareto_front_takes_time_differences_within_the_noise_as_ties() ->
         point(10.2, 2.5, 5),  # 3: tied with 0 in time and error: neither dominates, both stay
         point(5.0, 0.1, 100),  # 4: the fastest, beyond everyone's noise: on the front
         point(6.0, 0.05, 100),  # 5: as accurate as 4, which is faster beyond the noise: dominated
-        point(5.2, 0.05, 100),  # 6: 4's slowest run beats its quickest, but 4 is not 5% faster: a tie, stays
+        point(5.2, 0.05, 100),  # 6: 4's median beats its quickest run, but 4 is not 5% faster: a tie, stays
     ]
     assert pareto_front(points) == [4, 6, 0, 3, 2]
     # Faster beyond the noise and more accurate: dominates. Slower within the noise (a tie in time) and strictly
@@ -63,6 +63,12 @@ def test_bench_pareto_front_takes_time_differences_within_the_noise_as_ties() ->
     assert pareto_front([point(11.0, 3.0, 5), point(10.0, 0.1, 50)]) == [0]
     # Faster beyond the noise but less accurate: both on the front.
     assert pareto_front([point(10.0, 0.1, 5), point(5.0, 0.1, 50)]) == [1, 0]
+    # One slow run (another process took the core) does not hide a real speed-up: the medians and quickest runs
+    # decide, the slowest is only the chart's spread.
+    spiked = TradePoint(median_s=10.0, min_s=9.8, max_s=30.0, error=50)
+    assert pareto_front([spiked, TradePoint(median_s=13.0, min_s=12.5, max_s=13.5, error=5)]) == [0, 1]
+    # But a median inside the other's runs is a tie: the more accurate one dominates.
+    assert pareto_front([spiked, TradePoint(median_s=13.0, min_s=9.9, max_s=13.5, error=5)]) == [1]
 
 
 def test_bench_combinations_are_valid_and_distinct() -> None:
