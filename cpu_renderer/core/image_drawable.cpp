@@ -316,7 +316,6 @@ void image_drawable::raster_triangle_clip_with(const P& program, const clip_spac
 }
 
 void image_drawable::prepare_gl_vertex(const clip_space_vertex& v, int subpixel_bits, gl_vertex& out) const {
-    out.clip = v;
     out.mask = clip_mask(v.pos);
     viewport_transform::for_size(width(), height()).apply(v.pos, out.window, v.original && host_has_fma());
     out.snappable = halfspace_triangle::snappable(out.window[0], out.window[1]);
@@ -326,11 +325,11 @@ void image_drawable::prepare_gl_vertex(const clip_space_vertex& v, int subpixel_
     }
 }
 
-void image_drawable::raster_face(const gl_vertex* const v[3], const triangle_setup& setup, std::int32_t id,
-                                 std::vector<float>* clipped) {
+void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_vertex* const c[3],
+                                 const triangle_setup& setup, std::int32_t id, std::vector<float>* clipped) {
     if ((v[0]->mask | v[1]->mask | v[2]->mask) != 0 || !(v[0]->snappable && v[1]->snappable && v[2]->snappable)) {
-        const clip_space_vertex c[3] = {v[0]->clip, v[1]->clip, v[2]->clip};
-        raster_triangle_clip(c, setup, id, clipped);
+        const clip_space_vertex copy[3] = {*c[0], *c[1], *c[2]};
+        raster_triangle_clip(copy, setup, id, clipped);
         return;
     }
     if (clipped != nullptr) {
@@ -339,14 +338,19 @@ void image_drawable::raster_face(const gl_vertex* const v[3], const triangle_set
     }
     // Mesa's fan of a lone triangle: (v1, v2, v0).
     const gl_vertex* const t[3] = {v[1], v[2], v[0]};
+    const clip_space_vertex* const tc[3] = {c[1], c[2], c[0]};
     const std::int64_t fx[3] = {t[0]->fx, t[1]->fx, t[2]->fx}, fy[3] = {t[0]->fy, t[1]->fy, t[2]->fy};
     const halfspace_triangle tri(fx, fy, setup.subpixel_bits);
     if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) return;
+    // A triangle between pixel centres (most of a dense mesh's) covers nothing: its varyings are never read.
+    if (std::max<std::int64_t>(0, tri.x_min()) > std::min<std::int64_t>(width() - 1, tri.x_max()) ||
+        std::max<std::int64_t>(0, tri.y_min()) > std::min<std::int64_t>(height() - 1, tri.y_max()))
+        return;
     fragment_attributes attributes[3];
     for (int k = 0; k < 3; ++k) {
-        for (int i = 0; i < varying::count; ++i) attributes[k][i] = t[k]->clip.attr[i];
+        for (int i = 0; i < varying::count; ++i) attributes[k][i] = tc[k]->attr[i];
         if (affine_depth()) attributes[k][varying::depth] = t[k]->window[2];
-        attributes[k].w = t[k]->clip.pos[3];
+        attributes[k].w = tc[k]->pos[3];
     }
     const float x[3] = {t[0]->window[0], t[1]->window[0], t[2]->window[0]};
     const float y[3] = {t[0]->window[1], t[1]->window[1], t[2]->window[1]};

@@ -33,13 +33,13 @@ struct triangle_setup {
 };
 
 // A vertex through GL's clip test, viewport transform and snapping once per draw (the engine's indexed faces
-// share it): what raster_face needs of it for a face inside the view volume.
+// share it): what raster_face needs of its position to set a face up, kept small (a face reads three records in
+// any order) apart from its clip-space vertex, read only for a face that covers a pixel centre.
 struct gl_vertex {
-    clip_space_vertex clip;
-    unsigned mask = 0;            // clip_mask(clip.pos)
-    float window[3] = {};         // the viewport transform of an original vertex
-    bool snappable = false;       // halfspace_triangle::snappable(window x, y)
     std::int64_t fx = 0, fy = 0;  // snapped window x, y
+    float window[3] = {};         // the viewport transform of an original vertex
+    unsigned mask = 0;            // clip_mask of its clip position
+    bool snappable = false;       // halfspace_triangle::snappable(window x, y)
 };
 
 class image_drawable : public image {
@@ -95,8 +95,8 @@ public:
     // face inside the view volume is snapped from its vertices' fixed point, culled, then filled; the others go
     // through raster_triangle_clip. Identical results.
     void prepare_gl_vertex(const clip_space_vertex& v, int subpixel_bits, gl_vertex& out) const;
-    void raster_face(const gl_vertex* const v[3], const triangle_setup& setup, std::int32_t id,
-                     std::vector<float>* clipped = nullptr);
+    void raster_face(const gl_vertex* const v[3], const clip_space_vertex* const c[3], const triangle_setup& setup,
+                     std::int32_t id, std::vector<float>* clipped = nullptr);
 
     // Every knob at once; throws std::invalid_argument naming a knob out of range (render_state::validate).
     // The 24-bit depth keys start afresh when the depth format changes.

@@ -15,6 +15,20 @@ v3 read_v3(const double* p) {
 bool finite(const v3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
+// Faces index their vertices in any order: the vertex records of the face this far ahead are fetched into the cache
+// while the current one is drawn (a face's three records are otherwise cache misses on a large mesh).
+constexpr std::size_t prefetch_distance = 8;
+template <typename Vertex>
+void prefetch_face(const triangle_arrays& arrays, std::size_t f, const Vertex* vertices) {
+    if (f >= arrays.face_count) return;
+    for (int k = 0; k < 3; ++k) {
+        const std::size_t i = static_cast<std::size_t>(arrays.faces[3 * f + k]);
+        if (i >= arrays.vertex_count) continue;  // checked when the face is drawn
+        const char* p = reinterpret_cast<const char*>(vertices + i);
+        for (std::size_t line = 0; line < sizeof(Vertex); line += 64) __builtin_prefetch(p + line);
+    }
+}
+
 void set_color(fragment_attributes& a, double r, double g, double b) {
     a[varying::red] = r;
     a[varying::green] = g;
@@ -96,27 +110,32 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
                                          bool per_fragment) {
     const std::size_t n = arrays.vertex_count;
     gl_vertices_.resize(n);
+    clip_vertices_.resize(n);
     vertex_flag_.resize(n);
     const float margin = static_cast<float>(clipper_.eye_margin());
     for (std::size_t i = 0; i < n; ++i) {
         const view_vertex c = shade_vertex(arrays, i, lit, per_fragment);
         const std::array<float, 4> pos = camera::clip(c.view, projection_);
-        clip_space_vertex v{{pos[0], pos[1], pos[2], pos[3]}, {}};
+        clip_space_vertex& v = clip_vertices_[i];
+        v = {{pos[0], pos[1], pos[2], pos[3]}, {}};
         for (int k = 0; k < varying::count; ++k) v.attr[k] = static_cast<float>(c.attributes[k]);
         im.prepare_gl_vertex(v, state_.subpixel_bits, gl_vertices_[i]);
         vertex_flag_[i] = !(pos[3] > margin);
     }
     std::vector<float>* window = record_outlines_ ? &window_ : nullptr;
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
+        prefetch_face(arrays, f + prefetch_distance, gl_vertices_.data());
+        prefetch_face(arrays, f + prefetch_distance, clip_vertices_.data());
         const std::int32_t id = im.take_primitive_id();
         const std::int32_t* face = checked_face(arrays, f);
         const std::size_t i0 = static_cast<std::size_t>(face[0]), i1 = static_cast<std::size_t>(face[1]),
                           i2 = static_cast<std::size_t>(face[2]);
         const gl_vertex* const v[3] = {&gl_vertices_[i0], &gl_vertices_[i1], &gl_vertices_[i2]};
+        const clip_space_vertex* const c[3] = {&clip_vertices_[i0], &clip_vertices_[i1], &clip_vertices_[i2]};
         const bool behind_eye = vertex_flag_[i0] || vertex_flag_[i1] || vertex_flag_[i2];
         const triangle_setup setup{behind_eye ? triangle_fill::perspective : state_.fill, state_.subpixel_bits,
                                    state_.cull_back_faces};
-        im.raster_face(v, setup, id, window);
+        im.raster_face(v, c, setup, id, window);
         if (!record_outlines_) continue;
         outline_.clear();
         for (std::size_t k = 0; k + 1 < window_.size(); k += 2)
@@ -137,6 +156,7 @@ void render_engine::draw_lab_faces(image_drawable_zbuffer& im, const triangle_ar
     }
     const bool perspective = camera_.projection == projection_kind::perspective;
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
+        prefetch_face(arrays, f + prefetch_distance, vertices_.data());
         const std::int32_t id = im.take_primitive_id();
         const std::int32_t* face = checked_face(arrays, f);
         const std::size_t k[3] = {static_cast<std::size_t>(face[0]), static_cast<std::size_t>(face[1]),

@@ -106,6 +106,7 @@ private:
     std::vector<view_vertex> polygon_;
     std::vector<view_vertex> vertices_;
     std::vector<gl_vertex> gl_vertices_;
+    std::vector<clip_space_vertex> clip_vertices_;
     std::vector<unsigned char> vertex_flag_;  // half-space: behind the eye margin; lab: inside the view volume
     std::vector<screen_point> pixels_;
 };
