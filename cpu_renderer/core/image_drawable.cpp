@@ -388,7 +388,7 @@ void image_drawable::fill_halfspace(const P& program, const halfspace_triangle& 
     }
     const plane_setup<double> setup_d(x, y_gl);
     const plane_setup<float> setup_f(x, y_gl);
-    tri.rasterize(0, width() - 1, 0, height() - 1, [&](std::int64_t px, std::int64_t py_gl, const int128*) {
+    tri.rasterize(0, width() - 1, 0, height() - 1, [&](std::int64_t px, std::int64_t py_gl) {
         const int column = static_cast<int>(px), row = height() - 1 - static_cast<int>(py_gl);
         const column_ends* c = incremental ? &columns_[static_cast<std::size_t>(px - cx0)] : nullptr;
         if (c != nullptr && c->valid) {
@@ -493,7 +493,7 @@ void image_drawable::fill_halfspace_specialised(const P& program, K kind, const 
     S lab[3][4], w[3];
     vertex_scalars(a, lab, w);
     const int h = height();
-    tri.rasterize(0, width() - 1, 0, h - 1, [&](std::int64_t px, std::int64_t py_gl, const int128*) {
+    tri.rasterize(0, width() - 1, 0, h - 1, [&](std::int64_t px, std::int64_t py_gl) {
         S b[3];
         plane_weights(static_cast<S>(px) + static_cast<S>(0.5), static_cast<S>(py_gl) + static_cast<S>(0.5), plane.v,
                       plane.area, b);

@@ -3,8 +3,10 @@
 // for pixel. The lab's rasterizer (Bresenham edges, column scanline) is raster_lab.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <type_traits>
 
 namespace cpu_renderer {
 
@@ -49,8 +51,8 @@ public:
     std::int64_t y_min() const { return y_min_; }
     std::int64_t y_max() const { return y_max_; }
 
-    // Calls fragment(x, y_gl, e) for every covered pixel with x in [x0, x1], y_gl in [y0, y1], where e[3] are
-    // the edge functions there (e[i] opposite oriented vertex (i + 2) % 3, all > 0; their sum is constant).
+    // Calls fragment(x, y_gl) for every covered pixel with x in [x0, x1], y_gl in [y0, y1], row by row upwards and
+    // left to right in each row.
     template <typename Fragment>
     void rasterize(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment&& fragment) const;
 
@@ -89,11 +91,35 @@ void halfspace_triangle::rasterize(std::int64_t x0, std::int64_t x1, std::int64_
     }
 }
 
+namespace detail {
+// floor(a / d) for d > 0.
+inline std::int64_t floor_div(std::int64_t a, std::int64_t d) {
+    const std::int64_t q = a / d;
+    return (a % d != 0 && a < 0) ? q - 1 : q;
+}
+
+// The steps k in [0, last] of a row where every edge function e_i - step_i k is positive, as [*first, *end): each
+// edge bounds k on one side (exactly, by integer division), so the row's covered pixels need no test each.
+inline void covered_steps(const std::int64_t e[3], const std::int64_t step[3], std::int64_t last, std::int64_t* first,
+                          std::int64_t* end) {
+    std::int64_t lo = 0, hi = last;
+    for (int i = 0; i < 3; ++i) {
+        if (step[i] > 0)
+            hi = std::min(hi, floor_div(e[i] - 1, step[i]));  // e - s k > 0  <=>  k <= floor((e - 1) / s)
+        else if (step[i] < 0)
+            lo = std::max(lo, floor_div(-e[i], -step[i]) + 1);  // e + |s| k > 0  <=>  k >= floor(-e / |s|) + 1
+        else if (e[i] <= 0)
+            hi = -1;
+    }
+    *first = lo;
+    *end = hi + 1;
+}
+}  // namespace detail
+
 template <typename Integer, typename Fragment>
 void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1,
                               Fragment& fragment) const {
     Integer step[3], row[3], e[3];
-    int128 e128[3];
     for (int i = 0; i < 3; ++i) {
         // Multiplications by 2^bits, not shifts: the values may be negative.
         const std::int64_t one = std::int64_t{1} << bits_;
@@ -102,12 +128,27 @@ void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0,
         e[i] = static_cast<Integer>(c_[i] - static_cast<int128>(dcdx_[i]) * (x0 * one) +
                                     static_cast<int128>(dcdy_[i]) * (y0 * one));
     }
+    // A wide row's covered run is found by division; a narrow one's by testing its few pixels, stopping where
+    // the run ends (a row crosses a triangle in one run).
+    constexpr std::int64_t narrow = 8;
     for (std::int64_t y = y0; y <= y1; ++y) {
+        if constexpr (std::is_same_v<Integer, std::int64_t>) {
+            if (x1 - x0 >= narrow) {
+                std::int64_t first, end;
+                detail::covered_steps(e, step, x1 - x0, &first, &end);
+                for (std::int64_t k = first; k < end; ++k) fragment(x0 + k, y);
+                for (int i = 0; i < 3; ++i) e[i] += row[i];
+                continue;
+            }
+        }
         Integer ex[3] = {e[0], e[1], e[2]};
+        bool inside = false;
         for (std::int64_t x = x0; x <= x1; ++x) {
             if (ex[0] > 0 && ex[1] > 0 && ex[2] > 0) {
-                for (int i = 0; i < 3; ++i) e128[i] = ex[i];
-                fragment(x, y, e128);
+                inside = true;
+                fragment(x, y);
+            } else if (inside) {
+                break;
             }
             for (int i = 0; i < 3; ++i) ex[i] -= step[i];
         }
