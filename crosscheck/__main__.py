@@ -1,5 +1,3 @@
-import sys
+from crosscheck.interrupts import entry
 
-from crosscheck.cli import main
-
-sys.exit(main())
+entry()

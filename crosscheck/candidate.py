@@ -158,7 +158,25 @@ def parse_template(template: str) -> tuple[str, ...]:
                 )
     if not any("{out}" in argument for argument in arguments):
         raise ValueError(f"{where}: the command must contain {{out}}, the image it writes")
+    _refuse_placeholders_in_shell_scripts(arguments, where)
     return arguments
+
+
+_SHELLS = frozenset({"sh", "bash", "dash", "zsh", "ksh", "ash", "busybox"})
+
+
+def _refuse_placeholders_in_shell_scripts(arguments: Sequence[str], where: str) -> None:
+    """A placeholder inside the script of `sh -c '...'` is substituted into shell code: a scene file named
+    `$(rm -rf ~).toml` would run. The script must take its files as arguments instead."""
+    if os.path.basename(arguments[0]) not in _SHELLS:
+        return
+    for n, argument in enumerate(arguments[1:-1], start=1):
+        if argument.startswith("-") and "c" in argument.lstrip("-") and _PLACEHOLDER.search(arguments[n + 1]):
+            raise ValueError(
+                f"{where}: a placeholder inside the shell script of {arguments[0]} {argument} would be run as "
+                "shell code (a file name such as $(...).toml); pass the files as arguments: "
+                'sh -c \'... "$1" "$2"\' _ {scene} {out}'
+            )
 
 
 def check_template(template: str) -> None:
@@ -181,7 +199,7 @@ def parse_candidate_spec(spec: str) -> tuple[str, str]:
     if not separator or re.search(r"[\s/{]", head):
         check_template(spec)
         return DEFAULT_NAME, spec
-    if not _NAME.fullmatch(head):
+    if not _NAME.fullmatch(head) or set(head) == {"."}:
         raise ValueError(f"candidate {spec!r}: the name {head!r} may use only letters, digits, '_', '.' and '-'")
     check_template(template)
     return head, template

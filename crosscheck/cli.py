@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import contextlib
+import glob
 import os
 import signal
 import sys
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -17,6 +17,8 @@ from rich.console import Console
 from rich.progress import BarColumn, MofNCompleteColumn, Progress, TextColumn, TimeElapsedColumn
 from rich.table import Table
 
+from crosscheck import interrupts
+from crosscheck.interrupts import Interrupted
 from crosscheck.knobs import KNOBS, MODES, RenderKnobs
 from crosscheck.report_folder import ReportFolder, ReportFolderError
 from reference.context import PLATFORMS, GLUnavailableError
@@ -134,15 +136,28 @@ def _knobs(args: argparse.Namespace) -> RenderKnobs:
     return replace(base, **given)
 
 
-def _scene_paths(stages: list[str], files: list[Path]) -> tuple[Path, ...]:
+def _scene_paths(stages: list[str], files: list[Path], *, validate: bool = True) -> tuple[Path, ...]:
+    """The scene files chosen; with `validate` every one must load (the bench and the scene list), otherwise only
+    exist: a run judges a scene that does not load as that scene's error verdict, and goes on."""
     paths = list(files)
     if stages or not files:
         paths += library_paths(stages)
     for path in paths:
-        load_scene(path)  # validate everything before drawing anything
+        if validate:
+            load_scene(path)  # validate everything before drawing anything
+        elif not path.exists():
+            raise UsageError(f"{path}: no such scene file")
     if not paths:
         raise UsageError("no scenes to cross-check")
     return tuple(dict.fromkeys(p.resolve() for p in paths))
+
+
+def _stage_of(path: Path) -> str:
+    """A scene's stage, or for one that does not load the folder it lies in (its verdict will be the error)."""
+    try:
+        return load_scene(path).stage
+    except SceneError:
+        return path.parent.name
 
 
 def command_run(args: argparse.Namespace) -> int:
@@ -162,8 +177,8 @@ def command_run(args: argparse.Namespace) -> int:
     chosen = args.reference or ["all"]
     everything = CANDIDATE_REFERENCES if candidates else REFERENCES
     references = everything if "all" in chosen else tuple(dict.fromkeys(chosen))
-    paths = _scene_paths(args.stage, args.scene)
-    ids = tuple(scene_ids(paths, [load_scene(p).stage for p in paths]))
+    paths = _scene_paths(args.stage, args.scene, validate=False)
+    ids = tuple(scene_ids(paths, [_stage_of(p) for p in paths]))
     shard = None
     if args.shard is not None:  # ids come from the whole selection, so that every shard names a scene alike
         from crosscheck.shard import parse_shard, select
@@ -171,7 +186,9 @@ def command_run(args: argparse.Namespace) -> int:
         paths, ids, shard = select(paths, ids, parse_shard(args.shard), args.shard_costs)
     out = args.out.resolve()
     junit_inside = args.junit is not None and args.junit.resolve().is_relative_to(out)
-    with ReportFolder(out) as folder, _interrupts_as_exceptions():
+    if junit_inside:
+        _check_junit_inside(args.junit.resolve(), out)
+    with ReportFolder(out) as folder:
         options = RunOptions(
             scene_paths=paths,
             out_dir=folder.staging,
@@ -215,6 +232,7 @@ def command_run(args: argparse.Namespace) -> int:
         write_report(results, folder.staging, meta)
         if junit_inside:  # part of the report, swapped in with it
             write_junit(results, folder.staging / args.junit.resolve().relative_to(out), report_dir=out, meta=meta)
+        interrupts.check()  # a signal whose exception was swallowed on the way: the report is not replaced
         folder.publish()
     if args.junit is not None and not junit_inside:
         _write_atomically(args.junit, lambda path: write_junit(results, path, report_dir=out, meta=meta))
@@ -245,33 +263,17 @@ def _candidates(given: list[str], listed: Path | None) -> tuple[tuple[str, str],
     return tuple(specs)
 
 
-class Interrupted(BaseException):
-    """SIGINT or SIGTERM during a run: the run stops, the previous report stays as it was. A BaseException, as
-    KeyboardInterrupt is, so that no handler of a scene's errors takes it for that scene's failure."""
+def _check_junit_inside(junit: Path, out: Path) -> None:
+    """A JUnit file inside the report folder: a file of its own at the top, not one of the report's."""
+    from crosscheck.report_folder import MANIFEST, RUN_NAMES
 
-    def __init__(self, signal_number: int) -> None:
-        super().__init__(signal.Signals(signal_number).name)
-        self.exit_code = 128 + signal_number
-
-
-@contextlib.contextmanager
-def _interrupts_as_exceptions() -> Iterator[None]:
-    """SIGINT and SIGTERM raise Interrupted in the main thread (once: a second signal while it unwinds is
-    ignored); the previous handlers come back on leaving."""
-    raised = False
-
-    def handler(number: int, frame: object) -> None:
-        nonlocal raised
-        if not raised:
-            raised = True
-            raise Interrupted(number)
-
-    previous = {number: signal.signal(number, handler) for number in (signal.SIGINT, signal.SIGTERM)}
-    try:
-        yield
-    finally:
-        for number, old in previous.items():
-            signal.signal(number, old)
+    relative = junit.relative_to(out)
+    reserved = (RUN_NAMES - {"junit.xml"}) | {MANIFEST, "trade.html", "bench.json", "diff.html", "diff.json"}
+    if len(relative.parts) != 1 or relative.suffix.lower() != ".xml" or relative.name in reserved:
+        raise UsageError(
+            f"--junit {junit}: inside --out it must be an .xml file at the report's top (e.g. {out / 'junit.xml'}), "
+            "not one of the report's own files"
+        )
 
 
 def _relocated(value: Any, staging: Path, out: Path) -> Any:
@@ -286,9 +288,17 @@ def _relocated(value: Any, staging: Path, out: Path) -> Any:
 
 
 def _write_atomically(path: Path, write: Callable[[Path], None]) -> None:
-    """Write through a temporary file beside `path`, renamed over it once complete."""
+    """Write through a temporary file beside `path`, renamed over it once complete; a path that is not a regular
+    file (/dev/null, a FIFO, a device) is written in place, never replaced."""
     path = path.resolve()
+    if path.is_dir():
+        raise UsageError(f"--junit {path}: is a folder; give a file name")
+    if path.exists() and not path.is_file():
+        write(path)
+        return
     path.parent.mkdir(parents=True, exist_ok=True)
+    for stale in path.parent.glob(f".{glob.escape(path.name)}.tmp-*"):  # a killed run's
+        stale.unlink(missing_ok=True)
     temporary = path.with_name(f".{path.name}.tmp-{os.getpid()}")
     try:
         write(temporary)
@@ -449,7 +459,8 @@ def main(argv: list[str] | None = None) -> int:
         "selftest": command_selftest, "merge": command_merge, "diff": command_diff,
     }  # fmt: skip
     try:
-        return commands[args.command](args)
+        with interrupts.handled():
+            return commands[args.command](args)
     except Interrupted as error:
         console.print(f"[red]interrupted[/red] ({error}): the previous report, if any, is as it was", highlight=False)
         return error.exit_code
@@ -461,6 +472,17 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except (ValueError, OSError) as error:
         console.print(f"[red]error:[/red] {error}", highlight=False)
+        return EXIT_BAD_INPUT
+    except (MemoryError, RecursionError, OverflowError) as error:
+        console.print(f"[red]error:[/red] {type(error).__name__}: {error} (an input beyond this tool's budget)")
+        return EXIT_BAD_INPUT
+    except Exception as error:  # a bug of crosscheck: one line, the traceback on demand; never exit 1 (a verdict)
+        if os.environ.get("CROSSCHECK_TRACEBACK"):
+            raise
+        console.print(
+            f"[red]internal error:[/red] {type(error).__name__}: {error} (CROSSCHECK_TRACEBACK=1 shows where)",
+            highlight=False,
+        )
         return EXIT_BAD_INPUT
 
 

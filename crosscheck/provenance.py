@@ -89,6 +89,8 @@ def file_sha256(path: Path, cache: dict[Path, str] | None = None) -> str:
         return cache[resolved]
     digest = hashlib.sha256()
     try:
+        if not resolved.is_file():  # a FIFO would block, a device never end: not a file to hash
+            raise OSError(f"{resolved}: not a regular file")
         with resolved.open("rb") as file:
             while chunk := file.read(_CHUNK):
                 digest.update(chunk)

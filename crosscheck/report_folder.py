@@ -18,6 +18,8 @@ import ctypes
 import ctypes.util
 import errno
 import fcntl
+import glob
+import json
 import os
 import shutil
 import tempfile
@@ -29,6 +31,9 @@ from scenes.model import STAGES
 MANIFEST = ".crosscheck-manifest"
 # A report folder without a manifest (written before there was one): the names a run writes there.
 RUN_NAMES = frozenset({"index.html", "results.json", "img", "candidates", "by-candidate", "junit.xml", MANIFEST})
+# What other crosscheck commands write into a report folder (`crosscheck bench`): a folder holding only these
+# is one of ours too.
+OTHER_NAMES = frozenset({"trade.html", "bench.json"})
 _RENAME_EXCHANGE = 2
 _AT_FDCWD = -100
 
@@ -75,6 +80,12 @@ class ReportFolder:
         os.ftruncate(lock, 0)
         os.pwrite(lock, str(os.getpid()).encode(), 0)
         self._lock_file = lock
+        try:
+            self._restore_interrupted_swap()
+            self._check_is_a_report()
+        except BaseException:
+            self.__exit__(None, None, None)
+            raise
         self._remove_leftovers()
         self._staging = Path(tempfile.mkdtemp(prefix=self._prefix, dir=self.parent))
         umask = os.umask(0o022)
@@ -90,6 +101,35 @@ class ReportFolder:
         if self._lock_file is not None:
             os.close(self._lock_file)  # releases the lock
             self._lock_file = None
+
+    def _check_is_a_report(self) -> None:
+        """Replacing --out deletes what a previous run wrote: a folder that holds anything else is refused."""
+        if not self.out.is_dir():
+            return
+        names = {entry.name for entry in self.out.iterdir()}
+        if not names or MANIFEST in names or names <= OTHER_NAMES:
+            return
+        try:  # a report written before there was a manifest
+            document = json.loads((self.out / "results.json").read_text(encoding="utf-8"))
+            if isinstance(document, dict) and isinstance(document.get("scenes"), list):
+                return
+        except (OSError, ValueError):
+            pass
+        raise ReportFolderError(
+            f"--out {self.out}: this folder holds files that are not a crosscheck report "
+            f"({', '.join(sorted(names)[:5])}{', ...' if len(names) > 5 else ''}); the report replaces the whole "
+            "folder, so choose a new or empty one"
+        )
+
+    def _restore_interrupted_swap(self) -> None:
+        """A run killed between the two renames of the fallback swap left --out absent and the previous report
+        whole in `.<name>.old-*/report`: put it back before anything removes it."""
+        if self.out.exists():
+            return
+        for entry in sorted(self.parent.glob(f".{glob.escape(self.out.name)}.old-*")):
+            if (entry / "report").is_dir():
+                os.rename(entry / "report", self.out)
+                return
 
     def _remove_leftovers(self) -> None:
         """Staging folders of runs that were killed (the lock is ours, so none is in use)."""

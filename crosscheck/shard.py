@@ -26,7 +26,7 @@ import hashlib
 import json
 import math
 import statistics
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -38,6 +38,9 @@ TRIANGLE_WEIGHT = 2.5
 SCENE_OVERHEAD = 5000.0  # a small scene still starts its renderers, writes images and pages: ~5000 pixels' worth
 UNKNOWN_MESH_TRIANGLES = 10_000  # a mesh file whose header cannot be read (the run reports it as an error)
 _HEADER_BYTES = 4096
+
+
+MAX_SHARDS = 10_000  # far beyond any CI matrix; the split's cost grows with the count
 
 
 class ShardError(ValueError):
@@ -58,11 +61,16 @@ class Shard:
 def parse_shard(text: str) -> Shard:
     """ "K/N" with 1 <= K <= N."""
     index_text, slash, count_text = text.partition("/")
-    if not slash or not index_text.strip().isdigit() or not count_text.strip().isdigit():
+    digits = index_text.strip(), count_text.strip()
+    if slash and all(d.isdigit() for d in digits) and any(len(d) > 9 for d in digits):
+        raise ShardError(f"--shard {text[:40]!r}: at most {MAX_SHARDS} shards")
+    if not slash or not all(d.isdigit() for d in digits):
         raise ShardError(f"--shard {text!r}: expected K/N, e.g. 2/3 (the second of three shards)")
     index, count = int(index_text), int(count_text)
     if count < 1 or not 1 <= index <= count:
         raise ShardError(f"--shard {text!r}: K must be between 1 and N, and N at least 1")
+    if count > MAX_SHARDS:
+        raise ShardError(f"--shard {text!r}: at most {MAX_SHARDS} shards")
     return Shard(index, count)
 
 
@@ -162,6 +170,14 @@ def scene_costs(
     return {i: measured[i] * scale if i in known else costs[i] for i in ids}
 
 
+def _cost_of(path: Path, load: Callable[[Path], Scene]) -> float:
+    """A scene's estimated cost; one that does not load costs the overhead (its verdict is the error)."""
+    try:
+        return estimated_cost(load(path))
+    except (ValueError, OSError):
+        return float(SCENE_OVERHEAD)
+
+
 def select(
     paths: Sequence[Path], ids: Sequence[str], shard: Shard, costs_from: Path | None = None
 ) -> tuple[tuple[Path, ...], tuple[str, ...], dict[str, Any]]:
@@ -170,7 +186,7 @@ def select(
     from scenes.loader import load_scene
 
     measured = measured_seconds(costs_from) if costs_from is not None else None
-    costs = scene_costs(ids, [estimated_cost(load_scene(p)) for p in paths], measured)
+    costs = scene_costs(ids, [_cost_of(p, load_scene) for p in paths], measured)
     shards = assign(costs, shard.count)
     chosen = [n for n, scene_id in enumerate(ids) if shards[scene_id] == shard.index - 1]
     meta = {

@@ -6,6 +6,7 @@ import dataclasses
 import math
 import os
 import re
+import stat
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import Any
@@ -57,6 +58,8 @@ MAX_PROCEDURAL_TRIANGLES = 1 << 22
 MAX_MESHES = 64
 # Arrays and inline tables nested deeper than this are refused before tomllib recurses (no scene needs more than 3).
 MAX_TOML_DEPTH = 32
+MAX_SCENE_BYTES = 16 << 20  # a scene file (the library's largest is 3 kB)
+MAX_MESH_BYTES = 1 << 30  # an OFF file (CGAL's largest is 11 MB; 64 M triangles' worth is about 2 GB)
 
 
 class SceneError(ValueError):
@@ -358,9 +361,7 @@ def _texture(source: str, data: dict[str, Any], scene_path: Path | None) -> Text
             )
         return TextureSpec(source=image, skimage=name, filter=filter_, wrap=wrap)
     base = scene_path.parent if scene_path is not None else Path.cwd()
-    path = (base / image).resolve()
-    if not path.is_file():
-        f.fail("texture.image", f"no such texture file: {path} (or name a scikit-image one as 'skimage:NAME')")
+    path = _input_file(f, "texture.image", base, image, "texture", MAX_MESH_BYTES, " (or 'skimage:NAME')")
     if path.suffix.lower() not in (".png", ".ppm"):
         f.fail("texture.image", f"expected a PNG or PPM file, got {path.name}")
     spec = TextureSpec(source=f"file:{image}", path=path, filter=filter_, wrap=wrap)
@@ -468,9 +469,7 @@ def _mesh(f: _Fields, scene_path: Path | None) -> MeshInstance:
     if sources[0] == "file":
         given = f.string("file")
         base = scene_path.parent if scene_path is not None else Path.cwd()
-        path = (base / given).resolve()
-        if not path.is_file():
-            f.fail(f.key("file"), f"no such mesh file: {path}")
+        path = _input_file(f, f.key("file"), base, given, "mesh", MAX_MESH_BYTES)
         source = f"file:{given}"
     elif sources[0] == "cgal":
         from scenes.meshes import cgal_mesh_path
@@ -591,12 +590,30 @@ def _parse_3d(
     )
 
 
+def _input_file(f: Any, key: str, base: Path, given: str, what: str, limit: int, hint: str = "") -> Path:
+    """The regular file a scene names, resolved against the scene's folder, within `limit` bytes."""
+    try:
+        path = (base / given).resolve()
+        status = path.stat()
+    except FileNotFoundError:
+        f.fail(key, f"no such {what} file: {base / given}{hint}")
+    except (OSError, ValueError) as error:  # a NUL byte, a name too long, a loop of links
+        f.fail(key, f"cannot open the {what} file {given[:200]!r}: {getattr(error, 'strerror', None) or error}")
+    if not stat.S_ISREG(status.st_mode):
+        f.fail(key, f"the {what} file {path} is not a regular file (a folder, a device or a pipe)")
+    if status.st_size > limit:
+        f.fail(key, f"the {what} file {path} has {status.st_size} bytes, more than the {limit}-byte budget")
+    return path
+
+
 def load_scene(path: str | Path) -> Scene:
-    """Load and validate one scene file."""
+    """Load and validate one scene file: a regular file of at most MAX_SCENE_BYTES."""
     path = Path(path)
     source = _display(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        status = path.stat()
+        regular = stat.S_ISREG(status.st_mode)
+        text = path.read_text(encoding="utf-8") if regular and status.st_size <= MAX_SCENE_BYTES else ""
     except FileNotFoundError:
         raise SceneError(f"{source}: no such scene file") from None
     except UnicodeDecodeError as error:
@@ -605,6 +622,10 @@ def load_scene(path: str | Path) -> Scene:
         raise SceneError(f"{source}: cannot read ({error.strerror})") from None
     except ValueError as error:  # a NUL byte in the path
         raise SceneError(f"{source}: cannot read ({error})") from None
+    if not regular:
+        raise SceneError(f"{source}: not a regular file (a folder, a device or a pipe)")
+    if status.st_size > MAX_SCENE_BYTES:
+        raise SceneError(f"{source}: {status.st_size} bytes, more than a scene's {MAX_SCENE_BYTES}-byte budget")
     return parse_scene_text(text, source, path)
 
 

@@ -563,3 +563,27 @@ def test_candidate_file_errors_name_file_and_line(tmp_path: Path, text: str, mes
 def test_candidate_error_defaults_keep_the_old_one_argument_form() -> None:
     error = CandidateError("timed out")
     assert (str(error), error.kind, error.written, error.argv) == ("timed out", "exit-status", "nothing written", ())
+
+
+@pytest.mark.parametrize(
+    "template",
+    [
+        'sh -c \'python3 c.py "{scene}" "{out}"\'',
+        "bash -ec 'lab {scene}' {out}",
+        "/bin/sh -c 'x {scene_json} y' {out}",
+    ],
+)
+def test_placeholders_inside_a_shell_script_are_refused(template: str) -> None:
+    # Substituted into shell code, a scene file named $(touch PWNED).toml would run.
+    with pytest.raises(ValueError, match="would be run as shell code"):
+        check_template(template)
+
+
+def test_a_shell_script_taking_its_files_as_arguments_is_fine() -> None:
+    check_template('sh -c \'python3 c.py "$1" "$2"\' _ {scene} {out}')
+
+
+@pytest.mark.parametrize("name", [".", ".."])
+def test_candidate_names_of_dots_only_are_refused(name: str) -> None:
+    with pytest.raises(ValueError, match="name"):
+        parse_candidate_spec(f"{name}=./lab {{scene}} {{out}}")

@@ -7,6 +7,7 @@ import hashlib
 import json
 import os
 import signal
+import stat
 import subprocess
 import sys
 import time
@@ -241,3 +242,92 @@ def test_report_folder_image_that_does_not_reach_the_disk_fails_loudly() -> None
 
     with pytest.raises(OSError, match="cannot write '/dev/full'"):
         save_png(np.zeros((64, 64, 3), np.uint8), Path("/dev/full"))
+
+
+def test_report_folder_refuses_a_folder_that_is_not_a_report_and_keeps_its_files(tmp_path: Path) -> None:
+    out = tmp_path / "project"
+    (out / "img").mkdir(parents=True)
+    (out / "notes.html").write_text("mine")
+    (out / "img" / "photo.png").write_text("mine too")
+    before = _tree(out)
+    with pytest.raises(ReportFolderError, match="not a crosscheck report"), ReportFolder(out):
+        pass
+    assert main(["run", "--scene", str(FAN), "--out", str(out), "--jobs", "1"]) == 2
+    assert _tree(out) == before
+
+
+def test_report_folder_accepts_a_report_without_manifest_and_a_bench_folder(tmp_path: Path) -> None:
+    legacy, bench = tmp_path / "legacy", tmp_path / "bench"
+    legacy.mkdir()
+    (legacy / "results.json").write_text('{"scenes": []}')
+    (legacy / "triangles.html").write_text("old page")
+    bench.mkdir()
+    (bench / "trade.html").write_text("the trade page")
+    for out in (legacy, bench):
+        with ReportFolder(out) as folder:
+            _write_run(folder, {"index.html": "new"})
+            folder.publish()
+    assert not (legacy / "triangles.html").exists()  # the old run's page, not carried
+    assert (bench / "trade.html").read_text() == "the trade page"
+
+
+def test_report_folder_restores_a_report_a_killed_fallback_swap_left_aside(tmp_path: Path) -> None:
+    aside = tmp_path / ".report.old-abc" / "report"
+    aside.mkdir(parents=True)
+    (aside / MANIFEST).write_text("index.html\n")
+    (aside / "index.html").write_text("previous")
+    (aside / "trade.html").write_text("the bench's")
+    with ReportFolder(tmp_path / "report") as folder:
+        assert (tmp_path / "report" / "index.html").read_text() == "previous"  # back in place first
+        _write_run(folder, {"index.html": "new"})
+        folder.publish()
+    assert (tmp_path / "report" / "trade.html").read_text() == "the bench's"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".report.lock", "report"]
+
+
+@pytest.mark.gl
+def test_report_folder_junit_at_a_device_is_written_there_not_replaced(tmp_path: Path) -> None:
+    out = tmp_path / "report"
+    assert main(["run", "--platform", PLATFORM, "--scene", str(FAN), "--out", str(out), "--jobs", "1",
+                 "--junit", "/dev/null"]) == 0  # fmt: skip
+    assert stat.S_ISCHR(os.stat("/dev/null").st_mode)
+    code = main(["run", "--platform", PLATFORM, "--scene", str(FAN), "--out", str(out), "--jobs", "1",
+                 "--junit", "/dev/full"])  # fmt: skip
+    assert code == 2 and stat.S_ISCHR(os.stat("/dev/full").st_mode)
+
+
+@pytest.mark.parametrize("name", ["index.html", "results.json", MANIFEST, "img/junit.xml", "triangles.html"])
+def test_report_folder_junit_may_not_take_the_place_of_the_reports_own_files(tmp_path: Path, name: str) -> None:
+    out = tmp_path / "report"
+    assert main(["run", "--scene", str(FAN), "--out", str(out), "--junit", str(out / name)]) == 2
+    assert not out.exists()
+
+
+def test_report_folder_signal_swallowed_on_the_way_is_raised_at_the_next_checkpoint() -> None:
+    from crosscheck import interrupts
+
+    with interrupts.handled():
+        try:
+            os.kill(os.getpid(), signal.SIGINT)  # Python runs the handler here: Interrupted ...
+            time.sleep(0.01)
+        except BaseException:  # ... which a weakref callback or __del__ would swallow
+            pass
+        with pytest.raises(interrupts.Interrupted) as raised:
+            interrupts.check()
+    assert raised.value.exit_code == 130
+    interrupts.check()  # the handlers' state ends with the block
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize("after", [0.2, 0.5, 1.0])  # importing, starting GL, drawing
+def test_report_folder_sigint_while_starting_exits_130_without_traceback(tmp_path: Path, after: float) -> None:
+    out = tmp_path / "report"
+    process = _start_run(out, "--scene", str(FAN), "--jobs", "1")
+    time.sleep(after)
+    process.send_signal(signal.SIGINT)
+    _, stderr = process.communicate(timeout=60)
+    if process.returncode == 0:  # it finished first: nothing to interrupt
+        return
+    assert process.returncode == 130, stderr.decode()
+    assert b"Traceback" not in stderr and b"Exception ignored" not in stderr, stderr.decode()
+    assert not out.exists()

@@ -78,3 +78,31 @@ def test_run_errors_exit_codes_documented() -> None:
     assert exit_code([passed, passed]) == 0
     assert exit_code([passed, failed]) == 1
     assert exit_code([failed, error]) == 2
+
+
+def test_run_errors_scene_files_that_do_not_load_are_their_own_errors_and_the_rest_is_judged(
+    tmp_path: Path,
+) -> None:
+    # A texture bomb (a 67-byte PNG declaring 100000 x 100000), a scene file that is a pipe, and a good scene.
+    import os
+    import struct
+    import zlib
+
+    def chunk(kind: bytes, data: bytes) -> bytes:
+        return struct.pack(">I", len(data)) + kind + data + struct.pack(">I", zlib.crc32(kind + data))
+
+    (tmp_path / "bomb.png").write_bytes(
+        b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 100000, 100000, 8, 2, 0, 0, 0))
+        + chunk(b"IDAT", zlib.compress(b"")) + chunk(b"IEND", b"")
+    )  # fmt: skip
+    bomb = tmp_path / "bomb.toml"
+    bomb.write_text(QUAD.read_text().replace('image = "images/', 'image = "bomb.png" # '))
+    pipe = tmp_path / "pipe.toml"
+    os.mkfifo(pipe)
+    code, results, junit = _run(tmp_path, bomb, pipe, FAN)
+    assert code == 2
+    by_id = {s["id"].rsplit("/", 1)[-1]: s for s in results["scenes"]}
+    assert "bomb.png" in by_id["bomb"]["error"] and "pixel" in by_id["bomb"]["error"]
+    assert "not a regular file" in by_id["pipe"]["error"]
+    assert by_id["fan"]["status"] == "passed"
+    assert sum(int(suite.get("errors", "0")) for suite in junit) == 2

@@ -136,3 +136,9 @@ def test_select_keeps_the_selections_order_and_ids() -> None:
         assert [paths[ids.index(i)] for i in shard_ids] == list(shard_paths)
         assert meta["selection"] == ids and meta["scenes"] == list(shard_ids) and meta["count"] == 3
         assert meta["costs"] == "estimated"
+
+
+@pytest.mark.parametrize("text", ["1/100000000", "1/99999999999999999999999", "99999999999999999999/3"])
+def test_shard_counts_beyond_the_budget_are_refused(text: str) -> None:
+    with pytest.raises(ShardError, match="at most 10000 shards"):
+        parse_shard(text)
