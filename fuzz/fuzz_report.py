@@ -50,7 +50,8 @@ def test_one_input(data: bytes) -> None:
     write_report([result], out, {"references": ["lab"], "candidate": "cpu_renderer", "knobs": {}, "mode": "lab"})
     document = json.loads((out / "results.json").read_text(encoding="utf-8"))
     assert [s["id"] for s in document["scenes"]] == [result["id"]]
-    images = [*result["images"].values(), *(i for o in result["references"].values() for i in o["images"].values())]
+    images = [*result["images"].values()]
+    images += [i for o in result["references"].values() for i in (o.get("images") or {}).values()]
     for image in images:
         assert (out / image).is_file(), image
     assert (out / f"{scene.stage}.html").is_file()
