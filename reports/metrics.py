@@ -92,17 +92,27 @@ def silhouettes(
 ) -> tuple[Frame, Frame]:
     """Both frames as coverage images: white where drawn, black where empty, and on the reference grey where
     the two sides drew different known primitives (a visible-surface difference). Depth and ids are kept. A
-    frame with neither ids nor depth (an external program's image) is drawn where its colour is not the scene's
-    `background` (the only evidence it gives), everywhere when no background is given."""
+    candidate with neither ids nor depth (an external program's image) is drawn where its colour is not the
+    scene's `background`, and where it shows the background colour over the reference's coverage (a white texel,
+    an unlit face: it may have drawn there), so only what it drew outside the reference's coverage counts;
+    without a background, everywhere."""
 
-    def drawn(frame: Frame) -> npt.NDArray[np.bool_]:
+    def drawn(frame: Frame) -> npt.NDArray[np.bool_] | None:
         if frame.primitive_id is not None:
             return np.asarray(frame.primitive_id != -1)
         if frame.depth is not None:
             return np.asarray(np.isfinite(frame.depth))
-        if background is not None:
-            return np.asarray(np.any(frame.color != np.array(background, np.uint8), axis=2))
-        return np.ones(frame.color.shape[:2], bool)
+        return None
+
+    b = drawn(reference)
+    if b is None:
+        b = np.ones(reference.color.shape[:2], bool)
+    a = drawn(candidate)
+    if a is None:
+        if background is None:
+            a = np.ones(candidate.color.shape[:2], bool)
+        else:
+            a = np.asarray(np.any(candidate.color != np.array(background, np.uint8), axis=2) | b)
 
     def image(mask: npt.NDArray[np.bool_], other: npt.NDArray[np.bool_] | None = None) -> npt.NDArray[np.uint8]:
         out = np.where(mask[..., None], np.uint8(255), np.uint8(0)).repeat(3, axis=2).astype(np.uint8)
@@ -110,7 +120,6 @@ def silhouettes(
             out[other] = 160
         return out
 
-    a, b = drawn(candidate), drawn(reference)
     other = None
     if candidate.primitive_id is not None and reference.primitive_id is not None:
         ids_a, ids_b = candidate.primitive_id, reference.primitive_id

@@ -93,8 +93,10 @@ def test_class_run_silhouette_of_an_image_alone_is_where_it_is_not_the_backgroun
     depth[1:3, 1:3] = 0.5
     reference = Frame(color.copy(), depth=depth)
     shapes = silhouettes(candidate, reference, (255, 255, 255))
-    assert int((shapes[0].color[..., 0] == 255).sum()) == 6
+    assert int((shapes[0].color[..., 0] == 255).sum()) == 6  # its 6 coloured pixels (covering the reference's 4)
     assert int((shapes[1].color[..., 0] == 255).sum()) == 4
+    blank = Frame(np.full((4, 5, 3), 255, np.uint8))  # all background: it may have drawn white where GL drew
+    assert np.array_equal(silhouettes(blank, reference, (255, 255, 255))[0].color, shapes[1].color)
     assert int((silhouettes(candidate, reference)[0].color[..., 0] == 255).sum()) == 20  # no background known
 
 
