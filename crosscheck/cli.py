@@ -229,11 +229,17 @@ def command_run(args: argparse.Namespace) -> int:
         meta["provenance"] = collect(paths, ids, results, knobs=meta["knobs"], mode=args.mode)
         if shard is not None:
             meta["shard"] = shard
-        write_report(results, folder.staging, meta)
-        if junit_inside:  # part of the report, swapped in with it
-            write_junit(results, folder.staging / args.junit.resolve().relative_to(out), report_dir=out, meta=meta)
-        interrupts.check()  # a signal whose exception was swallowed on the way: the report is not replaced
-        folder.publish()
+        try:
+            write_report(results, folder.staging, meta)
+            if junit_inside:  # part of the report, swapped in with it
+                junit = folder.staging / args.junit.resolve().relative_to(out)
+                write_junit(results, junit, report_dir=out, meta=meta)
+            interrupts.check()  # a signal whose exception was swallowed on the way: the report is not replaced
+            folder.publish()
+        except OSError as error:  # a full disk says which folder, and that the previous report is as it was
+            raise OSError(
+                error.errno, f"cannot write the report {out} ({error.strerror or error}); the previous one is as it was"
+            ) from error
     if args.junit is not None and not junit_inside:
         _write_atomically(args.junit, lambda path: write_junit(results, path, report_dir=out, meta=meta))
     _print_summary(results, references, seconds, out / "index.html")

@@ -647,7 +647,9 @@ def parse_scene_text(text: str, source: str, path: Path | None = None) -> Scene:
     return parse_scene(data, source, path)
 
 
-_TOML_LONG_INTEGER = re.compile(r"[0-9_]{4000,}")
+# Decimal integers past Python's 4300-digit conversion limit, and hex/octal/binary ones of thousands of digits
+# (converted without limit, but then too long to show in a message).
+_TOML_LONG_INTEGER = re.compile(r"[0-9_]{4000,}|0[xob][0-9A-Fa-f_]{1000,}")
 _TOML_KEY = re.compile(r"\s*([A-Za-z0-9_.\"' -]+?)\s*=")
 
 

@@ -445,3 +445,11 @@ def test_extremes_hostile_readers_refuse_folders_and_devices(tmp_path: Path, rea
         read(str(tmp_path))  # type: ignore[operator]
     with pytest.raises(OSError, match=r"cannot read '/dev/zero': not a regular file \(a FIFO, socket or device\)"):
         read("/dev/zero")  # type: ignore[operator]
+
+
+@pytest.mark.parametrize("digits", ["0x" + "ab" * 3000, "0o" + "7" * 5000, "0b" + "1" * 9000])
+def test_hostile_hex_octal_binary_integers_of_thousands_of_digits_name_their_line_and_key(digits: str) -> None:
+    from scenes.loader import SceneError, parse_scene_text
+
+    with pytest.raises(SceneError, match=r"x\.toml:4: a number of thousands of digits \(key 'size'\)"):
+        parse_scene_text(f'[scene]\nname = "x"\nstage = "triangles"\nsize = [{digits}, 16]\n', "x.toml")
