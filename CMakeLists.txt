@@ -41,6 +41,8 @@ add_library(cpu_renderer_core STATIC
   cpu_renderer/core/texture.cpp
   cpu_renderer/core/vertex.cpp)
 target_include_directories(cpu_renderer_core PUBLIC cpu_renderer)
+find_package(Threads REQUIRED)
+target_link_libraries(cpu_renderer_core PUBLIC Threads::Threads)
 target_compile_options(cpu_renderer_core PRIVATE -Wall -Wextra -Wpedantic)
 if(CPU_RENDERER_WERROR)
   target_compile_options(cpu_renderer_core PRIVATE -Werror)

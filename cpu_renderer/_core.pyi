@@ -751,6 +751,16 @@ class RenderEngine:
     def record_outlines(self, arg: bool, /) -> None: ...
 
     @property
+    def threads(self) -> int:
+        """
+        How many threads rasterize the half-space path's triangles (in bands of rows): 0, the default, for every
+        core. The picture is the same for any number.
+        """
+
+    @threads.setter
+    def threads(self, arg: int, /) -> None: ...
+
+    @property
     def outlines(self) -> NDArray[numpy.float64]:
         """
         Per primitive drawn, the outline of its clipped part in integer pixel coordinates: float64

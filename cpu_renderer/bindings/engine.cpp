@@ -114,6 +114,14 @@ void bind_engine(nb::module_& m) {
             },
             "Whether each primitive's outline is recorded (True by default); a caller that wants only the picture\n"
             "turns it off and the engine skips that work.")
+        .def_prop_rw(
+            "threads", [](const locked_engine& e) { return e.threads(); },
+            [](locked_engine& e, int threads) {
+                draw_lock lock(e.mutex);
+                e.set_threads(threads);
+            },
+            "How many threads rasterize the half-space path's triangles (in bands of rows): 0, the default, for every\n"
+            "core. The picture is the same for any number.")
         .def_prop_ro(
             "outlines",
             [](const locked_engine& engine) {

@@ -2,8 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <limits>
 #include <string>
+#include <thread>
 #include <type_traits>
 
 namespace cpu_renderer {
@@ -139,11 +141,22 @@ void image_drawable::raster_triangle_with(const P& program, const p2d u[3], cons
 template <typename P>
 void image_drawable::scanline_triangle(const P& program, const p2d u[3], const fragment_attributes* const a[3],
                                        triangle_fill fill, std::int32_t id) {
-    const int x_first = std::max({0, std::min({u[0].x, u[1].x, u[2].x})});
-    const int x_last = std::min({width() - 1, std::max({u[0].x, u[1].x, u[2].x})});
+    if (deferring_) {
+        if (!deferred_.empty()) fill_deferred_rows();
+        deferred_scanlines_.push_back({{u[0], u[1], u[2]}, {*a[0], *a[1], *a[2]}, fill, id});
+        return;
+    }
+    scanline_triangle_columns(program, u, a, fill, id, 0, width() - 1, scanline_);
+}
+
+template <typename P>
+void image_drawable::scanline_triangle_columns(const P& program, const p2d u[3], const fragment_attributes* const a[3],
+                                               triangle_fill fill, std::int32_t id, int col0, int col1,
+                                               std::vector<scanline_column>& buffer) {
+    const int x_first = std::max({col0, std::min({u[0].x, u[1].x, u[2].x})});
+    const int x_last = std::min({col1, std::max({u[0].x, u[1].x, u[2].x})});
     if (x_first > x_last) return;
-    algorithm::triangle_scanline(u[0], u[1], u[2], x_first, x_last, scanline_);
-    const std::vector<scanline_column>& buffer = scanline_;
+    algorithm::triangle_scanline(u[0], u[1], u[2], x_first, x_last, buffer);
     // The set-up in the `scalar` knob's type; a zero-area triangle has no barycentric coordinates.
     const lab_setup<double> setup_d(u);
     const lab_setup<float> setup_f(u);
@@ -162,9 +175,9 @@ void image_drawable::scanline_triangle(const P& program, const p2d u[3], const f
     if constexpr (specialisable<P>) {
         if (!flat && fill == triangle_fill::barycentric && with_specialisation(perspective, [&](auto kind) {
                 if constexpr (std::is_same_v<typename decltype(kind)::scalar, float>)
-                    scanline_specialised(program, kind, x_first, setup_f, a, id);
+                    scanline_specialised(program, kind, x_first, setup_f, a, id, buffer);
                 else
-                    scanline_specialised(program, kind, x_first, setup_d, a, id);
+                    scanline_specialised(program, kind, x_first, setup_d, a, id, buffer);
             }))
             return;
     }
@@ -370,11 +383,37 @@ void image_drawable::fill_halfspace(const P& program, const halfspace_triangle& 
                                     const float y_gl[3], const fragment_attributes* const a[3],
                                     const triangle_setup& setup, std::int32_t id, const color* flat) {
     if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) return;
+    if (deferring_) {
+        if (!deferred_scanlines_.empty()) fill_deferred_columns();
+        deferred_.push_back({tri,
+                             {x[0], x[1], x[2]},
+                             {y_gl[0], y_gl[1], y_gl[2]},
+                             {},
+                             setup,
+                             id,
+                             flat != nullptr,
+                             flat != nullptr ? *flat : color{}});
+        float(&record)[3][varying::count + 1] = deferred_.back().a;
+        for (int k = 0; k < 3; ++k) {
+            for (int i = 0; i < varying::count; ++i) record[k][i] = static_cast<float>((*a[k])[i]);
+            record[k][varying::count] = static_cast<float>(a[k]->w);
+        }
+        return;
+    }
+    fill_halfspace_rows(program, tri, x, y_gl, a, setup, id, flat, 0, height() - 1, columns_);
+}
+
+template <typename P>
+void image_drawable::fill_halfspace_rows(const P& program, const halfspace_triangle& tri, const float x[3],
+                                         const float y_gl[3], const fragment_attributes* const a[3],
+                                         const triangle_setup& setup, std::int32_t id, const color* flat,
+                                         std::int64_t row0, std::int64_t row1, std::vector<column_ends>& columns) {
     const bool perspective = setup.fill == triangle_fill::perspective;
     if constexpr (specialisable<P>) {
         if (flat == nullptr && (setup.fill == triangle_fill::barycentric || perspective) &&
-            with_specialisation(perspective,
-                                [&](auto kind) { fill_halfspace_specialised(program, kind, tri, x, y_gl, a, id); }))
+            with_specialisation(perspective, [&](auto kind) {
+                fill_halfspace_specialised(program, kind, tri, x, y_gl, a, id, row0, row1);
+            }))
             return;
     }
     const std::int64_t cx0 = std::max<std::int64_t>(0, tri.x_min()),
@@ -382,15 +421,15 @@ void image_drawable::fill_halfspace(const P& program, const halfspace_triangle& 
     const bool incremental = setup.fill == triangle_fill::incremental && cx0 <= cx1;
     if (incremental) {
         if (state_.single_precision)
-            incremental_columns<float>(x, y_gl, a, cx0, cx1, program, columns_);
+            incremental_columns<float>(x, y_gl, a, cx0, cx1, program, columns);
         else
-            incremental_columns<double>(x, y_gl, a, cx0, cx1, program, columns_);
+            incremental_columns<double>(x, y_gl, a, cx0, cx1, program, columns);
     }
     const plane_setup<double> setup_d(x, y_gl);
     const plane_setup<float> setup_f(x, y_gl);
-    tri.rasterize(0, width() - 1, 0, height() - 1, [&](std::int64_t px, std::int64_t py_gl) {
+    tri.rasterize(0, width() - 1, row0, row1, [&](std::int64_t px, std::int64_t py_gl) {
         const int column = static_cast<int>(px), row = height() - 1 - static_cast<int>(py_gl);
-        const column_ends* c = incremental ? &columns_[static_cast<std::size_t>(px - cx0)] : nullptr;
+        const column_ends* c = incremental ? &columns[static_cast<std::size_t>(px - cx0)] : nullptr;
         if (c != nullptr && c->valid) {
             const double span = c->y_high - c->y_low;
             const double s = span > 0.0 ? (py_gl + 0.5 - c->y_low) / span : 0.0;
@@ -487,13 +526,14 @@ void vertex_scalars(const fragment_attributes* const a[3], S lab[3][4], S w[3]) 
 template <typename P, typename K>
 void image_drawable::fill_halfspace_specialised(const P& program, K kind, const halfspace_triangle& tri,
                                                 const float x[3], const float y_gl[3],
-                                                const fragment_attributes* const a[3], std::int32_t id) {
+                                                const fragment_attributes* const a[3], std::int32_t id,
+                                                std::int64_t row0, std::int64_t row1) {
     using S = typename K::scalar;
     const plane_setup<S> plane(x, y_gl);
     S lab[3][4], w[3];
     vertex_scalars(a, lab, w);
     const int h = height();
-    tri.rasterize(0, width() - 1, 0, h - 1, [&](std::int64_t px, std::int64_t py_gl) {
+    tri.rasterize(0, width() - 1, row0, row1, [&](std::int64_t px, std::int64_t py_gl) {
         S b[3];
         plane_weights(static_cast<S>(px) + static_cast<S>(0.5), static_cast<S>(py_gl) + static_cast<S>(0.5), plane.v,
                       plane.area, b);
@@ -505,13 +545,14 @@ void image_drawable::fill_halfspace_specialised(const P& program, K kind, const 
 template <typename P, typename K>
 void image_drawable::scanline_specialised(const P& program, K kind, int x_first,
                                           const lab_setup<typename K::scalar>& setup,
-                                          const fragment_attributes* const a[3], std::int32_t id) {
+                                          const fragment_attributes* const a[3], std::int32_t id,
+                                          const std::vector<scanline_column>& buffer) {
     using S = typename K::scalar;
     S lab[3][4], w[3];
     vertex_scalars(a, lab, w);
-    for (std::size_t k = 0; k < scanline_.size(); ++k) {
-        const scanline_data& low = scanline_[k].first;
-        const scanline_data& high = scanline_[k].second;
+    for (std::size_t k = 0; k < buffer.size(); ++k) {
+        const scanline_data& low = buffer[k].first;
+        const scanline_data& high = buffer[k].second;
         if (low.line_index < 0) continue;
         const int x = x_first + static_cast<int>(k);
         const int y_first = std::max(0, low.u.y), y_last = std::min(height() - 1, high.u.y);
@@ -521,6 +562,100 @@ void image_drawable::scanline_specialised(const P& program, K kind, int x_first,
             barycentric_fragment(program, kind, b, lab, w, a, x, y, id);
         }
     }
+}
+
+// Threads.
+
+void image_drawable::begin_deferred(int threads, std::size_t expected_triangles) {
+    deferring_ = threads > 1;
+    threads_ = threads;
+    deferred_.clear();
+    deferred_scanlines_.clear();
+    if (deferring_ && raster() == raster_mode::halfspace) deferred_.reserve(expected_triangles);
+    if (deferring_ && raster() == raster_mode::lab) deferred_scanlines_.reserve(expected_triangles);
+}
+
+void image_drawable::end_deferred() {
+    deferring_ = false;
+    fill_deferred_rows();
+    fill_deferred_columns();
+}
+
+// Runs work(thread, threads) on min(threads_, bands) threads (the calling one among them); an exception in any
+// is rethrown once all have finished.
+template <typename Work>
+void image_drawable::run_threads(std::int64_t bands, Work&& work) {
+    const std::int64_t threads = std::max<std::int64_t>(1, std::min<std::int64_t>(threads_, bands));
+    std::vector<std::exception_ptr> failures(static_cast<std::size_t>(threads));
+    const auto guarded = [&](std::int64_t t) {
+        try {
+            work(t, threads);
+        } catch (...) {
+            failures[static_cast<std::size_t>(t)] = std::current_exception();
+        }
+    };
+    std::vector<std::thread> pool;
+    for (std::int64_t t = 1; t < threads; ++t) pool.emplace_back(guarded, t);
+    guarded(0);
+    for (std::thread& thread : pool) thread.join();
+    for (const std::exception_ptr& failure : failures)
+        if (failure) std::rethrow_exception(failure);
+}
+
+namespace {
+// Bands of rows (columns for the lab's scanline) dealt out in turn, so that a mesh covering part of the image
+// still keeps every thread busy: band b goes to thread b mod threads. The first band at or after `first` that
+// thread t owns.
+constexpr std::int64_t band_size = 16;
+std::int64_t first_band(std::int64_t first, std::int64_t t, std::int64_t threads) {
+    return first + ((t - first % threads) + threads) % threads;
+}
+}  // namespace
+
+void image_drawable::fill_deferred_rows() {
+    if (deferred_.empty()) return;
+    run_threads((height() + band_size - 1) / band_size, [&](std::int64_t t, std::int64_t threads) {
+        std::vector<column_ends> columns;
+        with_program(program_, [&](const auto& program) {
+            for (const deferred_triangle& d : deferred_) {
+                const std::int64_t lo = std::max<std::int64_t>(0, d.tri.y_min());
+                const std::int64_t hi = std::min<std::int64_t>(height() - 1, d.tri.y_max());
+                std::int64_t b = first_band(lo / band_size, t, threads);
+                if (lo > hi || b * band_size > hi) continue;
+                fragment_attributes a[3];
+                for (int k = 0; k < 3; ++k) {
+                    for (int i = 0; i < varying::count; ++i) a[k][i] = d.a[k][i];
+                    a[k].w = d.a[k][varying::count];
+                }
+                const fragment_attributes* const pa[3] = {&a[0], &a[1], &a[2]};
+                for (; b * band_size <= hi; b += threads)
+                    fill_halfspace_rows(program, d.tri, d.x, d.y_gl, pa, d.setup, d.id,
+                                        d.flat ? &d.flat_color : nullptr, std::max(lo, b * band_size),
+                                        std::min(hi, b * band_size + band_size - 1), columns);
+            }
+        });
+    });
+    deferred_.clear();
+}
+
+void image_drawable::fill_deferred_columns() {
+    if (deferred_scanlines_.empty()) return;
+    run_threads((width() + band_size - 1) / band_size, [&](std::int64_t t, std::int64_t threads) {
+        std::vector<scanline_column> buffer;
+        with_program(program_, [&](const auto& program) {
+            for (const deferred_scanline& d : deferred_scanlines_) {
+                const std::int64_t lo = std::max({0, std::min({d.u[0].x, d.u[1].x, d.u[2].x})});
+                const std::int64_t hi = std::min({width() - 1, std::max({d.u[0].x, d.u[1].x, d.u[2].x})});
+                if (lo > hi) continue;
+                const fragment_attributes* const pa[3] = {&d.a[0], &d.a[1], &d.a[2]};
+                for (std::int64_t b = first_band(lo / band_size, t, threads); b * band_size <= hi; b += threads)
+                    scanline_triangle_columns(program, d.u, pa, d.fill, d.id,
+                                              static_cast<int>(std::max(lo, b * band_size)),
+                                              static_cast<int>(std::min(hi, b * band_size + band_size - 1)), buffer);
+            }
+        });
+    });
+    deferred_scanlines_.clear();
 }
 
 // Lab part 6: the template signatures.

@@ -98,6 +98,12 @@ public:
     void raster_face(const gl_vertex* const v[3], const clip_space_vertex* const c[3], const triangle_setup& setup,
                      std::int32_t id, std::vector<float>* clipped = nullptr);
 
+    // Threads (issue 13, point 4): between begin_deferred and end_deferred the half-space rasterizer records each
+    // triangle it would fill; end_deferred fills them in bands of rows, each band on one of `threads` threads, every
+    // band's triangles in draw order, so the image is the same for any number of threads. One thread draws at once.
+    void begin_deferred(int threads, std::size_t expected_triangles = 0);
+    void end_deferred();
+
     // Every knob at once; throws std::invalid_argument naming a knob out of range (render_state::validate).
     // The 24-bit depth keys start afresh when the depth format changes.
     void set_state(const render_state& state);
@@ -176,6 +182,11 @@ private:
     template <typename P>
     void scanline_triangle(const P& program, const p2d u[3], const fragment_attributes* const a[3], triangle_fill fill,
                            std::int32_t id);
+    // The scanline of columns col0..col1 only, into its own buffer.
+    template <typename P>
+    void scanline_triangle_columns(const P& program, const p2d u[3], const fragment_attributes* const a[3],
+                                   triangle_fill fill, std::int32_t id, int col0, int col1,
+                                   std::vector<scanline_column>& buffer);
     template <typename P>
     void scanline_column_incremental(const P& program, int x, const scanline_data& low, const scanline_data& high,
                                      const fragment_attributes* const a[3], std::int32_t id, const color* flat);
@@ -189,6 +200,12 @@ private:
     void fill_halfspace(const P& program, const halfspace_triangle& tri, const float x[3], const float y_gl[3],
                         const fragment_attributes* const a[3], const triangle_setup& setup, std::int32_t id,
                         const color* flat);
+    // The fill of GL rows row0..row1 only, with its own scratch for the incremental fill's column ends.
+    template <typename P>
+    void fill_halfspace_rows(const P& program, const halfspace_triangle& tri, const float x[3], const float y_gl[3],
+                             const fragment_attributes* const a[3], const triangle_setup& setup, std::int32_t id,
+                             const color* flat, std::int64_t row0, std::int64_t row1,
+                             std::vector<column_ends>& columns);
     // The barycentric and perspective fills specialised on what the draw needs (a `specialisation`: the scalar
     // type, perspective-correct weights and GL's affine window z beside them, per-fragment lighting, the
     // texture): only the varyings those read are interpolated, chosen once per triangle (with_specialisation),
@@ -197,10 +214,12 @@ private:
     bool with_specialisation(bool perspective, F&& f) const;
     template <typename P, typename K>
     void fill_halfspace_specialised(const P& program, K kind, const halfspace_triangle& tri, const float x[3],
-                                    const float y_gl[3], const fragment_attributes* const a[3], std::int32_t id);
+                                    const float y_gl[3], const fragment_attributes* const a[3], std::int32_t id,
+                                    std::int64_t row0, std::int64_t row1);
     template <typename P, typename K>
     void scanline_specialised(const P& program, K kind, int x_first, const lab_setup<typename K::scalar>& setup,
-                              const fragment_attributes* const a[3], std::int32_t id);
+                              const fragment_attributes* const a[3], std::int32_t id,
+                              const std::vector<scanline_column>& buffer);
     template <typename P, typename K>
     void barycentric_fragment(const P& program, K kind, typename K::scalar b[3], const typename K::scalar lab[3][4],
                               const typename K::scalar w[3], const fragment_attributes* const a[3], int x, int row,
@@ -224,6 +243,34 @@ private:
     std::vector<clip_space_vertex> clipped_polygon_;
     std::vector<float> window_x_, window_y_, window_z_;
     std::vector<fragment_attributes> window_attributes_;
+    // The triangles recorded between begin_deferred and end_deferred.
+    // The half-space path's varyings all come from float32 values (GL's vertex outputs, clipped in float32, and
+    // window coordinates), so a record keeps them as floats: exact, and half the memory.
+    struct deferred_triangle {
+        halfspace_triangle tri;
+        float x[3], y_gl[3];
+        float a[3][varying::count + 1];  // the varyings, then w
+        triangle_setup setup;
+        std::int32_t id;
+        bool flat;
+        color flat_color;
+    };
+    // The lab's scanline triangles recorded so (filled in bands of columns).
+    struct deferred_scanline {
+        p2d u[3];
+        fragment_attributes a[3];
+        triangle_fill fill;
+        std::int32_t id;
+    };
+    bool deferring_ = false;
+    int threads_ = 1;
+    std::vector<deferred_triangle> deferred_;
+    std::vector<deferred_scanline> deferred_scanlines_;
+    // Fills what is recorded of either kind (a draw that switched rasterizer fills the earlier kind first).
+    void fill_deferred_rows();
+    void fill_deferred_columns();
+    template <typename Work>
+    void run_threads(std::int64_t bands, Work&& work);
 };
 
 // Lab 2.2.7: lines and triangles drawn through the z-buffer, so that what is nearer wins whatever the order.

@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 #include <string>
+#include <thread>
 
 namespace cpu_renderer {
 
@@ -39,6 +40,12 @@ void set_color(fragment_attributes& a, double r, double g, double b) {
 render_engine::render_engine(const camera& cam, const render_state& state) : camera_(cam), state_(state) {
     camera_.validate();
     state_.validate();
+}
+
+void render_engine::set_threads(int threads) {
+    if (threads < 0)
+        throw std::invalid_argument("threads must be 0 (every core) or positive, got " + std::to_string(threads));
+    threads_ = threads;
 }
 
 v3 render_engine::project(const v3& x) {
@@ -123,6 +130,24 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
         vertex_flag_[i] = !(pos[3] > margin);
     }
     std::vector<float>* window = record_outlines_ ? &window_ : nullptr;
+    im.begin_deferred(thread_count(), arrays.face_count);
+    try {
+        draw_gl_faces(im, arrays, window);
+    } catch (...) {
+        im.end_deferred();  // the faces before the failing one are drawn, as without threads
+        throw;
+    }
+    im.end_deferred();
+}
+
+int render_engine::thread_count() const {
+    if (threads_ > 0) return threads_;
+    const unsigned cores = std::thread::hardware_concurrency();
+    return cores > 0 ? static_cast<int>(cores) : 1;
+}
+
+void render_engine::draw_gl_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays,
+                                  std::vector<float>* window) {
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
         prefetch_face(arrays, f + prefetch_distance, gl_vertices_.data());
         prefetch_face(arrays, f + prefetch_distance, clip_vertices_.data());
@@ -147,6 +172,17 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
 // The lab's path for faces of shared vertices: each vertex's lab pixel once; a face inside the view volume goes
 // to the rasterizer without a copy of its vertices, the others through draw_lab.
 void render_engine::draw_lab_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
+    im.begin_deferred(thread_count(), arrays.face_count);
+    try {
+        draw_lab_faces_deferred(im, arrays);
+    } catch (...) {
+        im.end_deferred();  // the faces before the failing one are drawn, as without threads
+        throw;
+    }
+    im.end_deferred();
+}
+
+void render_engine::draw_lab_faces_deferred(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
     const std::size_t n = arrays.vertex_count;
     vertex_flag_.resize(n);
     pixels_.resize(n);

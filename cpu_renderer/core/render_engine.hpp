@@ -72,6 +72,10 @@ public:
     // engine skips that work and memory.
     void set_record_outlines(bool record) { record_outlines_ = record; }
     bool record_outlines() const { return record_outlines_; }
+    // How many threads rasterize (issue 13, point 4): 0, the default, for every core; the picture is the same for
+    // any number. Throws std::invalid_argument for a negative count.
+    void set_threads(int threads);
+    int threads() const { return threads_; }
 
 private:
     void begin(const image_drawable_zbuffer& im);
@@ -80,6 +84,9 @@ private:
     void draw_halfspace_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays, const lighting& lit,
                               bool per_fragment);
     void draw_lab_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays);
+    void draw_lab_faces_deferred(image_drawable_zbuffer& im, const triangle_arrays& arrays);
+    void draw_gl_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays, std::vector<float>* window);
+    int thread_count() const;
     view_vertex shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
                              bool per_fragment) const;
     void assemble_face(const triangle_arrays& arrays, const std::vector<view_vertex>& vertices, std::size_t f,
@@ -97,6 +104,7 @@ private:
     view_clipper clipper_;               // the camera at the current image's size
     std::array<double, 16> projection_;  // camera_.gl_projection at that size
     bool record_outlines_ = true;
+    int threads_ = 0;
     std::vector<double> outlines_;
     // Scratch reused from draw to draw: one primitive's outline and polygon, and the vertex stage's output (each
     // vertex transformed and shaded once; in clip space for the half-space path, with its lab pixel for the

@@ -48,16 +48,22 @@ class CpuInfo:
 
 
 class CpuRenderer:
-    """The lab's renderer (the C++ core) behind the Renderer contract: it draws every scene."""
+    """The lab's renderer (the C++ core) behind the Renderer contract: it draws every scene. `threads`: how many
+    threads rasterize (0: every core); the pictures are the same for any number."""
 
     name = "cpu_renderer"
     info = CpuInfo()
+
+    def __init__(self, threads: int = 0) -> None:
+        if threads < 0:
+            raise ValueError(f"threads must be 0 (every core) or positive, got {threads}")
+        self.threads = threads
 
     def supports(self, scene: Scene) -> Support:
         return Support.full()
 
     def render(self, scene: Scene, *, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined") -> Frame:
-        return render_scene(scene, knobs, dispatch)
+        return render_scene(scene, knobs, dispatch, threads=self.threads)
 
     def release(self) -> None:
         pass
@@ -70,17 +76,19 @@ class LabRenderer(CpuRenderer):
     name = "lab"
 
     def render(self, scene: Scene, *, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined") -> Frame:
-        return render_scene(scene, DEFAULT_KNOBS, dispatch)
+        return render_scene(scene, DEFAULT_KNOBS, dispatch, threads=self.threads)
 
 
-def render_scene(scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined") -> Frame:
+def render_scene(
+    scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined", *, threads: int = 0
+) -> Frame:
     """Draw `scene` as the lab does: triangles first (ids 0..T-1), then lines (ids T..T+L-1).
 
     A 2D scene gets no depth buffer: the frame's depth is None. A 3D scene goes through the lab's projective
-    pipeline (render_scene_3d).
+    pipeline (render_scene_3d), on `threads` threads (0: every core; the same picture for any number).
     """
     if scene.is_3d:
-        return render_scene_3d(scene, knobs, dispatch, outlines=False).frame
+        return render_scene_3d(scene, knobs, dispatch, outlines=False, threads=threads).frame
     started = time.perf_counter()
     image = ImageDrawable(scene.width, scene.height)
     # The lab's step is defined by the lab's walk of its raster (Bresenham edges, columns): always drawn by it.
@@ -199,6 +207,7 @@ def render_scene_3d(
     resolve_mesh: MeshResolver | None = None,
     flip_texture_rows: bool = False,
     outlines: bool = True,
+    threads: int = 0,
 ) -> Drawing3D:
     """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer.
     `outlines`: record each primitive's clipped outline (the comparison's; a picture alone does not need them)."""
@@ -221,6 +230,7 @@ def render_scene_3d(
     image.set_state(state)
     engine = RenderEngine(make_camera(scene.camera), state)
     engine.record_outlines = outlines
+    engine.threads = threads
     lighting = scene.lighting
     if lighting is None:
         engine.render_triangles(image, geometry.positions, geometry.colors, geometry.faces, uvs=geometry.uvs)

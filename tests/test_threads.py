@@ -1,0 +1,75 @@
+"""Threads (issue 13, point 4): the rasterizers fill bands of rows (half-space) or columns (the lab's scanline) on
+several threads, each band's triangles in draw order, so every picture is the same for any number of threads."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cpu_renderer import Camera, ImageDrawableZBuffer, RasterMode, RenderEngine
+from cpu_renderer._core import RenderState
+from crosscheck.frame import Frame
+from crosscheck.knobs import MODES
+from crosscheck.renderers.cpu import CpuRenderer, render_scene
+from scenes import library_paths, load_scene
+
+LIBRARY_3D = [path for path in library_paths() if load_scene(path).is_3d]
+
+
+def planes(frame: Frame) -> dict[str, bytes]:
+    """Every output of a frame, as bytes (depth and uv compared bit for bit, NaN included)."""
+    out = {"color": frame.color.tobytes()}
+    for name in ("depth", "primitive_id", "texcoords"):
+        value = getattr(frame, name)
+        if value is not None:
+            out[name] = np.ascontiguousarray(value).tobytes()
+    return out
+
+
+@pytest.mark.parametrize("mode", sorted(MODES))
+@pytest.mark.parametrize("path", LIBRARY_3D, ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_library_scene_is_the_same_on_1_2_and_3_threads(path: Path, mode: str) -> None:
+    scene = load_scene(path)
+    one, two, three = (planes(render_scene(scene, MODES[mode], threads=n)) for n in (1, 2, 3))
+    assert one == two == three
+    assert one == planes(CpuRenderer(threads=3).render(scene, knobs=MODES[mode]))
+
+
+@pytest.mark.parametrize("raster", [RasterMode.LAB, RasterMode.HALFSPACE])
+def test_bands_meet_inside_triangles(raster: RasterMode) -> None:
+    # One large triangle and a nearer one overlapping it, both crossing many 16-pixel bands of rows and columns:
+    # every band draws its part, whichever thread has it, so the pictures agree pixel for pixel.
+    positions = np.array(
+        [[-2.0, -2.0, 4.0], [2.0, -1.5, 4.0], [0.0, 2.0, 4.0], [-1.0, 1.0, 3.0], [1.5, 0.5, 3.0], [0.0, -1.5, 3.0]]
+    )
+    colors = np.array([[255, 0, 0], [0, 255, 0], [0, 0, 255], [250, 250, 0], [0, 250, 250], [250, 0, 250]], np.uint8)
+    faces = np.array([[0, 1, 2], [3, 4, 5]], np.int32)
+    pictures = []
+    for threads in (1, 2, 3, 7):
+        state = RenderState()
+        state.raster = raster
+        image = ImageDrawableZBuffer(97, 61)
+        image.set_state(state)
+        engine = RenderEngine(Camera(fov_y=90.0), state)
+        engine.threads = threads
+        engine.render_triangles(image, positions, colors, faces)
+        pictures.append((image.pixels.copy(), image.primitive_ids.copy(), image.depth.copy()))
+    first = pictures[0]
+    rows, columns = np.nonzero(first[1] >= 0)
+    assert (first[1] == 0).sum() > 150 and (first[1] == 1).sum() > 150
+    assert np.ptp(rows) > 16 and np.ptp(columns) > 16  # over two bands or more either way
+    for other in pictures[1:]:
+        assert all(np.array_equal(a, b) for a, b in zip(first, other, strict=True))
+
+
+def test_thread_count_is_checked() -> None:
+    engine = RenderEngine(Camera())
+    assert engine.threads == 0  # every core, by default
+    engine.threads = 2
+    assert engine.threads == 2
+    with pytest.raises(ValueError, match="threads must be 0"):
+        engine.threads = -1
+    with pytest.raises(ValueError, match="threads must be 0"):
+        CpuRenderer(threads=-2)
