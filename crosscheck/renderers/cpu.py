@@ -53,6 +53,7 @@ class CpuRenderer:
 
     name = "cpu_renderer"
     info = CpuInfo()
+    threads = 0  # every core (a class default, for subclasses that do not call __init__)
 
     def __init__(self, threads: int = 0) -> None:
         if threads < 0:
