@@ -30,7 +30,8 @@ struct color {
 inline std::uint8_t to_channel(double value) {
     if (!(value > 0.0)) return 0;  // also catches NaN
     if (value >= 255.0) return 255;
-    return static_cast<std::uint8_t>(std::floor(value + 0.5));
+    // floor(value + 1/2): the sum is positive here, where truncation is the floor (and far cheaper without SSE4.1).
+    return static_cast<std::uint8_t>(static_cast<int>(value + 0.5));
 }
 
 }  // namespace cpu_renderer

@@ -169,7 +169,7 @@ void image_drawable::scanline_triangle_columns(const P& program, const p2d u[3],
     // A flat triangle still needs its depth interpolated: barycentrically, or incrementally when degenerate.
     const bool flat = fill == triangle_fill::flat;
     if (flat) fill = degenerate ? triangle_fill::incremental : triangle_fill::barycentric;
-    const color flat_color = rounded(*a[0]);
+    const color flat_color = flat ? rounded(*a[0]) : color{};
     const color* flat_fill = flat ? &flat_color : nullptr;
     const fragment_attributes* const* pa = a;
     if constexpr (specialisable<P>) {
@@ -309,14 +309,14 @@ void image_drawable::raster_triangle_clip_with(const P& program, const clip_spac
         if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) return;
         fragment_attributes attributes[3];
         for (std::size_t k = 0; k < 3; ++k) varyings(k, attributes[k]);
-        const color flat_color = rounded(attributes[0]);
+        const color flat_color = setup.fill == triangle_fill::flat ? rounded(attributes[0]) : color{};
         const fragment_attributes* const pa[3] = {&attributes[1], &attributes[2], &attributes[0]};
         fill_halfspace(program, tri, x, y, pa, setup, id, setup.fill == triangle_fill::flat ? &flat_color : nullptr);
         return;
     }
     window_attributes_.resize(n);
     for (std::size_t k = 0; k < n; ++k) varyings(k, window_attributes_[k]);
-    const color flat_color = rounded(window_attributes_[0]);
+    const color flat_color = setup.fill == triangle_fill::flat ? rounded(window_attributes_[0]) : color{};
     const color* flat = setup.fill == triangle_fill::flat ? &flat_color : nullptr;
     for (std::size_t i = 2; i < n; ++i) {
         float x[3], y[3];
@@ -368,7 +368,7 @@ void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_v
     const float x[3] = {t[0]->window[0], t[1]->window[0], t[2]->window[0]};
     const float y[3] = {t[0]->window[1], t[1]->window[1], t[2]->window[1]};
     const fragment_attributes* const pa[3] = {&attributes[0], &attributes[1], &attributes[2]};
-    const color flat_color = rounded(attributes[2]);
+    const color flat_color = setup.fill == triangle_fill::flat ? rounded(attributes[2]) : color{};
     with_program(program_, [&](const auto& program) {
         triangle_setup s = setup;
         s.fill = program_fill(s.fill, std::decay_t<decltype(program)>::successive_only);
