@@ -1,5 +1,6 @@
-"""The mesh stage's speed: CGAL's armadillo (52k triangles) lit and drawn 500x500 by the CPU renderer and by
-moderngl on the same machine (pytest-benchmark, `make bench`)."""
+"""The mesh stage's speed (pytest-benchmark, `make bench`): CGAL's armadillo (52k triangles) lit and drawn 500x500
+by the CPU renderer in each mode, on one thread and on every core, and by moderngl on the same machine; and the
+cost per triangle of a lit UV sphere of about 500,000 triangles (the bench's largest cost-curve mesh)."""
 
 from __future__ import annotations
 
@@ -8,7 +9,9 @@ from typing import Any
 
 import pytest
 
-from crosscheck.renderers.cpu import render_scene
+from crosscheck.bench import sphere_scene
+from crosscheck.knobs import MODES
+from crosscheck.renderers.cpu import cpu_mesh, render_scene
 from scenes import library_paths, load_scene
 from scenes.geometry import scene_geometry
 
@@ -18,7 +21,14 @@ ARMADILLO = next(p for p in library_paths(["mesh"]) if p.stem == "cgal_armadillo
 @pytest.fixture(scope="module")
 def armadillo() -> Any:
     scene = load_scene(ARMADILLO)
-    scene_geometry(scene)  # resolved once (OFF parse, normals), outside the timings
+    scene_geometry(scene, cpu_mesh)  # resolved once (OFF parse, normals), outside the timings
+    return scene
+
+
+@pytest.fixture(scope="module")
+def sphere() -> Any:
+    scene = sphere_scene(500_000)
+    scene_geometry(scene, cpu_mesh)
     return scene
 
 
@@ -31,9 +41,18 @@ def moderngl_renderer() -> Iterator[Any]:
     renderer.release()
 
 
-def test_bench_armadillo_cpu_renderer(benchmark: Any, armadillo: Any) -> None:
-    benchmark(render_scene, armadillo)
-    benchmark.extra_info["triangles"] = scene_geometry(armadillo).triangle_count
+@pytest.mark.parametrize("threads", [1, 0], ids=["1-thread", "all-cores"])
+@pytest.mark.parametrize("mode", list(MODES))
+def test_bench_armadillo_cpu_renderer(benchmark: Any, armadillo: Any, mode: str, threads: int) -> None:
+    benchmark(render_scene, armadillo, MODES[mode], threads=threads)
+    benchmark.extra_info["triangles"] = scene_geometry(armadillo, cpu_mesh).triangle_count
+
+
+@pytest.mark.parametrize("mode", list(MODES))
+def test_bench_sphere_500k_triangles(benchmark: Any, sphere: Any, mode: str) -> None:
+    # ns per triangle: the mean time divided by extra_info's triangle count.
+    benchmark.pedantic(render_scene, (sphere, MODES[mode]), rounds=5, warmup_rounds=1)
+    benchmark.extra_info["triangles"] = scene_geometry(sphere, cpu_mesh).triangle_count
 
 
 @pytest.mark.gl

@@ -753,8 +753,8 @@ class RenderEngine:
     @property
     def threads(self) -> int:
         """
-        How many threads rasterize the half-space path's triangles (in bands of rows): 0, the default, for every
-        core. The picture is the same for any number.
+        How many threads fill the triangles (in bands of rows, or of columns for the lab's scanline): 1 by
+        default, 0 for every core. The picture is the same for any number.
         """
 
     @threads.setter

@@ -66,7 +66,9 @@ def test_bands_meet_inside_triangles(raster: RasterMode) -> None:
 
 def test_thread_count_is_checked() -> None:
     engine = RenderEngine(Camera())
-    assert engine.threads == 0  # every core, by default
+    assert engine.threads == 1  # by default; 0 is every core
+    engine.threads = 0
+    assert engine.threads == 0
     engine.threads = 2
     assert engine.threads == 2
     with pytest.raises(ValueError, match="threads must be 0"):

@@ -120,8 +120,8 @@ void bind_engine(nb::module_& m) {
                 draw_lock lock(e.mutex);
                 e.set_threads(threads);
             },
-            "How many threads rasterize the half-space path's triangles (in bands of rows): 0, the default, for every\n"
-            "core. The picture is the same for any number.")
+            "How many threads fill the triangles (in bands of rows, or of columns for the lab's scanline): 1 by\n"
+            "default, 0 for every core. The picture is the same for any number.")
         .def_prop_ro(
             "outlines",
             [](const locked_engine& engine) {

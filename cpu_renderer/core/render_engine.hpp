@@ -72,8 +72,10 @@ public:
     // engine skips that work and memory.
     void set_record_outlines(bool record) { record_outlines_ = record; }
     bool record_outlines() const { return record_outlines_; }
-    // How many threads rasterize (issue 13, point 4): 0, the default, for every core; the picture is the same for
-    // any number. Throws std::invalid_argument for a negative count.
+    // How many threads rasterize (issue 13, point 4): 1 by default, 0 for every core; the picture is the same for
+    // any number. Throws std::invalid_argument for a negative count. One thread draws directly; more record the
+    // triangles and fill them in bands, which pays only where filling outweighs setting up (large triangles): on
+    // the armadillo's 52k small ones the record costs more than a second core gains.
     void set_threads(int threads);
     int threads() const { return threads_; }
 
@@ -104,7 +106,7 @@ private:
     view_clipper clipper_;               // the camera at the current image's size
     std::array<double, 16> projection_;  // camera_.gl_projection at that size
     bool record_outlines_ = true;
-    int threads_ = 0;
+    int threads_ = 1;
     std::vector<double> outlines_;
     // Scratch reused from draw to draw: one primitive's outline and polygon, and the vertex stage's output (each
     // vertex transformed and shaded once; in clip space for the half-space path, with its lab pixel for the

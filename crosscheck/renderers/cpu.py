@@ -49,13 +49,13 @@ class CpuInfo:
 
 class CpuRenderer:
     """The lab's renderer (the C++ core) behind the Renderer contract: it draws every scene. `threads`: how many
-    threads rasterize (0: every core); the pictures are the same for any number."""
+    threads fill the triangles (1 by default, 0: every core); the pictures are the same for any number."""
 
     name = "cpu_renderer"
     info = CpuInfo()
-    threads = 0  # every core (a class default, for subclasses that do not call __init__)
+    threads = 1  # a class default too, for subclasses that do not call __init__
 
-    def __init__(self, threads: int = 0) -> None:
+    def __init__(self, threads: int = 1) -> None:
         if threads < 0:
             raise ValueError(f"threads must be 0 (every core) or positive, got {threads}")
         self.threads = threads
@@ -81,7 +81,7 @@ class LabRenderer(CpuRenderer):
 
 
 def render_scene(
-    scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined", *, threads: int = 0
+    scene: Scene, knobs: RenderKnobs = DEFAULT_KNOBS, dispatch: str = "inlined", *, threads: int = 1
 ) -> Frame:
     """Draw `scene` as the lab does: triangles first (ids 0..T-1), then lines (ids T..T+L-1).
 
@@ -208,7 +208,7 @@ def render_scene_3d(
     resolve_mesh: MeshResolver | None = None,
     flip_texture_rows: bool = False,
     outlines: bool = True,
-    threads: int = 0,
+    threads: int = 1,
 ) -> Drawing3D:
     """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer.
     `outlines`: record each primitive's clipped outline (the comparison's; a picture alone does not need them)."""
