@@ -57,6 +57,7 @@ def _parser() -> argparse.ArgumentParser:
         "--shard-costs", type=Path, metavar="RESULTS", help="split by the scene times of a previous results.json"
     )
     run.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="parallel processes (default: cores)")
+    _add_threads(run)
     run.add_argument(
         "--candidate", action="append", default=[],
         help='an external renderer under test: "CMD {scene} {out}" ({scene_json} too); "NAME=CMD ..." names it; '
@@ -78,6 +79,7 @@ def _parser() -> argparse.ArgumentParser:
     render.add_argument("-o", "--output", type=Path, required=True, help="OUT.png or OUT.ppm")
     render.add_argument("--renderer", choices=("cpu", "moderngl", "pyrender"), default="cpu")
     render.add_argument("--platform", choices=PLATFORMS, default="egl")
+    _add_threads(render)
     _add_knobs(render)
 
     bench = sub.add_parser("bench", help="time every combination of knobs and its distance to GL: the trade page")
@@ -116,6 +118,20 @@ def _parser() -> argparse.ArgumentParser:
     scenes = sub.add_parser("scenes", help="list the built-in scene library")
     scenes.add_argument("--stage", action="append", default=[], choices=STAGES)
     return parser
+
+
+def _add_threads(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--threads", type=int, default=1,
+        help="threads of the CPU renderer per draw (default 1, 0: every core; the same pictures for any number; "
+        "on small triangles one thread is fastest here)",
+    )  # fmt: skip
+
+
+def _checked_threads(threads: int) -> int:
+    if threads < 0:
+        raise UsageError(f"--threads must be 0 (every core) or positive, got {threads}")
+    return threads
 
 
 def _add_knobs(parser: argparse.ArgumentParser, default_mode: str | None = "lab") -> None:
@@ -200,6 +216,7 @@ def command_run(args: argparse.Namespace) -> int:
             deadline=None if args.time_limit is None else time.monotonic() + args.time_limit,
             knobs=_knobs(args),
             scene_ids=ids,
+            threads=_checked_threads(args.threads),
         )
         started = time.perf_counter()
         with Progress(
@@ -363,7 +380,7 @@ def command_render(args: argparse.Namespace) -> int:
     from crosscheck.renderers import RendererConfig, create_renderer
 
     os.environ["PYOPENGL_PLATFORM"] = args.platform  # before pyrender imports PyOpenGL
-    renderer = create_renderer(args.renderer, RendererConfig(args.platform))
+    renderer = create_renderer(args.renderer, RendererConfig(args.platform, threads=_checked_threads(args.threads)))
     try:
         frame = renderer.render(scene, knobs=_knobs(args))
     finally:

@@ -63,6 +63,7 @@ class RunOptions:
     knobs: RenderKnobs = field(default_factory=RenderKnobs)  # the CPU renderer's; the references follow
     deadline: float | None = None  # time.monotonic() by which every candidate must have finished (--time-limit)
     scene_ids: tuple[str, ...] = ()  # one per scene path, unique (scenes.loader.scene_ids); () to derive them
+    threads: int = 1  # the CPU renderer's threads per draw (0: every core); --jobs runs scenes in parallel
 
     @property
     def renderer_config(self) -> RendererConfig:
@@ -72,6 +73,7 @@ class RunOptions:
             self.candidate_timeout,
             deadline=self.deadline,
             keep_dir=self.out_dir / "candidates",
+            threads=self.threads,
         )
 
     @property

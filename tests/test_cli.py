@@ -189,3 +189,15 @@ def test_cli_bad_knob_exits_2(capsys: pytest.CaptureFixture[str]) -> None:
         main(["run", "--subpixel-bits", "5"])
     assert exit_info.value.code == 2
     assert "invalid choice: 5" in capsys.readouterr().err
+
+
+def test_cli_threads_give_the_same_picture_and_bad_counts_are_refused(tmp_path: Path) -> None:
+    scene = Path(__file__).resolve().parents[1] / "scenes" / "mesh" / "procedural_torus_cube.toml"
+    outputs = []
+    for threads in ("1", "2", "0"):
+        output = tmp_path / f"t{threads}.png"
+        assert main(["render", str(scene), "-o", str(output), "--mode", "gl-exact", "--threads", threads]) == 0
+        outputs.append(output.read_bytes())
+    assert outputs[0] == outputs[1] == outputs[2]
+    assert main(["render", str(scene), "-o", str(tmp_path / "x.png"), "--threads", "-1"]) == 2
+    assert main(["run", "--scene", str(scene), "--out", str(tmp_path / "r"), "--threads", "-2"]) == 2

@@ -71,6 +71,7 @@ class RendererConfig:
     candidate_name: str = "candidate"
     deadline: float | None = None
     keep_dir: Path | None = None
+    threads: int = 1  # the CPU renderer's (0: every core); the pictures are the same for any number
 
 
 REFERENCES = ("moderngl", "pyrender")
@@ -85,11 +86,11 @@ def create_renderer(name: str, config: RendererConfig | None = None) -> Renderer
     if name == "cpu":
         from crosscheck.renderers.cpu import CpuRenderer
 
-        return CpuRenderer()
+        return CpuRenderer(threads=config.threads)
     if name == "lab":
         from crosscheck.renderers.cpu import LabRenderer
 
-        return LabRenderer()
+        return LabRenderer(threads=config.threads)
     if name == "moderngl":
         from crosscheck.renderers.cpu import clip_coordinates
         from reference.moderngl_renderer import ModernGLRenderer
