@@ -28,7 +28,7 @@ CORE_TESTS := tests/test_image.py tests/test_mesh.py tests/test_lines.py tests/t
 	tests/test_interpolation.py tests/test_zbuffer.py tests/test_projection.py tests/test_shading.py \
 	tests/test_halfspace.py tests/test_texture.py tests/test_programmable.py tests/test_extremes.py \
 	tests/test_raster_properties.py tests/test_bad_input.py tests/test_hostile.py tests/test_knobs.py \
-	tests/test_scene_geometry.py
+	tests/test_scene_geometry.py tests/test_threads.py tests/test_render_outputs.py
 
 # The whole suite on EGL, then everything that draws with OpenGL again on OSMesa.
 test-egl:
