@@ -306,6 +306,13 @@ def _process_scene(path: Path, scene: Scene, spec: tuple[str, str] | None = None
             )
         geometry = judge_geometry_any(scene, oracles, candidate, background_ambiguous=plain & plain_too)
         result.geometry = geometry.to_json()
+    if not external:
+        # This project's renderer draws the lab's Bresenham lines in every mode: its lines are judged by the
+        # lab's rule as a candidate's are against the lab (GL's diamond-exit rule would excuse a lost endpoint).
+        lines = judge_lab_lines(scene, oracle_for(scene, "lab"), candidate)
+        if lines:
+            geometry = dataclasses.replace(geometry, passed=False, problems=[*geometry.problems, *lines])
+            result.geometry = geometry.to_json()
     if not result.passed:
         result.diagnoses = _diagnoses(scene, candidate, pictures, geometry, mode_oracle, tolerance.lsb)
     return result
