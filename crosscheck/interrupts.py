@@ -11,8 +11,10 @@ from __future__ import annotations
 
 import contextlib
 import signal
-from collections.abc import Iterator
+import sys
+from collections.abc import Callable, Iterator
 from types import FrameType
+from typing import Any
 
 SIGNALS = (signal.SIGINT, signal.SIGTERM)
 _received: list[int] = []
@@ -35,9 +37,22 @@ def _handler(number: int, frame: FrameType | None) -> None:
 
 
 def install() -> None:
-    """Handle SIGINT and SIGTERM from now on (the main thread only, as Python's signals are)."""
+    """Handle SIGINT and SIGTERM from now on (the main thread only, as Python's signals are); an Interrupted that
+    Python swallows is not printed as "Exception ignored" (check() raises it again)."""
     for number in SIGNALS:
         signal.signal(number, _handler)
+    if not getattr(sys.unraisablehook, "keeps_interrupts", False):
+        sys.unraisablehook = _quiet_about_interrupts(sys.unraisablehook)
+
+
+def _quiet_about_interrupts(previous: Callable[[Any], object]) -> Callable[[Any], object]:
+    def hook(unraisable: Any) -> object:
+        if isinstance(unraisable.exc_value, Interrupted):
+            return None
+        return previous(unraisable)
+
+    hook.keeps_interrupts = True  # type: ignore[attr-defined]
+    return hook
 
 
 def check() -> None:
@@ -63,8 +78,6 @@ def handled() -> Iterator[None]:
 
 def entry() -> None:
     """The `crosscheck` console script: handlers before the CLI's imports, then the CLI."""
-    import sys
-
     install()
     try:
         from crosscheck.cli import main

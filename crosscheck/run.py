@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from crosscheck import interrupts
 from crosscheck.frame import Frame
 from crosscheck.hypotheses import hypotheses
 from crosscheck.knobs import MODES, RenderKnobs
@@ -540,6 +541,7 @@ def run(options: RunOptions, on_result: Callable[[list[SceneResult]], None] | No
                 _start(name)
             for path in options.scene_paths:
                 results[path] = process_scene(path, ids[path])
+                interrupts.check()  # a signal Python swallowed on the way (crosscheck.interrupts)
                 if on_result:
                     on_result(results[path])
         finally:
@@ -551,6 +553,7 @@ def run(options: RunOptions, on_result: Callable[[list[SceneResult]], None] | No
             futures = {pool.submit(process_scene, path, ids[path]): path for path in options.scene_paths}
             for future in as_completed(futures):
                 results[futures[future]] = future.result()
+                interrupts.check()
                 if on_result:
                     on_result(results[futures[future]])
         except BaseException:
