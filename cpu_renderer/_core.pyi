@@ -743,8 +743,8 @@ class RenderEngine:
     @property
     def record_outlines(self) -> bool:
         """
-        Whether each primitive's outline is recorded (True by default); a caller that wants only the picture
-        turns it off and the engine skips that work.
+        Whether each primitive's outline is recorded (False by default: a picture alone does not need them;
+        the comparison turns it on).
         """
 
     @record_outlines.setter

@@ -424,6 +424,7 @@ def test_extremes_concurrent_engine_draws_into_one_image_are_serialized() -> Non
     """Two threads sharing one engine and one z-buffered image: the engine's lock, then the image's."""
     image = cr.ImageDrawableZBuffer(64)
     engine = cr.RenderEngine(cr.Camera())
+    engine.record_outlines = True
     positions = np.array([[-0.5, -0.5, 3.0], [0.5, -0.5, 3.0], [0.0, 0.5, 3.0]])
     colors = np.zeros((3, 3), np.uint8)
     faces = np.array([[0, 1, 2]], np.int32)

@@ -451,6 +451,7 @@ def composited(key: str, test: str) -> Frame:
     def draw(primitive: Callable[[Any], None]) -> None:
         first = image.next_primitive_id
         engine = RenderEngine(camera, options)
+        engine.record_outlines = True
         primitive(engine)
         outline = engine.outlines[0]
         outline = outline[np.isfinite(outline).all(axis=1)]

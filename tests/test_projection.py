@@ -41,6 +41,7 @@ def test_projection_near_plane_clipping_never_divides_by_small_z() -> None:
     # One vertex behind the camera: the visible part is a quadrilateral, filled under the one primitive id.
     image = ImageDrawableZBuffer(64)
     engine = RenderEngine(Camera(fov_y=90.0, near=0.5))
+    engine.record_outlines = True
     positions = np.array([[-1.0, 0.5, 2.0], [1.0, 0.5, 2.0], [0.0, -0.2, -3.0]])
     colors = np.full((3, 3), 200, np.uint8)
     engine.render_triangles(image, positions, colors, np.array([[0, 1, 2]], np.int32))
@@ -57,6 +58,7 @@ def test_projection_near_plane_clipping_never_divides_by_small_z() -> None:
 def test_projection_far_and_behind_are_not_drawn() -> None:
     image = ImageDrawableZBuffer(16)
     engine = RenderEngine(Camera(near=1.0, far=10.0))
+    engine.record_outlines = True
     positions = np.array([[-1.0, -1.0, -2.0], [1.0, -1.0, -2.0], [0.0, 1.0, -2.0]])  # behind the camera
     positions = np.vstack([positions, positions * [1, 1, -10]])  # beyond the far plane
     engine.render_triangles(image, positions, np.zeros((6, 3), np.uint8), np.array([[0, 1, 2], [3, 4, 5]], np.int32))

@@ -32,7 +32,8 @@ def draw(raster: str, record: bool) -> tuple[RenderEngine, ImageDrawableZBuffer]
 
 
 @pytest.mark.parametrize("raster", ["lab", "halfspace"])
-def test_outlines_recorded_by_default_and_skipped_on_request(raster: str) -> None:
+def test_outlines_recorded_on_request_and_skipped_by_default(raster: str) -> None:
+    assert not RenderEngine(Camera()).record_outlines  # a picture alone does not need them
     recorded, image = draw(raster, record=True)
     skipped, same = draw(raster, record=False)
     assert recorded.record_outlines and not skipped.record_outlines

@@ -112,8 +112,8 @@ void bind_engine(nb::module_& m) {
                 draw_lock lock(e.mutex);
                 e.set_record_outlines(record);
             },
-            "Whether each primitive's outline is recorded (True by default); a caller that wants only the picture\n"
-            "turns it off and the engine skips that work.")
+            "Whether each primitive's outline is recorded (False by default: a picture alone does not need them;\n"
+            "the comparison turns it on).")
         .def_prop_rw(
             "threads", [](const locked_engine& e) { return e.threads(); },
             [](locked_engine& e, int threads) {

@@ -105,7 +105,7 @@ private:
     render_state state_;
     view_clipper clipper_;               // the camera at the current image's size
     std::array<double, 16> projection_;  // camera_.gl_projection at that size
-    bool record_outlines_ = true;
+    bool record_outlines_ = false;       // the comparison asks for them; a picture alone does not need them
     int threads_ = 1;
     std::vector<double> outlines_;
     // Scratch reused from draw to draw: one primitive's outline and polygon, and the vertex stage's output (each
