@@ -481,32 +481,42 @@ def main(argv: list[str] | None = None) -> int:
         "run": command_run, "render": command_render, "bench": command_bench, "scenes": command_scenes,
         "selftest": command_selftest, "merge": command_merge, "diff": command_diff,
     }  # fmt: skip
-    try:
-        with interrupts.handled():
+    with interrupts.handled():
+        try:
             return commands[args.command](args)
-    except Interrupted as error:
-        console.print(f"[red]interrupted[/red] ({error}): the previous report, if any, is as it was", highlight=False)
-        return error.exit_code
-    except KeyboardInterrupt:
-        console.print("[red]interrupted[/red]", highlight=False)
-        return 128 + signal.SIGINT
-    except (SceneError, UsageError, GLUnavailableError, ReportFolderError) as error:
+        except Interrupted as error:
+            return _interrupted(error)
+        except KeyboardInterrupt:
+            return _interrupted(Interrupted(signal.SIGINT))
+        except Exception as error:
+            # A signal some library swallowed (an import interrupted half-way) shows as a later error: the
+            # interrupt is what happened.
+            pending = interrupts.pending()
+            if pending is not None:
+                return _interrupted(pending)
+            return _failed(error)
+
+
+def _interrupted(error: Interrupted) -> int:
+    console.print(f"[red]interrupted[/red] ({error}): the previous report, if any, is as it was", highlight=False)
+    return error.exit_code
+
+
+def _failed(error: Exception) -> int:
+    """Exit 2 with one line: bad input names its file and field; a bug of crosscheck says so (never exit 1, the
+    code of a failed verdict), the traceback on demand."""
+    if isinstance(error, (SceneError, UsageError, GLUnavailableError, ReportFolderError, ValueError, OSError)):
         console.print(f"[red]error:[/red] {error}", highlight=False)
-        return EXIT_BAD_INPUT
-    except (ValueError, OSError) as error:
-        console.print(f"[red]error:[/red] {error}", highlight=False)
-        return EXIT_BAD_INPUT
-    except (MemoryError, RecursionError, OverflowError) as error:
+    elif isinstance(error, (MemoryError, RecursionError, OverflowError)):
         console.print(f"[red]error:[/red] {type(error).__name__}: {error} (an input beyond this tool's budget)")
-        return EXIT_BAD_INPUT
-    except Exception as error:  # a bug of crosscheck: one line, the traceback on demand; never exit 1 (a verdict)
+    else:
         if os.environ.get("CROSSCHECK_TRACEBACK"):
-            raise
+            raise error
         console.print(
             f"[red]internal error:[/red] {type(error).__name__}: {error} (CROSSCHECK_TRACEBACK=1 shows where)",
             highlight=False,
         )
-        return EXIT_BAD_INPUT
+    return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

@@ -55,6 +55,11 @@ def _quiet_about_interrupts(previous: Callable[[Any], object]) -> Callable[[Any]
     return hook
 
 
+def pending() -> Interrupted | None:
+    """The interrupt a signal asked for, if one came (raised or swallowed)."""
+    return Interrupted(_received[0]) if _received else None
+
+
 def check() -> None:
     """Raise Interrupted if a signal came, even one whose exception was swallowed on the way."""
     if _received:

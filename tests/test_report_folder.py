@@ -331,3 +331,20 @@ def test_report_folder_sigint_while_starting_exits_130_without_traceback(tmp_pat
     assert process.returncode == 130, stderr.decode()
     assert b"Traceback" not in stderr and b"Exception ignored" not in stderr, stderr.decode()
     assert not out.exists()
+
+
+def test_report_folder_an_error_after_a_swallowed_signal_is_the_interrupt(monkeypatch: pytest.MonkeyPatch) -> None:
+    # A signal interrupting an import half-way that some library swallows shows later as another error (pyrender
+    # then fails to import): the exit code is the interrupt's.
+    import crosscheck.cli as cli
+
+    def interrupted_import(args: object) -> int:
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(0.01)
+        except BaseException:
+            pass
+        raise cli.GLUnavailableError("cannot import pyrender on egl: module 'networkx.utils' has no attribute")
+
+    monkeypatch.setattr(cli, "command_scenes", interrupted_import)
+    assert main(["scenes"]) == 128 + signal.SIGTERM
