@@ -196,8 +196,11 @@ def test_cli_threads_give_the_same_picture_and_bad_counts_are_refused(tmp_path: 
     outputs = []
     for threads in ("1", "2", "0"):
         output = tmp_path / f"t{threads}.png"
-        assert main(["render", str(scene), "-o", str(output), "--mode", "gl-exact", "--threads", threads]) == 0
+        render = ["render", str(scene), "-o", str(output), "--platform", PLATFORM, "--mode", "gl-exact"]
+        assert main([*render, "--threads", threads]) == 0
         outputs.append(output.read_bytes())
     assert outputs[0] == outputs[1] == outputs[2]
-    assert main(["render", str(scene), "-o", str(tmp_path / "x.png"), "--threads", "-1"]) == 2
-    assert main(["run", "--scene", str(scene), "--out", str(tmp_path / "r"), "--threads", "-2"]) == 2
+    # The platform given as every test of this module does: the CLI sets PYOPENGL_PLATFORM for this process.
+    assert main(["render", str(scene), "-o", str(tmp_path / "x.png"), "--platform", PLATFORM, "--threads", "-1"]) == 2
+    assert main(["run", "--scene", str(scene), "--out", str(tmp_path / "r"), "--platform", PLATFORM,
+                 "--threads", "-2"]) == 2  # fmt: skip
