@@ -11,23 +11,18 @@ import sys
 import atheris
 import numpy as np
 from instrument import instrument_modules
+from scene_input import fuzzed_scene
 
 from crosscheck.renderers.cpu import render_scene
-from scenes.loader import SceneError, _procedural_triangles, parse_scene_text
+from scenes.loader import _procedural_triangles
 
 MAX_SIDE = 48
 MAX_TRIANGLES = 20000  # procedural triangles drawn per input; more only slows the fuzzer
 
 
 def test_one_input(data: bytes) -> None:
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError:
-        return
-    try:
-        scene = parse_scene_text(text, "fuzz.toml")
-    except SceneError as error:
-        assert str(error).startswith("fuzz.toml"), error
+    scene = fuzzed_scene(data)
+    if scene is None:
         return
     if any(m.path is not None for m in scene.meshes):  # mesh files: the OFF fuzzer's business, and slow
         return

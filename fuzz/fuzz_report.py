@@ -15,12 +15,13 @@ from pathlib import Path
 
 import atheris
 from instrument import instrument_modules
+from scene_input import fuzzed_scene
 
 import crosscheck.run as run_module
 from crosscheck.run import RunOptions, _init_worker
 from reports.html import write_report
 from reports.junit import write_junit
-from scenes.loader import SceneError, _procedural_triangles, parse_scene_text
+from scenes.loader import _procedural_triangles
 
 MAX_SIDE = 32
 MAX_TRIANGLES = 5000  # procedural triangles per input; more only slows the fuzzer
@@ -28,14 +29,8 @@ WORK = Path(tempfile.mkdtemp(prefix="fuzz-report-"))
 
 
 def test_one_input(data: bytes) -> None:
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError:
-        return
-    try:
-        scene = parse_scene_text(text, "fuzz.toml")
-    except SceneError as error:
-        assert str(error).startswith("fuzz.toml"), error
+    scene = fuzzed_scene(data)
+    if scene is None:
         return
     if any(m.path is not None for m in scene.meshes) or scene.texture is not None:  # other fuzzers' files
         return

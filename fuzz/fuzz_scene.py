@@ -6,19 +6,12 @@ from __future__ import annotations
 import sys
 
 import atheris
-
-from scenes.loader import SceneError, parse_scene_text
+from scene_input import fuzzed_scene
 
 
 def test_one_input(data: bytes) -> None:
-    try:
-        text = data.decode("utf-8")
-    except UnicodeDecodeError:
-        return
-    try:
-        scene = parse_scene_text(text, "fuzz.toml")
-    except SceneError as error:
-        assert str(error).startswith("fuzz.toml"), error
+    scene = fuzzed_scene(data)
+    if scene is None:
         return
     assert scene.width >= 1 and scene.height >= 1 and scene.primitive_count >= 1
 
