@@ -216,88 +216,116 @@ def judge_geometry(
     )
 
 
+@functools.lru_cache(maxsize=16)
 def _union_interior_ties(oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
     """Tie pixels inside the union of the triangles, which every consistent fill rule gives to some triangle: a
     centre on an edge shared by two triangles lying on its opposite sides (GL 4.5 14.6.1: exactly one of them
     owns it), or a vertex both llvmpipe's and D3D's rules give to some triangle there. A centre on an edge of the
-    union's boundary may be left by a legal rule (softpipe's leaves left edges, llvmpipe's right ones)."""
+    union's boundary may be left by a legal rule (softpipe's leaves left edges, llvmpipe's right ones). A fact of
+    the geometry alone: computed once per oracle (read-only), whichever images it judges."""
     out = np.zeros((oracle.height, oracle.width), bool)
     ties = oracle.tie_edges
-    if not len(ties):
-        return out
-    edges = np.asarray(ties.edges, np.int64)
-    vertex = (edges & (edges - 1)) != 0  # two bits: the sample is a corner
-    xs, ys = np.asarray(ties.x, np.int64), np.asarray(ties.y, np.int64)
-    # A corner is inside the union when the triangles meeting there go all the way round it (their angles sum to
-    # a full turn, as at a fan's centre); a corner on the union's rim (a fan's outer vertex) may be left.
-    corner_rows = np.flatnonzero(vertex)
-    if len(corner_rows):
-        primitive = np.asarray(ties.primitive, np.int64)[corner_rows]
-        bits = edges[corner_rows]
-        # The corner is the vertex shared by the two edges whose bits are set: k where edges k-1 and k meet.
-        has = [(bits & (1 << e)) != 0 for e in range(3)]
-        k = np.where(has[0] & has[2], 0, np.where(has[0] & has[1], 1, 2))
-        corners = oracle.triangles[primitive]
-        rows = np.arange(len(corner_rows))
-        p, q, r = corners[rows, k], corners[rows, (k + 1) % 3], corners[rows, (k + 2) % 3]
-        # Each triangle covers the sector between its two edges at the corner; the corner is inside the union
-        # when the sectors leave no direction uncovered (overlapping folds of a mesh may sum to a full turn and
-        # still leave a gap).
-        towards_q = np.arctan2(q[:, 1] - p[:, 1], q[:, 0] - p[:, 0])
-        towards_r = np.arctan2(r[:, 1] - p[:, 1], r[:, 0] - p[:, 0])
-        sectors: dict[tuple[int, int], list[tuple[float, float]]] = {}
-        for row, (x, y) in enumerate(zip(xs[corner_rows].tolist(), ys[corner_rows].tolist(), strict=True)):
-            first, second = float(towards_q[row]), float(towards_r[row])
-            width = (second - first) % (2 * np.pi)
-            if width > np.pi:  # the sector is the other way round (the triangle's winding)
-                first, width = second, 2 * np.pi - width
-            sectors.setdefault((x, y), []).append((first % (2 * np.pi), width))
-        for (x, y), around in sectors.items():
-            out[y, x] |= _covers_circle(around)
-    # One edge per row: its direction with the triangle's interior on the left (lab frame), as a reduced integer
-    # or float direction; two rows at one pixel with opposite directions are triangles on opposite sides.
-    single = np.flatnonzero(~vertex & np.asarray(ties.shared, bool))
-    if len(single) == 0:
-        return out
-    primitive = np.asarray(ties.primitive, np.int64)[single]
-    k = np.log2(edges[single]).astype(np.int64)
-    corners = oracle.triangles[primitive]
-    a = corners[np.arange(len(single)), k]
-    b = corners[np.arange(len(single)), (k + 1) % 3]
-    c = corners[np.arange(len(single)), (k + 2) % 3]
-    side = np.sign((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
-    direction = (b - a) * side[:, None]
-    norm = np.hypot(direction[:, 0], direction[:, 1])
-    unit = np.round(direction / np.where(norm > 0, norm, 1.0)[:, None], 9)
-    seen: dict[tuple[int, int], set[tuple[float, float]]] = {}
-    for row, (x, y) in enumerate(zip(xs[single].tolist(), ys[single].tolist(), strict=True)):
-        here = seen.setdefault((x, y), set())
-        d = (float(unit[row, 0]), float(unit[row, 1]))
-        if (-d[0] + 0.0, -d[1] + 0.0) in here:
-            out[y, x] = True
-        here.add(d)
+    if len(ties):
+        edges = np.asarray(ties.edges, np.int64)
+        vertex = (edges & (edges - 1)) != 0  # two bits: the sample is a corner
+        flat = np.asarray(ties.y, np.int64) * oracle.width + np.asarray(ties.x, np.int64)
+        primitive = np.asarray(ties.primitive, np.int64)
+        inside = _corners_inside(oracle.triangles, flat[vertex], primitive[vertex], edges[vertex])
+        shared = ~vertex & np.asarray(ties.shared, bool)
+        inside = np.concatenate(
+            [inside, _opposite_sides(oracle.triangles, flat[shared], primitive[shared], edges[shared])]
+        )
+        out.reshape(-1)[inside] = True
+    out.setflags(write=False)
     return out
 
 
-def _covers_circle(sectors: list[tuple[float, float]]) -> bool:
-    """Whether sectors (start angle in [0, 2 pi), width) cover every direction (to within 1e-9 rad)."""
-    if sum(width for _, width in sectors) < 2 * np.pi - 1e-9:
-        return False
-    pieces = []
-    for start, width in sectors:
-        end = start + width
-        pieces.append((start, min(end, 2 * np.pi)))
-        if end > 2 * np.pi:
-            pieces.append((0.0, end - 2 * np.pi))
-    pieces.sort()
-    reach = 0.0
-    for start, end in pieces:
-        if start > reach + 1e-9:
-            return False
-        reach = max(reach, end)
-    return reach >= 2 * np.pi - 1e-9
+def _corners_inside(
+    triangles: npt.NDArray[np.float64],
+    flat: npt.NDArray[np.int64],
+    primitive: npt.NDArray[np.int64],
+    bits: npt.NDArray[np.int64],
+) -> npt.NDArray[np.int64]:
+    """The samples (flat indices) at triangle corners that lie inside the union: the triangles meeting there go
+    all the way round (as at a fan's centre); a corner on the union's rim (a fan's outer vertex) may be left.
+
+    Each triangle covers the sector between its two edges at the corner; the sectors (overlapping folds of a mesh
+    may sum to a full turn and still leave a gap) must leave no direction uncovered, to within 1e-9 rad. All
+    samples at once: the sectors' pieces as intervals on [0, 2 pi], sorted by sample and angle; the circle is
+    covered when the intervals, each widened by the tolerance, form one run (their open count never falls to 0
+    before the sample's last event) from 0 to 2 pi."""
+    if not len(flat):
+        return np.zeros(0, np.int64)
+    # The corner is the vertex shared by the two edges whose bits are set: k where edges k-1 and k meet.
+    has = [(bits & (1 << e)) != 0 for e in range(3)]
+    k = np.where(has[0] & has[2], 0, np.where(has[0] & has[1], 1, 2))
+    corners = triangles[primitive]
+    rows = np.arange(len(flat))
+    p, q, r = corners[rows, k], corners[rows, (k + 1) % 3], corners[rows, (k + 2) % 3]
+    towards_q = np.arctan2(q[:, 1] - p[:, 1], q[:, 0] - p[:, 0])
+    towards_r = np.arctan2(r[:, 1] - p[:, 1], r[:, 0] - p[:, 0])
+    turn = 2 * np.pi
+    width = (towards_r - towards_q) % turn
+    backwards = width > np.pi  # the sector is the other way round (the triangle's winding)
+    first = np.where(backwards, towards_r, towards_q)
+    width = np.where(backwards, turn - width, width)
+    start = first % turn
+    end = start + width
+    samples, group = np.unique(flat, return_inverse=True)
+    total = np.bincount(group, weights=width, minlength=len(samples))
+    # Pieces: [start, min(end, 2 pi)], and [0, end - 2 pi] for a sector across angle 0; each end widened by the
+    # tolerance; and one piece [-1, tolerance] per sample, the run's beginning at angle 0.
+    wraps = np.flatnonzero(end > turn)
+    tolerance = 1e-9
+    piece_group = np.concatenate([group, group[wraps], np.arange(len(samples))])
+    piece_start = np.concatenate([start, np.zeros(len(wraps)), np.full(len(samples), -1.0)])
+    piece_end = np.concatenate([np.minimum(end, turn), end[wraps] - turn, np.zeros(len(samples))]) + tolerance
+    # Events: +1 at a start, -1 at an end; at equal angles starts first, so that touching pieces join.
+    event_group = np.concatenate([piece_group, piece_group])
+    event_angle = np.concatenate([piece_start, piece_end])
+    event_kind = np.concatenate([np.zeros(len(piece_start), np.int8), np.ones(len(piece_end), np.int8)])
+    order = np.lexsort((event_kind, event_angle, event_group))
+    event_group, event_angle = event_group[order], event_angle[order]
+    step = np.where(event_kind[order] == 0, 1, -1)
+    open_count = np.cumsum(step)  # every sample's events sum to 0: the count starts at 0 in each group
+    last_of_group = np.ones(len(order), bool)
+    last_of_group[:-1] = event_group[1:] != event_group[:-1]
+    broken = np.zeros(len(samples), bool)
+    broken[event_group[(open_count == 0) & ~last_of_group]] = True
+    reach = np.full(len(samples), -np.inf)
+    np.maximum.at(reach, piece_group, piece_end)
+    covered = (total >= turn - tolerance) & ~broken & (reach >= turn)
+    return np.asarray(samples[covered], np.int64)
 
 
+def _opposite_sides(
+    triangles: npt.NDArray[np.float64],
+    flat: npt.NDArray[np.int64],
+    primitive: npt.NDArray[np.int64],
+    bits: npt.NDArray[np.int64],
+) -> npt.NDArray[np.int64]:
+    """The samples (flat indices) on a shared edge with triangles on its two sides: one row per (sample, edge
+    through it), the edge's direction with its triangle's interior on the left (lab frame) rounded to 1e-9; two
+    rows of one sample with opposite directions are triangles on opposite sides."""
+    if not len(flat):
+        return np.zeros(0, np.int64)
+    k = np.log2(bits).astype(np.int64)
+    corners = triangles[primitive]
+    rows = np.arange(len(flat))
+    a, b, c = corners[rows, k], corners[rows, (k + 1) % 3], corners[rows, (k + 2) % 3]
+    side = np.sign((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    direction = (b - a) * side[:, None]
+    norm = np.hypot(direction[:, 0], direction[:, 1])
+    unit = np.rint(direction / np.where(norm > 0, norm, 1.0)[:, None] * 1e9).astype(np.int64)  # rint(-u) = -rint(u)
+    keys = np.column_stack([flat, unit])
+    opposite = np.column_stack([flat, -unit])
+    _, inverse = np.unique(np.concatenate([keys, opposite]), axis=0, return_inverse=True)
+    inverse = inverse.reshape(-1)
+    found = np.isin(inverse[len(flat) :], inverse[: len(flat)])
+    return np.asarray(flat[found], np.int64)
+
+
+@functools.lru_cache(maxsize=16)
 def _clipped_ties(oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
     """Tie pixels of triangles that cross the viewport's border: GL's clipper cuts them there (Mesa's in float32,
     llvmpipe measured on triangles/off_image) and its new corners move the other edges by rounding, so a centre
@@ -316,6 +344,7 @@ def _clipped_ties(oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
         hit = np.zeros(len(primitive), bool)
         hit[mine] = crosses_border[primitive[mine]]
         weak[np.asarray(ties.y)[hit], np.asarray(ties.x)[hit]] = True
+    weak.setflags(write=False)
     return weak
 
 

@@ -130,7 +130,7 @@ class TieEdges:
         ]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False)  # compared and hashed by identity: the judge caches facts per oracle
 class GeometryOracle:
     """Per-pixel facts of a scene's geometry; arrays [H, W] are indexed [row, column] like a Frame.
 
