@@ -136,6 +136,7 @@ class SceneResult:
     geometry: dict[str, Any] | None = None  # the candidate's image against the scene's geometry (GeometryVerdict)
     diagnoses: list[dict[str, Any]] = field(default_factory=list)  # for a failed scene (reports.diagnose)
     seconds: float = 0.0  # wall time judging this candidate on this scene (the shards' cost measure)
+    pixels: str | None = None  # the pixel sidecar the worker wrote beside the images (reports.html), if any
 
     @staticmethod
     def unloadable(
@@ -198,6 +199,7 @@ class SceneResult:
             "images": self.images,
             "stem": self.stem,
             "seconds": self.seconds,
+            **({"pixels": self.pixels} if self.pixels is not None else {}),
             "passed": self.passed,
             "status": self.status,
             **({"error": self.error} if self.error is not None else {}),

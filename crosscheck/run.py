@@ -40,7 +40,7 @@ from reports.geometry_judge import (
     snap_for,
 )
 from reports.geometry_oracle import GeometryOracle
-from reports.html import IDS_SUFFIX
+from reports.html import IDS_SUFFIX, write_pixel_sidecar
 from reports.images import class_mask, depth_error_image, heat_map, save_png, ssim_image
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, HALFSPACE_DEPTH_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
 from scenes.geometry import scene_geometry
@@ -179,6 +179,9 @@ def process_scene(path: Path, scene_id: str | None = None) -> list[SceneResult]:
             except Exception as error:  # a bug of the harness on this scene: reported, and the run goes on
                 result = SceneResult.unloadable(path, f"{scene.id}: {_describe(error)}", scene, candidate=name)
             result.seconds = time.perf_counter() - started
+            # The hover data beside the images, here in the worker (in parallel) rather than by the report.
+            with contextlib.suppress(Exception):  # the report writes it then, or leaves it out
+                result.pixels = write_pixel_sidecar(result.to_json(), _worker.options.out_dir)
             results.append(result)
     finally:
         _worker.frames.clear()

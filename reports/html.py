@@ -274,6 +274,17 @@ def write_pixel_sidecar(result: dict[str, Any], out_dir: Path) -> str | None:
     return relative
 
 
+def _pixel_sidecar(result: dict[str, Any], out_dir: Path) -> str | None:
+    """The scene's pixel sidecar: the one its worker wrote (crosscheck.run), else written now (a merged or
+    older results.json, or a worker that could not)."""
+    written = result.get("pixels")
+    if isinstance(written, str) and written.endswith("-pixels.js"):
+        path = _inside(out_dir, written)
+        if path is not None and path.is_file():
+            return written
+    return write_pixel_sidecar(result, out_dir)
+
+
 # --- what the templates are given ----------------------------------------------------------------------------
 
 
@@ -394,7 +405,7 @@ def _write_pages(
     views = []
     for result in results:
         anchor = safe_id(str(result.get("id") or result.get("stem") or "scene"), taken, prefix="scene-")
-        views.append(_scene_view(result, anchor, write_pixel_sidecar(result, out_dir), page))
+        views.append(_scene_view(result, anchor, _pixel_sidecar(result, out_dir), page))
     stages_present = [s for s in STAGES if any(r["stage"] == s for r in results)]
     stages_present += [s for s in dict.fromkeys(r["stage"] for r in results) if s not in stages_present]
     summary = []

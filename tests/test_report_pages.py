@@ -304,3 +304,28 @@ def test_report_an_unloadable_scene_does_not_make_a_class_run_triangles(tmp_path
     assert '<table class="class">' not in index
     assert "not judged: scenes/triangles/broken.toml: no such file" in index
     assert not (tmp_path / "by-candidate").exists()
+
+
+def test_report_keeps_the_sidecar_its_worker_wrote_and_writes_a_missing_one_triangles(tmp_path: Path) -> None:
+    """A run's workers write each scene's sidecar (results.json names it): the report links that file as it is;
+    where the named file is gone (a merged folder, an older results.json) it writes the sidecar itself."""
+    result = scene_result(tmp_path, "kept", passed=False)
+    kept = "img/triangles/kept-candidate-pixels.js"
+    (tmp_path / kept).write_text('crosscheckPixels("img/triangles/kept-candidate-pixels.js",{});\n')
+    write_report([{**result, "pixels": kept}], tmp_path, {"references": ["lab", "moderngl"]})
+    assert (tmp_path / kept).read_text().endswith(",{});\n")  # the worker's file, not rewritten
+    assert 'data-pixels="img/triangles/kept-candidate-pixels.js"' in (tmp_path / "triangles.html").read_text()
+    (tmp_path / kept).unlink()
+    write_report([{**result, "pixels": kept}], tmp_path, {"references": ["lab", "moderngl"]})
+    assert set(_sidecar(tmp_path, kept)["layers"]) == {"candidate", "ref:lab", "ref:moderngl"}
+
+
+@pytest.mark.gl
+def test_a_run_writes_each_scene_sidecar_in_its_worker_triangles(tmp_path: Path) -> None:
+    from crosscheck.cli import main
+
+    out = tmp_path / "out"
+    assert main(["run", "--scene", "scenes/triangles/fan.toml", "--out", str(out), "--jobs", "1"]) == 0
+    (scene,) = json.loads((out / "results.json").read_text())["scenes"]
+    assert scene["pixels"].endswith("-pixels.js")
+    assert set(_sidecar(out, scene["pixels"])["layers"]) == {"candidate", "ref:moderngl", "ref:pyrender"}
