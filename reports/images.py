@@ -41,15 +41,28 @@ def save_png(pixels: npt.NDArray[np.uint8], path: Path) -> None:
 _RAMP = np.array([(0, 0, 0), (110, 0, 0), (230, 30, 0), (255, 170, 0), (255, 255, 140), (255, 255, 255)], float)
 
 
-def heat_map(diff: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
-    """The largest channel difference of each pixel, amplified: black where equal."""
-    error = diff.max(axis=2).astype(np.float64)
-    t = np.where(error > 0, 1 + np.log2(np.maximum(error, 1)) / 8 * (len(_RAMP) - 2), 0.0)
+def _ramp(t: npt.NDArray[np.float64]) -> npt.NDArray[np.uint8]:
+    """Colours of ramp positions t in [0, len(_RAMP) - 1], linear between the ramp's stops."""
     t = np.clip(t, 0, len(_RAMP) - 1)
     low = np.floor(t).astype(int)
     high = np.minimum(low + 1, len(_RAMP) - 1)
     frac = (t - low)[..., None]
     return np.asarray((_RAMP[low] * (1 - frac) + _RAMP[high] * frac).round(), dtype=np.uint8)
+
+
+def _heat_colours() -> npt.NDArray[np.uint8]:
+    error = np.arange(256, dtype=np.float64)
+    return _ramp(np.where(error > 0, 1 + np.log2(np.maximum(error, 1)) / 8 * (len(_RAMP) - 2), 0.0))
+
+
+# The heat map's colour of each difference 0..255 (a difference is a whole number of LSB: a table, not a ramp per
+# pixel).
+_HEAT_COLOURS = _heat_colours()
+
+
+def heat_map(diff: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
+    """The largest channel difference of each pixel, amplified: black where equal."""
+    return np.asarray(_HEAT_COLOURS[diff.max(axis=2)], np.uint8)
 
 
 def ssim_image(ssim_map: npt.NDArray[np.float64] | None, shape: tuple[int, int]) -> npt.NDArray[np.uint8]:
@@ -77,12 +90,8 @@ def depth_error_image(relative: npt.NDArray[np.float32] | None, shape: tuple[int
         return out
     compared = np.isfinite(relative)
     out[~compared] = (20, 24, 48)
-    value = np.where(compared, relative, 0.0).astype(np.float64)
-    t = np.where(value > 0, 1 + (np.log10(np.maximum(value, 1e-7)) + 7) / 6 * (len(_RAMP) - 2), 0.0)
-    t = np.clip(t, 0, len(_RAMP) - 1)
-    low = np.floor(t).astype(int)
-    high = np.minimum(low + 1, len(_RAMP) - 1)
-    frac = (t - low)[..., None]
-    ramp = (_RAMP[low] * (1 - frac) + _RAMP[high] * frac).round().astype(np.uint8)
-    out[compared] = ramp[compared]
+    with np.errstate(invalid="ignore"):
+        differs = compared & (relative > 0)  # equal depths stay black (the ramp's first stop)
+    value = np.asarray(relative[differs], np.float64)
+    out[differs] = _ramp(1 + (np.log10(np.maximum(value, 1e-7)) + 7) / 6 * (len(_RAMP) - 2))
     return out
