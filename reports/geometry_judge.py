@@ -21,6 +21,7 @@ it) is a broken reference: its comparisons would judge nothing.
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass, field
 from typing import Any
@@ -54,7 +55,9 @@ SHIFTS: tuple[tuple[float, float], ...] = tuple(
 @functools.lru_cache(maxsize=8)
 def oracle_for(scene: Scene, snap: Snap) -> GeometryOracle:
     """The scene's oracle, computed once per process for each vertex model (the classifier's outlines and every
-    image's geometry verdict share it)."""
+    image's geometry verdict share it). A 2D scene's vertices are integer pixels under either model: one oracle."""
+    if not scene.is_3d and snap != "lab":
+        return dataclasses.replace(oracle_for(scene, "lab"), snap=snap)
     return GeometryOracle.from_scene(scene, snap)
 
 
