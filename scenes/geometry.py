@@ -237,6 +237,33 @@ def _off_integer(token: str, what: str, name: str, number: int) -> int:
     return value
 
 
+# The body's lines, for one regular expression over the whole body: the lab's separators but those ruled out
+# before (\f, \v, a bare \r); _OFF_DECIMAL's numbers written so that a string matches one way only, and every
+# line an atomic group, so that a body that does not match fails in linear time (no backtracking into a line).
+_S = r"[ \t\r]"
+_D = r"[+-]?(?:[0-9]+(?:\.[0-9]*)?|\.[0-9]+)(?:[eE][+-]?[0-9]+)?"
+_BLANK = rf"(?>{_S}*+\n)*+"
+_VERTEX_LINE = rf"(?>{_BLANK}{_S}*+{_D}{_S}++{_D}{_S}++{_D}{_S}*+\n)"
+_TRIANGLE_LINE = rf"(?>{_BLANK}{_S}*+3{_S}++{_D}{_S}++{_D}{_S}++{_D}{_S}*+\n)"
+
+
+@functools.lru_cache(maxsize=16)
+def _off_body(vertex_count: int, face_count: int) -> re.Pattern[str]:
+    return re.compile(rf"{_VERTEX_LINE}{{{vertex_count}}}{_TRIANGLE_LINE}{{{face_count}}}{_BLANK}{_S}*+")
+
+
+def _after_lines(text: str, count: int) -> int:
+    """The offset just past the first `count` lines of `text` that hold a token."""
+    position = 0
+    while count > 0 and position <= len(text):
+        end = text.find("\n", position)
+        end = len(text) if end < 0 else end
+        if text[position:end].strip(" \t\r\f\v"):
+            count -= 1
+        position = end + 1
+    return min(position, len(text))
+
+
 def _trimesh_off(text: str, name: str) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]] | None:
     """trimesh's reading of an OFF text, or None where it would not be the lab's.
 
@@ -255,18 +282,16 @@ def _trimesh_off(text: str, name: str) -> tuple[npt.NDArray[np.float64], npt.NDA
     keyword, vertex_count, face_count, header_lines = _off_header(text, name)
     if keyword != "OFF":
         return None
-    lines = [tokens for _, tokens in _off_lines(text)]
-    if len(lines) != header_lines + vertex_count + face_count:
-        return None  # a line too many or too few: the lab's parser says which
-    body = lines[header_lines:]
-    if any(not _OFF_DECIMAL.fullmatch(t) for tokens in body for t in tokens):
-        return None
-    if any(len(tokens) != 3 for tokens in body[:vertex_count]):
-        return None
-    if any(len(tokens) != 4 or tokens[0] != "3" for tokens in body[vertex_count:]):
-        return None  # a polygon, or a face with a colour
     if "\f" in text or "\v" in text or "\r" in text.replace("\r\n", ""):
         return None  # trimesh's splitlines() ends a line there, the lab's parser only at '\n'
+    # Exactly vertex_count lines of three numbers, then face_count triangles "3 i j k", blank lines anywhere: one
+    # regular expression over the body (a line too many or too few, a polygon, a colour, a token outside the lab's
+    # grammar: the lab's parser reads it and says where).
+    body = text[_after_lines(text, header_lines) :]
+    if not body.endswith("\n"):
+        body += "\n"
+    if not _off_body(vertex_count, face_count).fullmatch(body):
+        return None
     try:
         import trimesh.exchange.off  # here: importing trimesh costs a second, and few scenes read OFF files
 
