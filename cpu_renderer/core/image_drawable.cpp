@@ -331,6 +331,9 @@ void image_drawable::raster_triangle_clip_with(const P& program, const clip_spac
 void image_drawable::prepare_gl_vertex(const clip_space_vertex& v, int subpixel_bits, gl_vertex& out) const {
     out.mask = clip_mask(v.pos);
     viewport_transform::for_size(width(), height()).apply(v.pos, out.window, v.original && host_has_fma());
+    for (int i = varying::red; i <= varying::depth; ++i) out.lab[i] = v.attr[i];
+    if (affine_depth()) out.lab[varying::depth] = out.window[2];
+    out.w = v.pos[3];
     out.snappable = halfspace_triangle::snappable(out.window[0], out.window[1]);
     if (out.snappable) {
         out.fx = halfspace_triangle::snap(out.window[0], subpixel_bits);
@@ -360,10 +363,12 @@ void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_v
         std::max<std::int64_t>(0, tri.y_min()) > std::min<std::int64_t>(height() - 1, tri.y_max()))
         return;
     fragment_attributes attributes[3];
+    const bool extra = reads_extra_varyings();
     for (int k = 0; k < 3; ++k) {
-        for (int i = 0; i < varying::count; ++i) attributes[k][i] = tc[k]->attr[i];
-        if (affine_depth()) attributes[k][varying::depth] = t[k]->window[2];
-        attributes[k].w = tc[k]->pos[3];
+        if (extra)
+            for (int i = varying::first_extra; i < varying::count; ++i) attributes[k][i] = tc[k]->attr[i];
+        for (int i = varying::red; i <= varying::depth; ++i) attributes[k][i] = t[k]->lab[i];
+        attributes[k].w = t[k]->w;
     }
     const float x[3] = {t[0]->window[0], t[1]->window[0], t[2]->window[0]};
     const float y[3] = {t[0]->window[1], t[1]->window[1], t[2]->window[1]};
@@ -374,6 +379,13 @@ void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_v
         s.fill = program_fill(s.fill, std::decay_t<decltype(program)>::successive_only);
         fill_halfspace(program, tri, x, y, pa, s, id, s.fill == triangle_fill::flat ? &flat_color : nullptr);
     });
+}
+
+bool image_drawable::reads_extra_varyings() const {
+    if (shader_.per_fragment_lighting || shader_.tex != nullptr) return true;
+    bool facing = false;
+    with_program(program_, [&](const auto& program) { facing = std::decay_t<decltype(program)>::uses_facing; });
+    return facing;
 }
 
 // One triangle in GL window coordinates (y up): coverage from the snapped edge functions (raster_halfspace), the
@@ -487,7 +499,6 @@ void image_drawable::barycentric_fragment(const P& program, K, typename K::scala
                                           const fragment_attributes* const a[3], int x, int row, std::int32_t id) {
     using S = typename K::scalar;
     const auto at = [&](int i) { return static_cast<double>(b[0] * lab[0][i] + b[1] * lab[1][i] + b[2] * lab[2][i]); };
-    fragment_attributes f;
     double z_affine = 0.0;
     if constexpr (K::affine_z) z_affine = at(varying::depth);
     if constexpr (K::perspective) {
@@ -495,6 +506,13 @@ void image_drawable::barycentric_fragment(const P& program, K, typename K::scala
         const S sum = b[0] + b[1] + b[2];
         for (int k = 0; k < 3; ++k) b[k] /= sum;
     }
+    if constexpr (!K::lit && !K::textured && !P::uses_facing) {
+        // Gouraud: the colour and the depth only, no fragment record.
+        const color c{to_channel(at(varying::red)), to_channel(at(varying::green)), to_channel(at(varying::blue))};
+        write(x, row, program.fragment(c, 1.0), id, K::affine_z ? z_affine : at(varying::depth));
+        return;
+    }
+    fragment_attributes f;
     for (int i = varying::red; i <= varying::blue; ++i) f[i] = at(i);
     f[varying::depth] = K::affine_z ? z_affine : at(varying::depth);
     const double bd[3] = {static_cast<double>(b[0]), static_cast<double>(b[1]), static_cast<double>(b[2])};

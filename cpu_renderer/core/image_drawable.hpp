@@ -35,10 +35,14 @@ struct triangle_setup {
 // A vertex through GL's clip test, viewport transform and snapping once per draw (the engine's indexed faces
 // share it): what raster_face needs of its position to set a face up, kept small (a face reads three records in
 // any order) apart from its clip-space vertex, read only for a face that covers a pixel centre.
-struct gl_vertex {
+// One cache line holds all a face of a Gouraud draw reads of its vertex (colour, depth and w beside the position):
+// the clip-space record is read only by a face that is clipped or needs the other varyings.
+struct alignas(64) gl_vertex {
     std::int64_t fx = 0, fy = 0;  // snapped window x, y
     float window[3] = {};         // the viewport transform of an original vertex
     unsigned mask = 0;            // clip_mask of its clip position
+    float lab[4] = {};            // red, green, blue and the depth varying (GL's window z where the image tests it)
+    float w = 1.0f;               // clip w
     bool snappable = false;       // halfspace_triangle::snappable(window x, y)
 };
 
@@ -97,6 +101,9 @@ public:
     void prepare_gl_vertex(const clip_space_vertex& v, int subpixel_bits, gl_vertex& out) const;
     void raster_face(const gl_vertex* const v[3], const clip_space_vertex* const c[3], const triangle_setup& setup,
                      std::int32_t id, std::vector<float>* clipped = nullptr);
+    // Whether a fragment reads varyings beyond colour and depth (per-fragment lighting, a texture, a program that
+    // reads the facing term): raster_face then reads the clip-space vertices, else its gl_vertex records only.
+    bool reads_extra_varyings() const;
 
     // Threads (issue 13, point 4): between begin_deferred and end_deferred the half-space rasterizer records each
     // triangle it would fill; end_deferred fills them in bands of rows, each band on one of `threads` threads, every

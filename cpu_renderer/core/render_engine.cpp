@@ -148,9 +148,10 @@ int render_engine::thread_count() const {
 
 void render_engine::draw_gl_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays,
                                   std::vector<float>* window) {
+    const bool extra = im.reads_extra_varyings();
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
         prefetch_face(arrays, f + prefetch_distance, gl_vertices_.data());
-        prefetch_face(arrays, f + prefetch_distance, clip_vertices_.data());
+        if (extra) prefetch_face(arrays, f + prefetch_distance, clip_vertices_.data());
         const std::int32_t id = im.take_primitive_id();
         const std::int32_t* face = checked_face(arrays, f);
         const std::size_t i0 = static_cast<std::size_t>(face[0]), i1 = static_cast<std::size_t>(face[1]),
