@@ -139,6 +139,16 @@ def _init_worker(options: RunOptions) -> None:
     _worker = _Worker(options)
     if multiprocessing.parent_process() is not None:  # a pool worker: release when the process ends
         multiprocessing.util.Finalize(None, _worker.release, exitpriority=10)
+        # Then out at once: the interpreter's own teardown of pyrender, trimesh, scipy and the GL modules (about
+        # half a second a worker) frees nothing the system would not.
+        multiprocessing.util.Finalize(None, _exit_now, exitpriority=0)
+
+
+def _exit_now() -> None:
+    for stream in (sys.stdout, sys.stderr):
+        with contextlib.suppress(Exception):
+            stream.flush()
+    os._exit(0)
 
 
 def _texture_summary(scene: Scene) -> dict[str, Any]:
@@ -553,7 +563,10 @@ def run(options: RunOptions, on_result: Callable[[list[SceneResult]], None] | No
         context = multiprocessing.get_context("spawn")  # a GL context must not be inherited through fork
         pool = ProcessPoolExecutor(options.jobs, mp_context=context, initializer=_init_pool_worker, initargs=(options,))
         try:
-            futures = {pool.submit(process_scene, path, ids[path]): path for path in options.scene_paths}
+            # The costliest first (the CGAL meshes take most of a library run): the last scenes to finish are
+            # small ones, so the workers end together.
+            order = sorted(options.scene_paths, key=_estimated_cost, reverse=True)
+            futures = {pool.submit(process_scene, path, ids[path]): path for path in order}
             for future in as_completed(futures):
                 results[futures[future]] = future.result()
                 interrupts.check()
@@ -562,8 +575,21 @@ def run(options: RunOptions, on_result: Callable[[list[SceneResult]], None] | No
         except BaseException:
             _end_pool(pool)
             raise
-        pool.shutdown(wait=True)
+        # Every result is in: the workers' exit (GL contexts torn down, ~0.7 s on the library) overlaps the report
+        # instead of delaying it; the interpreter joins them before it exits.
+        pool.shutdown(wait=False)
     return [result for p in options.scene_paths for result in results[p]]
+
+
+def _estimated_cost(path: Path) -> float:
+    """crosscheck.shard's estimate of a scene's cost (pixels and triangles); 0 for a file that does not load (its
+    worker reports why)."""
+    from crosscheck.shard import estimated_cost
+
+    try:
+        return estimated_cost(load_scene(path))
+    except Exception:  # the worker's verdict says what is wrong
+        return 0.0
 
 
 def _init_pool_worker(options: RunOptions) -> None:
