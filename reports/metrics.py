@@ -8,7 +8,6 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from skimage.metrics import structural_similarity
 
 from crosscheck.frame import Frame
 from reports.classify import UNKNOWN_PRIMITIVE
@@ -81,6 +80,10 @@ def ssim(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> tuple[float | No
     if side < 3:
         return None, None
     win_size = min(7, side if side % 2 == 1 else side - 1)
+    # Imported here: scikit-image and SciPy take 0.6 s, and the run's main process (which never compares) loads
+    # this module.
+    from skimage.metrics import structural_similarity
+
     value, full = structural_similarity(  # type: ignore[no-untyped-call]
         a, b, data_range=255, channel_axis=-1, win_size=win_size, full=True
     )
