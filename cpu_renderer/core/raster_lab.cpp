@@ -13,6 +13,13 @@ wide ceil_div(wide n, wide d) {
     return n >= 0 ? (n + d - 1) / d : -((-n) / d);
 }
 
+std::int64_t ceil_div64(std::int64_t n, std::int64_t d) {
+    return n >= 0 ? (n + d - 1) / d : -((-n) / d);
+}
+
+// Below this major length (2^30) every product of the closed form stays below 2^62: 64 bits are exact.
+constexpr std::int64_t narrow_length = std::int64_t{1} << 30;
+
 bool before(const p2d& a, const p2d& b) {
     return a.x < b.x || (a.x == b.x && a.y < b.y);
 }
@@ -42,7 +49,9 @@ bresenham_segment::bresenham_segment(const p2d& u0, const p2d& u1)
 
 std::int64_t bresenham_segment::minor_offset(std::int64_t step) const {
     if (major_length_ == 0) return 0;
-    // Nearest integer to step * minor / major, ties towards the start (as the lab's loop breaks them).
+    // Nearest integer to step * minor / major, ties towards the start (as the lab's loop breaks them). Exact in
+    // 64 bits for a segment shorter than 2^30 pixels (every one within reach of an image); 128 bits otherwise.
+    if (major_length_ < narrow_length) return (2 * step * minor_length_ + major_length_ - 1) / (2 * major_length_);
     const wide num = 2 * wide(step) * minor_length_ + major_length_ - 1;
     return static_cast<std::int64_t>(num / (2 * wide(major_length_)));
 }
@@ -68,6 +77,12 @@ std::pair<std::int64_t, std::int64_t> bresenham_segment::steps_in_column(int x) 
     if (k < 0 || k > minor_length_) return {1, 0};
     if (minor_length_ == 0) return {0, major_length_};
     // Steps j with minor_offset(j) == k: 2Mk - M + 1 <= 2jm  and  2jm < 2Mk + M + 1.
+    if (major_length_ < narrow_length) {
+        const std::int64_t M = major_length_, m = minor_length_;
+        const std::int64_t lo = std::max<std::int64_t>(0, ceil_div64(2 * M * k - M + 1, 2 * m));
+        const std::int64_t hi = std::min<std::int64_t>(M, ceil_div64(2 * M * k + M + 1, 2 * m) - 1);
+        return {lo, hi};
+    }
     const wide M = major_length_, m = minor_length_;
     const wide lo = std::max<wide>(0, ceil_div(2 * M * k - M + 1, 2 * m));
     const wide hi = std::min<wide>(M, ceil_div(2 * M * k + M + 1, 2 * m) - 1);
@@ -144,6 +159,19 @@ std::vector<scanline_column> triangle_scanline(const p2d& u0, const p2d& u1, con
     return buffer;
 }
 
+namespace {
+// widen() with the pixel's alpha computed only where it is kept (a hypot each).
+void widen(scanline_column& column, const bresenham_segment& seg, const p2d& u, int line_index) {
+    scanline_data& low = column.first;
+    scanline_data& high = column.second;
+    const bool to_low = low.line_index < 0 || u.y < low.u.y, to_high = high.line_index < 0 || u.y > high.u.y;
+    if (!to_low && !to_high) return;
+    const double alpha = seg.alpha(u);
+    if (to_low) low = {u, alpha, line_index};
+    if (to_high) high = {u, alpha, line_index};
+}
+}  // namespace
+
 void triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first, int x_last,
                        std::vector<scanline_column>& buffer) {
     buffer.assign(x_last >= x_first ? static_cast<std::size_t>(x_last - x_first + 1) : 0, scanline_column{});
@@ -158,8 +186,8 @@ void triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first,
             // Within one column an edge's pixels are a vertical run: its two ends are its extremes, and they
             // never tie with each other, so only ties between edges remain (the first edge keeps them).
             const p2d a = seg.pixel(lo), b = seg.pixel(hi);
-            widen(column, a, seg.alpha(a), edge);
-            widen(column, b, seg.alpha(b), edge);
+            widen(column, seg, a, edge);
+            if (hi != lo) widen(column, seg, b, edge);  // the same pixel would change nothing
         }
     }
 }
