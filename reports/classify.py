@@ -395,16 +395,22 @@ TEXEL_TIE_DISTANCE = 1e-4
 TEXEL_TIE_UNITS = 4.0
 
 
-def texel_ties(candidate: Frame, scene: Scene) -> npt.NDArray[np.bool_] | None:
+def texel_ties(candidate: Frame, scene: Scene, oracle: GeometryOracle | None = None) -> npt.NDArray[np.bool_] | None:
     """Pixels whose nearest texel lies within TEXEL_TIE_DISTANCE of a texel boundary, from the (u, v) the CPU
-    renderer sampled; None without them (an external candidate, a bilinear or untextured scene)."""
-    if scene.texture is None or scene.texture.filter != "nearest" or candidate.texcoords is None:
+    renderer sampled, or for a renderer that reports none (an external candidate) from the scene's own geometry
+    (`geometry_texcoords`); None for a bilinear or untextured scene, or without either."""
+    if scene.texture is None or scene.texture.filter != "nearest":
+        return None
+    texcoords = candidate.texcoords
+    if texcoords is None and oracle is not None:
+        texcoords = geometry_texcoords(scene, oracle)
+    if texcoords is None:
         return None
     from scenes.textures import texture_pixels
 
     height, width = texture_pixels(scene.texture).shape[:2]
-    x = candidate.texcoords[..., 0] * width
-    y = candidate.texcoords[..., 1] * height
+    x = texcoords[..., 0] * width
+    y = texcoords[..., 1] * height
     sampled = np.isfinite(x) & np.isfinite(y)
     if not sampled.any():
         return np.zeros(x.shape, bool)
@@ -413,3 +419,30 @@ def texel_ties(candidate: Frame, scene: Scene) -> npt.NDArray[np.bool_] | None:
     with np.errstate(invalid="ignore"):
         near = (np.abs(x - np.round(x)) < tie) | (np.abs(y - np.round(y)) < tie)
     return np.asarray(near & sampled, bool)
+
+
+def geometry_texcoords(scene: Scene, oracle: GeometryOracle) -> npt.NDArray[np.float64] | None:
+    """The (u, v) [H, W, 2] of each pixel centre on the triangle in front there (NaN where none), from the
+    scene's own vertices, in float64: screen-linear weights, divided by each corner's view depth where the scene
+    interpolates perspective-correctly (GL's smooth varyings), as a correct renderer samples. None for a scene
+    without texture coordinates or a 2D one."""
+    if not scene.is_3d:
+        return None
+    from reports.geometry_oracle import to_view
+    from scenes.geometry import scene_geometry
+
+    geometry = scene_geometry(scene)
+    if geometry.uvs is None or len(geometry.faces) != oracle.triangle_count:
+        return None
+    weights = oracle.front_weights.reshape(-1, 3)
+    front = oracle.front.reshape(-1)
+    out = np.full((len(front), 2), np.nan)
+    shown = np.flatnonzero((front >= 0) & np.isfinite(weights).all(axis=1))
+    corners = geometry.faces[front[shown]]  # [N, 3] vertex indices
+    w = weights[shown]
+    if scene.interpolation == "perspective":
+        depth = to_view(geometry.positions, scene.camera)[:, 2][corners]
+        w = w / np.where(depth != 0, depth, np.nan)
+        w /= w.sum(axis=1, keepdims=True)
+    out[shown] = np.einsum("nk,nkc->nc", w, geometry.uvs[corners])
+    return out.reshape(oracle.height, oracle.width, 2)

@@ -131,7 +131,7 @@ def compare(
     floor = min(1.0, scene.camera.near) if scene.is_3d else 1.0
     ties = depth_ties(candidate, reference, class_map, depth_tolerance, floor) if scene.needs_depth else None
     lines = line_pixels_of(candidate, reference, primitives, scene.background)
-    texel_tie_pixels = texel_ties(candidate, scene)
+    texel_tie_pixels = texel_ties(candidate, scene, oracle)
     passed, reason = judge(tolerance, error, class_map, a, b, ties, lines, texel_tie_pixels, ties_legal)
     if texel_tie_pixels is not None and tolerance.model != "texel":
         reason += f"; {int((texel_tie_pixels & (error > tolerance.lsb)).sum())} texel-boundary pixels excused"

@@ -151,6 +151,7 @@ class GeometryOracle:
     degenerate: BoolArray  # [T] zero area on screen
     inside_count: IntArray  # [H, W]
     front: IntArray  # [H, W] of the triangles strictly containing the centre, the one nearest the camera
+    front_weights: FloatArray  # [H, W, 3] screen-space barycentric weights of `front`'s corners there, NaN: none
     depth_gap: FloatArray  # [H, W] relative depth gap from `front` to the next such triangle, +inf: none
     owner: IntArray  # [H, W]
     first_inside: IntArray  # [H, W] lowest id strictly containing the centre, -1 none
@@ -859,6 +860,14 @@ def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) ->
         uncertain[:] = True  # a segment the renderers clip may end anywhere along its projection
 
     front, depth_gap = _depth_order(depth_rows, last_inside, inside_count)
+    # Edge k's function over the doubled area is the weight of corner k + 2 (as for the depth above).
+    front_weights = np.full((pixels, 3), np.nan)
+    at_front = np.flatnonzero(cover.primitive == front[cover.flat])
+    if len(at_front):
+        front_area = doubled_area[cover.primitive[at_front]]
+        front_weights[cover.flat[at_front]] = (
+            cover.values[at_front][:, [1, 2, 0]] / np.where(front_area != 0, front_area, 1.0)[:, None]
+        )
     on_shared_edge = np.zeros(pixels, bool)
     on_shared_edge[tie_flat[ties.shared]] = True
     owner = np.where(inside_count == 1, last_inside, np.where(inside_count > 1, -2, -1)).astype(np.int32)
@@ -887,6 +896,7 @@ def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) ->
         degenerate=np.asarray(degenerate, bool),
         inside_count=image(inside_count),
         front=image(front),
+        front_weights=front_weights.reshape(height, width, 3),
         depth_gap=image(depth_gap),
         owner=image(owner),
         first_inside=image(first_inside),

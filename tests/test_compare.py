@@ -112,3 +112,34 @@ def test_compare_every_tolerance_model_has_its_judge() -> None:
     from scenes.model import TOLERANCE_MODELS
 
     assert set(JUDGES) == set(TOLERANCE_MODELS)
+
+
+@pytest.mark.parametrize("name", ["floor_perspective", "floor_affine", "elephant_planar"])
+def test_texel_ties_of_an_external_candidate_come_from_the_geometry_texture(name: str) -> None:
+    """A candidate that reports no texture coordinates gets the texel-boundary pixels of the scene's own geometry:
+    its (u, v) per pixel (float64, perspective-correct where the scene says) agrees with the coordinates the CPU
+    renderer sampled in gl-exact mode to float32's rounding wherever both show the same triangle (a few centres
+    within 1/256 pixel of an edge fall to its neighbour under llvmpipe's snapping), and the boundary pixels are
+    nearly the same ones."""
+    from crosscheck.knobs import MODES
+    from crosscheck.renderers.cpu import render_scene
+    from reports.classify import geometry_texcoords, texel_ties
+    from reports.geometry_judge import oracle_for
+    from scenes.loader import load_scene
+
+    scene = load_scene(f"scenes/texture/{name}.toml")
+    cpu = render_scene(scene, MODES["gl-exact"])
+    assert cpu.texcoords is not None
+    oracle = oracle_for(scene, "none")
+    uv = geometry_texcoords(scene, oracle)
+    assert uv is not None
+    both = np.isfinite(uv).all(axis=2) & np.isfinite(cpu.texcoords).all(axis=2)
+    both &= np.asarray(cpu.primitive_id) == oracle.front
+    assert both.sum() > 0.99 * np.isfinite(cpu.texcoords).all(axis=2).sum()
+    assert np.abs(uv[both] - cpu.texcoords[both]).max() < 1e-5
+    external = Frame(np.array(cpu.color), None, None)  # what a candidate gives: colours only
+    from_geometry = texel_ties(external, scene, oracle)
+    from_cpu = texel_ties(cpu, scene)
+    assert from_geometry is not None and from_cpu is not None
+    assert texel_ties(external, scene) is None  # no coordinates and no oracle: nothing to excuse
+    assert int((from_geometry ^ from_cpu)[both].sum()) <= max(2, int(from_cpu.sum()) // 20)
