@@ -236,17 +236,22 @@ def classify(
         known = mask & (ids >= 0)
         if known.any():
             out[known] = primitives.edge_distance(points[known], ids[known]) <= edge_distance
-        unknown = mask & (ids < 0)
-        if unknown.any():
-            if oracle is not None and edge_distance <= oracle_radius(oracle):
-                # The geometry's own distance to the nearest edge of any primitive.
-                out[unknown] = oracle.edge_distance[ys[unknown], xs[unknown]] <= edge_distance
-            elif len(primitives) <= 256:
-                out[unknown] = primitives.nearest_edge_distance(points[unknown]) <= edge_distance
-            else:  # a large mesh: the primitives either side drew around the pixel are the candidates
-                out[unknown] = _near_neighbour_edge(
-                    primitives, points[unknown], ys[unknown], xs[unknown], id_maps, edge_distance
-                )
+        unknown = np.flatnonzero(mask & (ids < 0))
+        if len(unknown) == 0:
+            return out
+        by_outlines = np.ones(len(unknown), bool)
+        if oracle is not None and edge_distance <= oracle_radius(oracle):
+            # The geometry's own distance to the nearest edge of any primitive; where a primitive the oracle does
+            # not judge may draw (one crossing the eye plane), its clipped outline decides.
+            out[unknown] = oracle.edge_distance[ys[unknown], xs[unknown]] <= edge_distance
+            by_outlines = ~out[unknown] & oracle.uncertain[ys[unknown], xs[unknown]]
+        rows = unknown[by_outlines]
+        if not len(rows):
+            return out
+        if len(primitives) <= 256:
+            out[rows] = primitives.nearest_edge_distance(points[rows]) <= edge_distance
+        else:  # a large mesh: the primitives either side drew around the pixel are the candidates
+            out[rows] = _near_neighbour_edge(primitives, points[rows], ys[rows], xs[rows], id_maps, edge_distance)
         return out
 
     classes = np.full(len(ys), CLASS_INDEX["coverage"], dtype=np.int8)

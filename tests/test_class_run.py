@@ -115,3 +115,24 @@ def test_class_run_writes_ids_and_depth_beside_images_for_the_tooltips(tmp_path:
         assert archive["primitive_id"].shape == (height, width)
     pixels = next((out / "img" / "zbuffer").glob("*-pixels.js")).read_text()
     assert '"primitive_id"' in pixels and '"depth"' in pixels
+
+
+@pytest.mark.gl
+@pytest.mark.parametrize(
+    ("entry", "scenes"),
+    [
+        # A clipped trapezoid's horizontal edges through pixel centres: D3D's rule takes the top row, GL's the
+        # bottom; the oracle does not judge a triangle behind the eye, so the outlines place those rows on edges.
+        ("correct-d3d", ["extremes/near_plane_limits"]),
+        # Nearest texels on a boundary, from the geometry's (u, v): the candidate reports no coordinates.
+        ("correct-gl", ["texture/floor_perspective", "texture/elephant_planar"]),
+    ],
+)
+def test_a_correct_candidate_passes_where_ties_lie_beyond_what_it_reports(
+    tmp_path: Path, entry: str, scenes: list[str]
+) -> None:
+    code = main(["run", "--platform", PLATFORM, "--jobs", "2", "--mode", "gl-exact", "--out", str(tmp_path / "r"),
+                 "--reference", "moderngl", "--scene", *(str(ROOT / "scenes" / f"{s}.toml") for s in scenes),
+                 "--candidate", _zoo(entry)])  # fmt: skip
+    document = json.loads((tmp_path / "r" / "results.json").read_text())
+    assert code == 0, [s["references"]["moderngl"].get("verdict") for s in document["scenes"]]
