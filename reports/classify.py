@@ -296,7 +296,8 @@ def classify(
 def hidden_surfaces(candidate: Frame, reference: Frame, oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
     """Pixels whose depth test the candidate failed, whatever their colours: the reference shows the triangle the
     geometry says is nearest and strictly contains the centre (every legal rule covers it there, beyond
-    llvmpipe's 1/256-pixel snapping), the candidate another primitive at least HIDDEN_DEPTH_GAP farther. Both
+    llvmpipe's 1/256-pixel snapping), or a line at one of its Bresenham pixels, the candidate another primitive
+    at least HIDDEN_DEPTH_GAP farther. Both
     sides must name their primitives and keep depth (the CPU renderer and GL do; an external image does not): a
     flat colour (an ambient-lit sphere) hides a reversed depth test from the colours, not from this."""
     none = np.zeros(candidate.color.shape[:2], bool)
@@ -309,9 +310,17 @@ def hidden_surfaces(candidate: Frame, reference: Frame, oracle: GeometryOracle) 
     if front.shape != a.shape:
         return none
     clear = oracle.edge_distance > 2.0**-7
+    shown_for_certain = (b == front) & clear
+    # A line shown by the reference at one of the lab's Bresenham pixels of that very line: GL's rule and the
+    # lab's both draw it there, so a candidate that shows something farther there failed its depth test.
+    for line, pixels in enumerate(oracle.line_pixels):
+        if len(pixels):
+            here = np.zeros(a.shape, bool)
+            here[pixels[:, 1], pixels[:, 0]] = True
+            shown_for_certain |= here & (b == oracle.triangle_count + line)
     with np.errstate(invalid="ignore"):
         deeper = candidate.depth.astype(np.float64) > reference.depth.astype(np.float64) * (1.0 + HIDDEN_DEPTH_GAP)
-    return np.asarray((a >= 0) & (b >= 0) & (a != b) & (b == front) & clear & deeper & np.isfinite(reference.depth))
+    return np.asarray((a >= 0) & (b >= 0) & (a != b) & shown_for_certain & deeper & np.isfinite(reference.depth))
 
 
 def oracle_radius(oracle: GeometryOracle) -> float:

@@ -26,6 +26,7 @@ from crosscheck.renderers.cpu import render_scene
 from reports import classify as classify_module
 from reports import tolerance as tolerance_module
 from reports.compare import SILHOUETTE_TOLERANCE, Comparison, Primitives, compare, texel_ties
+from reports.geometry_judge import oracle_for
 from reports.tolerance import tolerance_for
 from scenes import library_paths, load_scene
 from scenes.geometry import scene_geometry
@@ -503,17 +504,12 @@ UNDECIDED = {
 }  # fmt: skip
 
 # Scenes where the judge as it stands lets a broken depth test through (strict xfail: when the judge learns to
-# catch them, the mark must go). A pixel where another primitive won is a depth-order pixel (not excused as an
-# edge) only where the reference shows the triangle the geometry says is nearest and strictly contains the centre
-# while the candidate shows a surface at least 1e-3 farther (colours alike or not: the ambient sphere's back
-# facets over its front ones are one flat colour, caught by ids and depth); the reversed long lines only show
-# where they cross nothing that strictly contains a centre.
-MISSED = {
-    "none": {},
-    "greater": {
-        "extremes/long_lines": "lines: all edge pixels, over no triangle strictly containing a centre",
-    },
-}
+# catch them, the mark must go): none. A pixel where another primitive won is a depth-order pixel (not excused as
+# an edge) where the reference shows the triangle the geometry says is nearest and strictly contains the centre,
+# or a line at one of its Bresenham pixels (the reversed long lines, which cross nothing nearer), while the
+# candidate shows a surface at least 1e-3 farther (colours alike or not: the ambient sphere's back facets over its
+# front ones are one flat colour, caught by ids and depth).
+MISSED: dict[str, dict[str, str]] = {"none": {}, "greater": {}}
 
 
 def broken_cases(test: str) -> list[Any]:
@@ -552,7 +548,10 @@ def check_broken_renderer(key: str, test: str, moderngl_renderer: Any) -> None:
         pytest.skip("the broken depth test decides no pixel differently here")
     assert key not in UNDECIDED[test], f"{key}: the depth test decides pixels here; take it off UNDECIDED"
     reference = moderngl_renderer.render(scene)
-    result = compare(composited(key, test), reference, "moderngl", scene, tolerance_for(scene), drawing(key)[1])
+    oracle = oracle_for(scene, "lab")  # as the run judges the lab's mode
+    result = compare(
+        composited(key, test), reference, "moderngl", scene, tolerance_for(scene), drawing(key)[1], oracle=oracle
+    )
     assert not result.passed, result.verdict_reason
 
 
