@@ -442,8 +442,20 @@ def _judge_against(
     # pyrender places its vertices by its own camera, unsnapped: its edges may lie half a pixel's diagonal off.
     slack = math.sqrt(0.5) if name == "pyrender" and scene.is_3d else 0.0
     reference_geometry = judge_geometry(scene, oracle_for(scene, snap), reference, slack=slack)
+    vertex = _vertex_stage(name, scene, renderer, external)
     if not reference_geometry.passed:
-        outcome = ReferenceOutcome.error_of(f"{name} is a broken reference here: {reference_geometry.summary}")
+        if vertex is not None and not vertex.passed:
+            # GL drew the CPU's clip coordinates (the half-space modes hand them over), and those are wrong: the
+            # picture is off the scene's geometry because of the candidate, not of GL.
+            outcome = ReferenceOutcome(
+                passed=False,
+                verdict=f"vertex stage: the CPU's clip coordinates are {vertex.max_ulps:.0f} float32 ulps from "
+                f"GL's own (allowed {vertex.tolerance}); GL, drawing them, is off the scene's geometry "
+                f"({reference_geometry.summary})",
+            )
+            outcome.metrics["vertex_stage"] = vertex.to_json()
+        else:
+            outcome = ReferenceOutcome.error_of(f"{name} is a broken reference here: {reference_geometry.summary}")
         outcome.images = {"reference": write(name, reference.color)}
         outcome.gl = renderer.info.as_dict()
         outcome.geometry = reference_geometry.to_json()
@@ -462,7 +474,6 @@ def _judge_against(
             candidate, reference, name, scene, tolerance, primitives, oracle=oracle, ties_legal=ties_legal
         )
     passed, verdict = comparison.passed, comparison.verdict_reason
-    vertex = _vertex_stage(name, scene, renderer, external)
     if vertex is not None and not vertex.passed:
         passed = False
         verdict = (

@@ -36,3 +36,30 @@ def test_vertex_stage_a_projection_off_by_a_hundredth_of_a_degree_fails(moderngl
     check = compare_clip(clip_coordinates(wrong, MODES["gl-exact"], positions),
                          moderngl_renderer.vertex_clip_coordinates(scene, positions))  # fmt: skip
     assert not check.passed and check.max_ulps > 10 * VERTEX_ULPS
+
+
+def test_vertex_stage_wrong_clip_coordinates_fail_the_cpu_not_gl(tmp_path: Path, monkeypatch: Any) -> None:
+    """GL drawing the CPU's clip coordinates (the half-space modes) is off the scene's geometry when those are
+    wrong: the verdict blames the CPU's vertex stage (a failure, exit 1), not GL (a broken reference, exit 2)."""
+    import numpy as np
+
+    from crosscheck.renderers import cpu
+    from crosscheck.run import RunOptions, run
+    from tests.conftest import PLATFORM
+
+    right = cpu.clip_coordinates
+
+    def shifted(scene: Any, knobs: Any, positions: Any) -> Any:
+        clip = np.array(right(scene, knobs, positions))
+        clip[:, 0] += clip[:, 3] * (8.0 / scene.width)  # 4 pixels to the right
+        return clip
+
+    monkeypatch.setattr(cpu, "clip_coordinates", shifted)
+    scene = Path(__file__).resolve().parents[1] / "scenes" / "zbuffer" / "interpenetrating.toml"
+    options = RunOptions(scene_paths=(scene,), out_dir=tmp_path, references=("moderngl",), platform=PLATFORM,
+                         jobs=1, knobs=MODES["gl-exact"])  # fmt: skip
+    (result,) = run(options)
+    outcome = result.references["moderngl"]
+    assert outcome.status_error is False and outcome.error is None and not outcome.passed, outcome
+    assert outcome.verdict.startswith("vertex stage: the CPU's clip coordinates are"), outcome.verdict
+    assert "off the scene's geometry" in outcome.verdict and result.status == "failed"
