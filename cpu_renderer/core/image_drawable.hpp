@@ -101,6 +101,19 @@ public:
     void prepare_gl_vertex(const clip_space_vertex& v, int subpixel_bits, gl_vertex& out) const;
     void raster_face(const gl_vertex* const v[3], const clip_space_vertex* const c[3], const triangle_setup& setup,
                      std::int32_t id, std::vector<float>* clipped = nullptr);
+    // Fetches into the cache the pixel at GL window position (x, y_gl) of the buffers a fragment there tests and
+    // writes (depth, primitive id, colour): a face's first vertex, some faces before it is drawn (the faces of a
+    // dense mesh land anywhere on the image). Nothing for a position off the image.
+    // Inlined by force, as render_engine's prefetch_face: GCC drops a call to a function of prefetches alone.
+    [[gnu::always_inline]] void prefetch_pixel(float x, float y_gl) const {
+        if (!(x >= 0.0f && y_gl >= 0.0f && x < static_cast<float>(width()) && y_gl < static_cast<float>(height())))
+            return;
+        const std::size_t i =
+            static_cast<std::size_t>(height() - 1 - static_cast<int>(y_gl)) * width() + static_cast<std::size_t>(x);
+        if (!depth_.empty()) __builtin_prefetch(depth_.data() + i, 1);
+        __builtin_prefetch(primitive_id_.data() + i, 1);
+        __builtin_prefetch(data() + 3 * i, 1);
+    }
     // Whether a fragment reads varyings beyond colour and depth (per-fragment lighting, a texture, a program that
     // reads the facing term): raster_face then reads the clip-space vertices, else its gl_vertex records only.
     bool reads_extra_varyings() const;

@@ -34,12 +34,19 @@ halfspace_triangle::halfspace_triangle(const std::int64_t fx[3], const std::int6
 
 void halfspace_triangle::set_up() {
     for (int k = 0; k < 3; ++k) order_[k] = k;
+    const std::int64_t lo_x = std::min({fx_[0], fx_[1], fx_[2]}), hi_x = std::max({fx_[0], fx_[1], fx_[2]});
+    const std::int64_t lo_y = std::min({fy_[0], fy_[1], fy_[2]}), hi_y = std::max({fy_[0], fy_[1], fy_[2]});
+    // 64-bit evaluation is exact when every coordinate (and so every edge delta and pixel position in fixed
+    // point) stays below 2^30: products below 2^61, sums of three below 2^63. The set-up's own products (the
+    // area, c_i) are then exact in 64 bits too.
+    const std::int64_t limit = std::int64_t{1} << 30;
+    fits_64_ = std::max({-lo_x, hi_x, -lo_y, hi_y}) < limit / 2;
     // The signed area of llvmpipe's calc_fixed_position; a clockwise triangle has v0 and v1 swapped.
-    const auto area = [&]() {
-        return static_cast<int128>(fx_[0] - fx_[1]) * (fy_[2] - fy_[0]) -
-               static_cast<int128>(fx_[2] - fx_[0]) * (fy_[0] - fy_[1]);
-    };
-    area_ = area();
+    if (fits_64_)
+        area_ = (fx_[0] - fx_[1]) * (fy_[2] - fy_[0]) - (fx_[2] - fx_[0]) * (fy_[0] - fy_[1]);
+    else
+        area_ = static_cast<int128>(fx_[0] - fx_[1]) * (fy_[2] - fy_[0]) -
+                static_cast<int128>(fx_[2] - fx_[0]) * (fy_[0] - fy_[1]);
     // This area is positive for a clockwise triangle in the bottom-up frame (llvmpipe's "ccw" is y-down).
     clockwise_ = area_ > 0;
     if (area_ < 0) {
@@ -55,15 +62,12 @@ void halfspace_triangle::set_up() {
         const int j = (i + 1) % 3;
         dcdx_[i] = fy_[i] - fy_[j];
         dcdy_[i] = fx_[i] - fx_[j];
-        c_[i] = static_cast<int128>(dcdx_[i]) * fx_[i] - static_cast<int128>(dcdy_[i]) * fy_[i];
+        if (fits_64_)
+            c_[i] = dcdx_[i] * fx_[i] - dcdy_[i] * fy_[i];
+        else
+            c_[i] = static_cast<int128>(dcdx_[i]) * fx_[i] - static_cast<int128>(dcdy_[i]) * fy_[i];
         if (dcdx_[i] < 0 || (dcdx_[i] == 0 && dcdy_[i] > 0)) c_[i] += 1;
     }
-    const std::int64_t lo_x = std::min({fx_[0], fx_[1], fx_[2]}), hi_x = std::max({fx_[0], fx_[1], fx_[2]});
-    const std::int64_t lo_y = std::min({fy_[0], fy_[1], fy_[2]}), hi_y = std::max({fy_[0], fy_[1], fy_[2]});
-    // 64-bit evaluation is exact when every coordinate (and so every edge delta and pixel position in fixed
-    // point) stays below 2^30: products below 2^61, sums of three below 2^63.
-    const std::int64_t limit = std::int64_t{1} << 30;
-    fits_64_ = std::max({-lo_x, hi_x, -lo_y, hi_y}) < limit / 2;
     // Pixel centres are at multiples of 2^bits: every centre inside lies in these ranges.
     x_min_ = -floor_shift(-lo_x, bits_);
     x_max_ = floor_shift(hi_x, bits_);

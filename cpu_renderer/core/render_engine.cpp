@@ -17,10 +17,13 @@ bool finite(const v3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
 // Faces index their vertices in any order: the vertex records of the face this far ahead are fetched into the cache
-// while the current one is drawn (a face's three records are otherwise cache misses on a large mesh).
-constexpr std::size_t prefetch_distance = 8;
+// while the current one is drawn (a face's three records are otherwise cache misses on a large mesh); the image's
+// pixels under a face, fetched from its (then cached) first vertex's position, this far ahead.
+constexpr std::size_t prefetch_distance = 24;
+constexpr std::size_t pixel_prefetch_distance = 8;
+// Inlined by force: GCC 12 deems a function of prefetches alone free of effects and drops its calls.
 template <typename Vertex>
-void prefetch_face(const triangle_arrays& arrays, std::size_t f, const Vertex* vertices) {
+[[gnu::always_inline]] inline void prefetch_face(const triangle_arrays& arrays, std::size_t f, const Vertex* vertices) {
     if (f >= arrays.face_count) return;
     for (int k = 0; k < 3; ++k) {
         const std::size_t i = static_cast<std::size_t>(arrays.faces[3 * f + k]);
@@ -152,6 +155,10 @@ void render_engine::draw_gl_faces(image_drawable_zbuffer& im, const triangle_arr
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
         prefetch_face(arrays, f + prefetch_distance, gl_vertices_.data());
         if (extra) prefetch_face(arrays, f + prefetch_distance, clip_vertices_.data());
+        if (f + pixel_prefetch_distance < arrays.face_count) {
+            const std::size_t i = static_cast<std::size_t>(arrays.faces[3 * (f + pixel_prefetch_distance)]);
+            if (i < arrays.vertex_count) im.prefetch_pixel(gl_vertices_[i].window[0], gl_vertices_[i].window[1]);
+        }
         const std::int32_t id = im.take_primitive_id();
         const std::int32_t* face = checked_face(arrays, f);
         const std::size_t i0 = static_cast<std::size_t>(face[0]), i1 = static_cast<std::size_t>(face[1]),
