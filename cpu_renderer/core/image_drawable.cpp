@@ -362,8 +362,12 @@ void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_v
     if (std::max<std::int64_t>(0, tri.x_min()) > std::min<std::int64_t>(width() - 1, tri.x_max()) ||
         std::max<std::int64_t>(0, tri.y_min()) > std::min<std::int64_t>(height() - 1, tri.y_max()))
         return;
-    fragment_attributes attributes[3];
     const bool extra = reads_extra_varyings();
+    if (!extra && !deferring_) {
+        fill_face_rows(tri, t, setup, id, 0, height() - 1, columns_);
+        return;
+    }
+    fragment_attributes attributes[3];
     for (int k = 0; k < 3; ++k) {
         if (extra)
             for (int i = varying::first_extra; i < varying::count; ++i) attributes[k][i] = tc[k]->attr[i];
@@ -582,6 +586,61 @@ void image_drawable::scanline_specialised(const P& program, K kind, int x_first,
     }
 }
 
+template <typename P, typename K>
+void image_drawable::fill_gouraud(const P& program, K kind, const halfspace_triangle& tri, const gl_vertex* const t[3],
+                                  std::int32_t id, std::int64_t row0, std::int64_t row1) {
+    using S = typename K::scalar;
+    const float x[3] = {t[0]->window[0], t[1]->window[0], t[2]->window[0]};
+    const float y_gl[3] = {t[0]->window[1], t[1]->window[1], t[2]->window[1]};
+    const plane_setup<S> plane(x, y_gl);
+    // The values vertex_scalars reads from the fragment_attributes raster_face would build (floats widened to
+    // double, then to S): the same numbers.
+    S lab[3][4], w[3];
+    for (int k = 0; k < 3; ++k) {
+        for (int i = varying::red; i <= varying::depth; ++i) lab[k][i] = static_cast<S>(t[k]->lab[i]);
+        w[k] = static_cast<S>(t[k]->w);
+    }
+    const int h = height();
+    const fragment_attributes* const none[3] = {nullptr, nullptr, nullptr};  // no extra varyings are read
+    tri.rasterize(0, width() - 1, row0, row1, [&](std::int64_t px, std::int64_t py_gl) {
+        S b[3];
+        plane_weights(static_cast<S>(px) + static_cast<S>(0.5), static_cast<S>(py_gl) + static_cast<S>(0.5), plane.v,
+                      plane.area, b);
+        barycentric_fragment(program, kind, b, lab, w, none, static_cast<int>(px), h - 1 - static_cast<int>(py_gl), id);
+    });
+}
+
+void image_drawable::fill_face_rows(const halfspace_triangle& tri, const gl_vertex* const t[3],
+                                    const triangle_setup& setup, std::int32_t id, std::int64_t row0, std::int64_t row1,
+                                    std::vector<column_ends>& columns) {
+    with_program(program_, [&](const auto& program) {
+        using P = std::decay_t<decltype(program)>;
+        triangle_setup s = setup;
+        s.fill = program_fill(s.fill, P::successive_only);
+        const bool perspective = s.fill == triangle_fill::perspective;
+        if constexpr (specialisable<P> && !P::uses_facing) {
+            bool done = false;
+            if ((s.fill == triangle_fill::barycentric || perspective))
+                done = with_specialisation(perspective, [&](auto kind) {
+                    if constexpr (!decltype(kind)::lit && !decltype(kind)::textured)
+                        fill_gouraud(program, kind, tri, t, id, row0, row1);
+                });
+            if (done) return;
+        }
+        fragment_attributes attributes[3];
+        for (int k = 0; k < 3; ++k) {
+            for (int i = varying::red; i <= varying::depth; ++i) attributes[k][i] = t[k]->lab[i];
+            attributes[k].w = t[k]->w;
+        }
+        const float x[3] = {t[0]->window[0], t[1]->window[0], t[2]->window[0]};
+        const float y[3] = {t[0]->window[1], t[1]->window[1], t[2]->window[1]};
+        const fragment_attributes* const pa[3] = {&attributes[0], &attributes[1], &attributes[2]};
+        const color flat_color = s.fill == triangle_fill::flat ? rounded(attributes[2]) : color{};
+        fill_halfspace_rows(program, tri, x, y, pa, s, id, s.fill == triangle_fill::flat ? &flat_color : nullptr, row0,
+                            row1, columns);
+    });
+}
+
 // Threads.
 
 void image_drawable::begin_deferred(int threads, std::size_t expected_triangles) {
@@ -629,6 +688,47 @@ std::int64_t first_band(std::int64_t first, std::int64_t t, std::int64_t threads
     return first + ((t - first % threads) + threads) % threads;
 }
 }  // namespace
+
+void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std::int32_t* faces, std::size_t face_count,
+                                           const unsigned char* behind_eye, const triangle_setup& setup, int threads) {
+    const std::int32_t first_id = next_id_;
+    next_id_ += static_cast<std::int32_t>(face_count);
+    const int saved_threads = threads_;
+    threads_ = threads;
+    const int bits = setup.subpixel_bits;
+    const std::int64_t rows = height();
+    run_threads((rows + band_size - 1) / band_size, [&](std::int64_t t, std::int64_t count) {
+        std::vector<column_ends> columns;
+        for (std::size_t f = 0; f < face_count; ++f) {
+            const std::int32_t* face = faces + 3 * f;
+            // Mesa's fan of a lone triangle: (v1, v2, v0), as raster_face.
+            const gl_vertex* const tv[3] = {&vertices[face[1]], &vertices[face[2]], &vertices[face[0]]};
+            // The rows the face can cover (halfspace_triangle's y range), before its set-up: most faces of a dense
+            // mesh reach one band, and the other threads leave them at once.
+            const std::int64_t lo_y = std::min({tv[0]->fy, tv[1]->fy, tv[2]->fy});
+            const std::int64_t hi_y = std::max({tv[0]->fy, tv[1]->fy, tv[2]->fy});
+            const std::int64_t one = std::int64_t{1} << bits;
+            const std::int64_t lo =
+                std::max<std::int64_t>(0, lo_y >= 0 ? (lo_y + one - 1) >> bits : -((-lo_y) >> bits));
+            const std::int64_t hi =
+                std::min<std::int64_t>(rows - 1, hi_y >= 0 ? hi_y >> bits : -((-hi_y + one - 1) >> bits));
+            if (lo > hi) continue;
+            std::int64_t b = first_band(lo / band_size, t, count);
+            if (b * band_size > hi) continue;
+            const std::int64_t fx[3] = {tv[0]->fx, tv[1]->fx, tv[2]->fx}, fy[3] = {tv[0]->fy, tv[1]->fy, tv[2]->fy};
+            const halfspace_triangle tri(fx, fy, bits);
+            if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) continue;
+            if (std::max<std::int64_t>(0, tri.x_min()) > std::min<std::int64_t>(width() - 1, tri.x_max())) continue;
+            triangle_setup s = setup;
+            if (behind_eye[face[0]] || behind_eye[face[1]] || behind_eye[face[2]]) s.fill = triangle_fill::perspective;
+            const std::int32_t id = first_id + static_cast<std::int32_t>(f);
+            for (; b * band_size <= hi; b += count)
+                fill_face_rows(tri, tv, s, id, std::max(lo, b * band_size), std::min(hi, b * band_size + band_size - 1),
+                               columns);
+        }
+    });
+    threads_ = saved_threads;
+}
 
 void image_drawable::fill_deferred_rows() {
     if (deferred_.empty()) return;

@@ -101,6 +101,14 @@ public:
     void prepare_gl_vertex(const clip_space_vertex& v, int subpixel_bits, gl_vertex& out) const;
     void raster_face(const gl_vertex* const v[3], const clip_space_vertex* const c[3], const triangle_setup& setup,
                      std::int32_t id, std::vector<float>* clipped = nullptr);
+    // Threads without a record (issue 13, point 4): faces of vertices all inside the view volume (no clipping) and
+    // varyings colour and depth only (reads_extra_varyings() false), drawn under ids next_primitive_id() + f.
+    // Each of `threads` threads walks every face in draw order and sets up and fills those that reach its bands of
+    // rows, so the picture is the same for any number of threads; the vertex records are shared and read only.
+    // face[f] indexes `vertices`, checked by the caller; behind_eye[i]: vertex i is behind the eye margin (the
+    // face is then interpolated perspective-correctly).
+    void raster_faces_in_bands(const gl_vertex* vertices, const std::int32_t* faces, std::size_t face_count,
+                               const unsigned char* behind_eye, const triangle_setup& setup, int threads);
     // Fetches into the cache the pixel at GL window position (x, y_gl) of the buffers a fragment there tests and
     // writes (depth, primitive id, colour): a face's first vertex, some faces before it is drawn (the faces of a
     // dense mesh land anywhere on the image). Nothing for a position off the image.
@@ -236,6 +244,14 @@ private:
     void fill_halfspace_specialised(const P& program, K kind, const halfspace_triangle& tri, const float x[3],
                                     const float y_gl[3], const fragment_attributes* const a[3], std::int32_t id,
                                     std::int64_t row0, std::int64_t row1);
+    // fill_halfspace_specialised for a Gouraud face of raster_face or raster_faces_in_bands: the vertices' colour,
+    // depth and w from their gl_vertex records (t: the face's vertices in Mesa's fan order).
+    template <typename P, typename K>
+    void fill_gouraud(const P& program, K kind, const halfspace_triangle& tri, const gl_vertex* const t[3],
+                      std::int32_t id, std::int64_t row0, std::int64_t row1);
+    // One face of raster_faces_in_bands, rows row0..row1 (GL's) only.
+    void fill_face_rows(const halfspace_triangle& tri, const gl_vertex* const t[3], const triangle_setup& setup,
+                        std::int32_t id, std::int64_t row0, std::int64_t row1, std::vector<column_ends>& columns);
     template <typename P, typename K>
     void scanline_specialised(const P& program, K kind, int x_first, const lab_setup<typename K::scalar>& setup,
                               const fragment_attributes* const a[3], std::int32_t id,

@@ -132,6 +132,7 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
         im.prepare_gl_vertex(v, state_.subpixel_bits, gl_vertices_[i]);
         vertex_flag_[i] = !(pos[3] > margin);
     }
+    if (draw_gl_faces_in_bands(im, arrays)) return;
     std::vector<float>* window = record_outlines_ ? &window_ : nullptr;
     im.begin_deferred(thread_count(), arrays.face_count);
     try {
@@ -141,6 +142,22 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
         throw;
     }
     im.end_deferred();
+}
+
+// Threads without a record: where no face needs clipping, outlines or varyings beyond colour and depth, each
+// thread sets up and fills the faces that reach its bands (image_drawable::raster_faces_in_bands). False where it
+// does not apply (one thread; a face to clip, or of an index out of range: the serial path draws the faces
+// before it and names it).
+bool render_engine::draw_gl_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
+    const int threads = thread_count();
+    if (threads < 2 || record_outlines_ || im.reads_extra_varyings()) return false;
+    for (const gl_vertex& v : gl_vertices_)
+        if (v.mask != 0 || !v.snappable) return false;
+    for (std::size_t k = 0; k < 3 * arrays.face_count; ++k)
+        if (arrays.faces[k] < 0 || static_cast<std::size_t>(arrays.faces[k]) >= arrays.vertex_count) return false;
+    const triangle_setup setup{state_.fill, state_.subpixel_bits, state_.cull_back_faces};
+    im.raster_faces_in_bands(gl_vertices_.data(), arrays.faces, arrays.face_count, vertex_flag_.data(), setup, threads);
+    return true;
 }
 
 int render_engine::thread_count() const {

@@ -88,6 +88,7 @@ private:
     void draw_lab_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     void draw_lab_faces_deferred(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     void draw_gl_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays, std::vector<float>* window);
+    bool draw_gl_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     int thread_count() const;
     view_vertex shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
                              bool per_fragment) const;
