@@ -81,9 +81,15 @@ def selftest(
         chosen: dict[str, list[Path]] = {}
         for stage in chosen_stages:
             # A correct renderer must pass everywhere; a bug is looked for where it can show.
-            paths = [p for p in library_paths([stage]) if entry.correct or entry.visible_on(load_scene(p))]
+            # (Visibility costs a render of the bug, so it is asked only until enough scenes are found.)
+            paths: list[Path] = []
+            for path in library_paths([stage]):
+                if len(paths) == per_stage:
+                    break
+                if entry.correct or entry.visible_on(load_scene(path)):
+                    paths.append(path)
             if paths:
-                chosen[stage] = paths[:per_stage]
+                chosen[stage] = paths
         for group, references in ((TWO_D, ("lab", "moderngl")), (None, ("moderngl",))):
             paths = [p for s, ps in chosen.items() if (s in TWO_D) == (group is not None) for p in ps]
             if not paths:

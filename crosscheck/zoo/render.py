@@ -89,18 +89,24 @@ class Drawer:
         lighting = self.scene.lighting
         engine = self.engine()
         faces = np.ascontiguousarray(faces, np.int32).reshape(-1, 3)
+        # Only the vertices these faces use (each vertex is transformed and lit on its own, so the same bits):
+        # a face drawn alone must not transform a whole mesh.
+        used, corners = np.unique(faces, return_inverse=True)
+        faces = np.ascontiguousarray(corners.reshape(-1, 3), np.int32)
+        positions, colors = np.ascontiguousarray(g.positions[used]), np.ascontiguousarray(g.colors[used])
+        uvs = None if g.uvs is None else np.ascontiguousarray(g.uvs[used])
         if lighting is None or not self.lit:
-            engine.render_triangles(image, g.positions, g.colors, faces, uvs=g.uvs)
+            engine.render_triangles(image, positions, colors, faces, uvs=uvs)
         else:
             engine.render_triangles(
                 image,
-                g.positions,
-                g.colors,
+                positions,
+                colors,
                 faces,
-                normals=g.normals,
+                normals=np.ascontiguousarray(g.normals[used]),
                 shading=ShadingParameters(lighting.ambient, lighting.diffuse, lighting.specular, lighting.exponent),
                 light=LightParameters(lighting.light_position, lighting.light_color),
-                uvs=g.uvs,
+                uvs=uvs,
             )
 
     def draw_lines(self, image: ImageDrawableZBuffer, which: slice | None = None) -> None:
@@ -146,6 +152,30 @@ class Fragments:
     depth: npt.NDArray[np.float32]
 
 
+def _primitive_columns(drawer: Drawer) -> list[tuple[int, int]]:
+    """Per primitive (faces, then lines), a range of image columns [first, last) that holds whatever it draws:
+    its corners' projected columns widened by two pixels, or every column where a corner is not in front of the
+    eye (clipping only shrinks a primitive's projection, the hull of its corners'). Scanning a draw's few columns
+    instead of the whole image takes a 52,000-face mesh from minutes to seconds."""
+    from crosscheck.renderers.cpu import clip_coordinates
+
+    scene, g = drawer.scene, drawer.geometry
+    corners = [g.positions[g.faces].reshape(-1, 3, 3), g.line_positions.reshape(-1, 2, 3)]
+    out: list[tuple[int, int]] = []
+    for points in corners:
+        if not len(points):
+            continue
+        clip = clip_coordinates(scene, drawer.knobs, points.reshape(-1, 3)).astype(np.float64)
+        w = clip[:, 3].reshape(len(points), -1)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            x = ((clip[:, 0] / clip[:, 3]) * 0.5 + 0.5).reshape(len(points), -1) * scene.width
+        whole = ~(w > 0).all(axis=1) | ~np.isfinite(x).all(axis=1)
+        low = np.where(whole, 0, np.clip(np.floor(np.nan_to_num(x.min(axis=1))) - 2, 0, scene.width))
+        high = np.where(whole, scene.width, np.clip(np.ceil(np.nan_to_num(x.max(axis=1))) + 3, 0, scene.width))
+        out += list(zip(low.astype(int).tolist(), high.astype(int).tolist(), strict=True))
+    return out
+
+
 def primitive_fragments(drawer: Drawer) -> Iterator[Fragments]:
     """Every primitive of the scene (faces in order, then lines) drawn alone through the CPU renderer: its
     fragments as it would write them into an empty buffer. One image is reused, cleared only where the primitive
@@ -157,17 +187,19 @@ def primitive_fragments(drawer: Drawer) -> Iterator[Fragments]:
     full = (slice(0, scene.height), slice(0, scene.width))
     g = drawer.geometry
     count = len(g.faces) + len(g.line_positions)
+    columns = _primitive_columns(drawer)
     for k in range(count):
         if k < len(g.faces):
             drawer.draw_faces(image, g.faces[k : k + 1])
         else:
             drawer.draw_lines(image, slice(k - len(g.faces), k - len(g.faces) + 1))
-        drawn = ids[full] != -1
+        first, last = columns[k]
+        drawn = ids[full[0], first:last] != -1
         if drawn.any():
             rows_any, cols_any = np.flatnonzero(drawn.any(axis=1)), np.flatnonzero(drawn.any(axis=0))
             rows = slice(int(rows_any[0]), int(rows_any[-1]) + 1)
-            cols = slice(int(cols_any[0]), int(cols_any[-1]) + 1)
-            mask = drawn[rows, cols]
+            cols = slice(first + int(cols_any[0]), first + int(cols_any[-1]) + 1)
+            mask = drawn[rows, cols_any[0] : cols_any[-1] + 1]
             yield Fragments(k, rows, cols, mask, pixels[rows, cols].copy(), depth[rows, cols].copy())
             pixels[rows, cols] = background
             depth[rows, cols] = np.inf
