@@ -12,6 +12,7 @@ import os
 import signal
 import sys
 import time
+import zipfile
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
@@ -523,7 +524,11 @@ def _write_side_buffers(image: Path, frame: Frame) -> None:
         if array is not None
     }
     if arrays:
-        np.savez_compressed(image.with_name(image.name + IDS_SUFFIX), **arrays)  # type: ignore[arg-type]
+        # np.savez_compressed's archive, at zlib level 1 (it has no level: 6, twice the time for ~10 % less).
+        with zipfile.ZipFile(image.with_name(image.name + IDS_SUFFIX), "w", zipfile.ZIP_DEFLATED, compresslevel=1) as z:
+            for name, array in arrays.items():
+                with z.open(f"{name}.npy", "w") as member:
+                    np.lib.format.write_array(member, np.asanyarray(array), allow_pickle=False)
 
 
 def _start(name: str) -> Renderer:

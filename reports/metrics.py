@@ -84,8 +84,10 @@ def ssim(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> tuple[float | No
     # this module.
     from skimage.metrics import structural_similarity
 
+    # In float32 (scikit-image computes in the input's float type): SSIM is information here, never a verdict,
+    # and float32 halves its cost for a value within 1e-7 of float64's (its map within 2e-4).
     value, full = structural_similarity(  # type: ignore[no-untyped-call]
-        a, b, data_range=255, channel_axis=-1, win_size=win_size, full=True
+        a.astype(np.float32), b.astype(np.float32), data_range=255, channel_axis=-1, win_size=win_size, full=True
     )
     return float(value), np.asarray(full, dtype=np.float64).mean(axis=2)
 
