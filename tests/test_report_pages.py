@@ -323,9 +323,11 @@ def test_report_keeps_the_sidecar_its_worker_wrote_and_writes_a_missing_one_tria
 @pytest.mark.gl
 def test_a_run_writes_each_scene_sidecar_in_its_worker_triangles(tmp_path: Path) -> None:
     from crosscheck.cli import main
+    from tests.conftest import PLATFORM
 
     out = tmp_path / "out"
-    assert main(["run", "--scene", "scenes/triangles/fan.toml", "--out", str(out), "--jobs", "1"]) == 0
+    args = ["run", "--platform", PLATFORM, "--scene", "scenes/triangles/fan.toml", "--out", str(out), "--jobs", "1"]
+    assert main(args) == 0
     (scene,) = json.loads((out / "results.json").read_text())["scenes"]
     assert scene["pixels"].endswith("-pixels.js")
     assert set(_sidecar(out, scene["pixels"])["layers"]) == {"candidate", "ref:moderngl", "ref:pyrender"}
