@@ -357,12 +357,14 @@ def _print_summary(results: list[dict[str, Any]], references: tuple[str, ...], s
     console.print(table)
     for r in results:
         if r.get("error"):
-            console.print(f"[red]ERROR[/red] {r['id']}: {r['error']}", highlight=False)
+            console.print(f"[red]ERROR[/red] {r['id']}: {r['error']}", highlight=False, soft_wrap=True)
         if not r["passed"]:
             for ref, o in r["references"].items():
                 if not o.get("passed"):
                     word = "ERROR" if o.get("status") == "error" else "FAIL"
-                    console.print(f"[red]{word}[/red] {r['id']} vs {ref}: {o.get('verdict')}", highlight=False)
+                    console.print(
+                        f"[red]{word}[/red] {r['id']} vs {ref}: {o.get('verdict')}", highlight=False, soft_wrap=True
+                    )
     console.print(f"report: {index}  ({seconds:.1f} s)")
 
 
@@ -506,15 +508,18 @@ def _failed(error: Exception) -> int:
     """Exit 2 with one line: bad input names its file and field; a bug of crosscheck says so (never exit 1, the
     code of a failed verdict), the traceback on demand."""
     if isinstance(error, (SceneError, UsageError, GLUnavailableError, ReportFolderError, ValueError, OSError)):
-        console.print(f"[red]error:[/red] {error}", highlight=False)
+        console.print(f"[red]error:[/red] {error}", highlight=False, soft_wrap=True)
     elif isinstance(error, (MemoryError, RecursionError, OverflowError)):
-        console.print(f"[red]error:[/red] {type(error).__name__}: {error} (an input beyond this tool's budget)")
+        console.print(
+            f"[red]error:[/red] {type(error).__name__}: {error} (an input beyond this tool's budget)", soft_wrap=True
+        )
     else:
         if os.environ.get("CROSSCHECK_TRACEBACK"):
             raise error
         console.print(
             f"[red]internal error:[/red] {type(error).__name__}: {error} (CROSSCHECK_TRACEBACK=1 shows where)",
             highlight=False,
+            soft_wrap=True,
         )
     return EXIT_BAD_INPUT
 

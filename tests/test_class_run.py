@@ -69,7 +69,7 @@ def test_class_run_a_candidate_file_that_does_not_exist_is_refused(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     assert main(["run", "--scene", str(FAN), "--candidates", str(tmp_path / "none.txt")]) == 2
-    assert "none.txt: cannot read" in capsys.readouterr().err.replace("\n", "")  # rich folds long lines
+    assert "none.txt: cannot read" in capsys.readouterr().err  # one line, never folded inside a path
 
 
 @pytest.mark.gl
