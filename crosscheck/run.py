@@ -34,6 +34,7 @@ from reports.diagnose import Evidence as DiagnosisEvidence
 from reports.diagnose import diagnose
 from reports.geometry_judge import (
     GeometryVerdict,
+    Problem,
     judge_geometry,
     judge_geometry_any,
     judge_lab_lines,
@@ -324,7 +325,7 @@ def _process_scene(path: Path, scene: Scene, spec: tuple[str, str] | None = None
     if not external:
         # This project's renderer draws the lab's Bresenham lines in every mode: its lines are judged by the
         # lab's rule as a candidate's are against the lab (GL's diamond-exit rule would excuse a lost endpoint).
-        lines = judge_lab_lines(scene, oracle_for(scene, "lab"), candidate)
+        lines = _lab_lines(scene, candidate)
         if lines:
             geometry = dataclasses.replace(geometry, passed=False, problems=[*geometry.problems, *lines])
             result.geometry = geometry.to_json()
@@ -347,11 +348,19 @@ def _diagnoses(
     reference = next((pictures[n] for n in ("moderngl", "lab", "oracle") if n in pictures), None)
     if reference is None:
         return []
-    lines = judge_lab_lines(scene, oracle_for(scene, "lab"), candidate)
+    lines = _lab_lines(scene, candidate)
     evidence = DiagnosisEvidence(
         scene, candidate, reference, lsb, oracle, geometry, lines, hypotheses(scene, _worker.options.knobs)
     )
     return [d.to_json() for d in diagnose(evidence)]
+
+
+def _lab_lines(scene: Scene, frame: Frame) -> list[Problem]:
+    """The lab's rule for the scene's segments; a scene without segments needs no lab oracle (a 3D scene judged
+    in the half-space modes would otherwise compute one for nothing)."""
+    if not scene.lines and not scene.lines_3d:
+        return []
+    return judge_lab_lines(scene, oracle_for(scene, "lab"), frame)
 
 
 def _vertex_stage(name: str, scene: Scene, renderer: Renderer, external: bool) -> VertexCheck | None:
@@ -485,7 +494,7 @@ def _judge_against(
     if rasterizer not in (None, "llvmpipe"):  # say which profile judged it
         verdict += f"; {rasterizer}'s rasterizer: judged by the stage's conformance model"
     if name == "lab":  # the lab's own rules, where it leaves no freedom: its lines are Bresenham lines
-        lines = judge_lab_lines(scene, oracle_for(scene, "lab"), candidate)
+        lines = _lab_lines(scene, candidate)
         if lines:
             passed = False
             verdict = "the lab's rules: " + "; ".join(p.message for p in lines) + f"; {verdict}"
