@@ -155,6 +155,13 @@ def judge_geometry(
     judged = bool(certain.any()) and bool(oracle.judged.any())
     must = (oracle.inside_count > 0) | (_union_interior_ties(oracle) & ~_clipped_ties(oracle))
     must &= certain
+    near_union = blur > 0 and blur <= SNAP_UNCERTAINTY and judged
+    if near_union:
+        # A centre that close to an edge may fall on either side of it, but on either side of a shared edge lies
+        # a triangle of the surface: the union covers it whatever the vertices' snapping (a crack still shows).
+        # (Not for pyrender's wider slack: most of a dense mesh's centres lie that near an edge, 0.4 s on the
+        # armadillo for a reference check that its interiors already make.)
+        must |= _union_interior_near(oracle, blur)
     rules_differ = ((oracle.covered_gl > 0) != (oracle.covered_d3d > 0)) & certain & (oracle.inside_count == 0)
     problems: list[Problem] = []
     if not judged:
@@ -167,7 +174,8 @@ def judge_geometry(
     if must.any() and count == int(must.sum()):
         problems.append(Problem("blank", count, f"blank: nothing drawn where the geometry covers {count} pixels"))
     elif count:
-        where = "along shared edges" if bool((missing & oracle.on_shared_edge).any()) else "inside the primitives"
+        shared = oracle.on_shared_edge | (_union_interior_near(oracle, blur) if near_union else False)
+        where = "along shared edges" if bool((missing & shared).any()) else "inside the primitives"
         problems.append(
             Problem(
                 "crack",
@@ -241,6 +249,92 @@ def _union_interior_ties(oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
         out.reshape(-1)[inside] = True
     out.setflags(write=False)
     return out
+
+
+@functools.lru_cache(maxsize=16)
+def _edge_table(
+    oracle: GeometryOracle,
+) -> tuple[npt.NDArray[np.bool_], npt.NDArray[np.float64], npt.NDArray[np.void], npt.NDArray[np.int64]]:
+    """The drawn triangles (judged, not culled, of some area, inside the viewport: GL's clipper leaves them be)
+    and every edge of theirs under a key that ignores direction (endpoints in (x, y) order), sorted: (usable [T],
+    keys [3T, 4], the sorted keys of usable triangles' edges as 32-byte records, their rows 3 t + k)."""
+    triangles = oracle.triangles
+    count = len(triangles)
+    low = np.array([-0.5, -0.5])
+    high = np.array([oracle.width - 0.5, oracle.height - 0.5])
+    with np.errstate(invalid="ignore"):
+        inside_view = ((triangles >= low) & (triangles <= high)).all(axis=(1, 2))
+    usable = oracle.judged[:count] & ~oracle.culled & ~oracle.degenerate & inside_view
+    starts = triangles
+    stops = np.roll(triangles, -1, axis=1)
+    swap = (starts[..., 0] > stops[..., 0]) | ((starts[..., 0] == stops[..., 0]) & (starts[..., 1] > stops[..., 1]))
+    keys = np.concatenate([np.where(swap[..., None], stops, starts), np.where(swap[..., None], starts, stops)], 2)
+    keys = keys.reshape(-1, 4) + 0.0  # -0.0 reads as 0.0
+    rows = np.flatnonzero(np.repeat(usable, 3))
+    table = np.ascontiguousarray(keys[rows]).view(np.dtype((np.void, 32))).reshape(-1)
+    order = np.argsort(table, kind="stable")
+    return usable, keys, table[order], rows[order]
+
+
+@functools.lru_cache(maxsize=16)
+def _union_interior_near(oracle: GeometryOracle, blur: float) -> npt.NDArray[np.bool_]:
+    """Centres within `blur` of an edge that lie inside the union of a surface's triangles however the vertices
+    move by up to `blur` (llvmpipe's 1/256-pixel snapping, pyrender's own camera): the nearest edge is shared by
+    exactly two drawn triangles on its opposite sides, and the centre lies farther than 2 * blur from their other
+    edges. Then the centre is in one of the two triangles or on their edge (a point within d of the edge but
+    outside its triangle would be nearer than d to another edge), and stays so when the vertices move: a fill
+    rule gives it to one of them (GL 4.5 14.6.1), so a renderer that leaves it undrawn has a crack, in 3D as in
+    2D. A fact of the geometry alone, computed once per oracle and blur (read-only)."""
+    height, width = oracle.height, oracle.width
+    out = np.zeros((height, width), bool)
+    triangles = oracle.triangles
+    count = len(triangles)
+    nearest = oracle.nearest_primitive.reshape(-1)
+    flat = np.flatnonzero(
+        (oracle.edge_distance.reshape(-1) < blur) & ~oracle.uncertain.reshape(-1) & (nearest >= 0) & (nearest < count)
+    )
+    usable, keys, table, rows = _edge_table(oracle)
+    if len(flat) and len(table) >= 2:
+        ids = nearest[flat].astype(np.int64)
+        at = np.arange(len(ids))
+        point = np.column_stack([flat % width, flat // width]).astype(np.float64)
+        mine = triangles[ids]
+        distances = [_segment_distance(mine[:, k], mine[:, (k + 1) % 3], point) for k in range(3)]
+        edge = np.argmin(np.stack(distances, axis=1), axis=1)  # the nearest edge of the nearest triangle
+        query = np.ascontiguousarray(keys[ids * 3 + edge]).view(table.dtype).reshape(-1)
+        first = np.searchsorted(table, query, side="left")
+        pair = (np.searchsorted(table, query, side="right") - first == 2) & usable[ids]  # two drawn triangles
+        first = np.minimum(first, len(table) - 2)
+        row_one, row_two = rows[first], rows[first + 1]
+        pair &= (row_one // 3 == ids) | (row_two // 3 == ids)
+        partner_row = np.where(row_one // 3 == ids, row_two, row_one)
+        theirs, partner_edge = triangles[partner_row // 3], partner_row % 3
+        a, b = mine[at, edge], mine[at, (edge + 1) % 3]
+        pair &= _cross(a, b, mine[at, (edge + 2) % 3]) * _cross(a, b, theirs[at, (partner_edge + 2) % 3]) < 0
+        for corners, shared in ((mine, edge), (theirs, partner_edge)):  # far from the pair's other edges
+            for k in (1, 2):
+                other = (shared + k) % 3
+                pair &= _segment_distance(corners[at, other], corners[at, (other + 1) % 3], point) > 2 * blur
+        out.reshape(-1)[flat[pair]] = True
+    out.setflags(write=False)
+    return out
+
+
+def _segment_distance(
+    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], p: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]:
+    """Distance from points p [N, 2] to segments a -> b [N, 2]."""
+    ab = b - a
+    length2 = (ab * ab).sum(axis=1)
+    t = np.where(length2 > 0, ((p - a) * ab).sum(axis=1) / np.where(length2 > 0, length2, 1.0), 0.0)
+    closest = a + np.clip(t, 0.0, 1.0)[:, None] * ab
+    return np.asarray(np.hypot(*(p - closest).T), np.float64)
+
+
+def _cross(
+    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], c: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]:
+    return np.asarray((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
 
 
 def _corners_inside(

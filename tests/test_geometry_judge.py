@@ -6,14 +6,15 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from fractions import Fraction
 
 import numpy as np
 import numpy.typing as npt
 import pytest
 
-from reports.geometry_judge import _union_interior_ties
+from reports.geometry_judge import _union_interior_near, _union_interior_ties
 from reports.geometry_oracle import GeometryOracle
-from scenes.model import Scene, Triangle2D
+from scenes.model import CameraSpec, Scene, Triangle2D, Triangle3D
 
 WHITE = (255, 255, 255)
 Corners = tuple[tuple[int, int], tuple[int, int], tuple[int, int]]
@@ -140,3 +141,102 @@ def test_the_union_is_computed_once_per_oracle_and_read_only() -> None:
     oracle = _oracle([((0, 0), (8, 0), (8, 8)), ((0, 0), (8, 8), (0, 8))], (10, 10))
     first = _union_interior_ties(oracle)
     assert _union_interior_ties(oracle) is first and not first.flags.writeable
+
+
+# --- centres near a shared edge (3D: vertices move by snapping) ---------------------------------------------------
+
+BLUR = 2.0**-7  # reports.geometry_judge.SNAP_UNCERTAINTY, the 3D blur of the half-space modes
+
+
+def _grid_scene(seed: int, size: int = 24, step: float = 3.0) -> Scene:
+    """A jittered grid of triangles (orthographic, one world unit a pixel) whose window vertices are off the
+    lattice: centres come within BLUR of the shared edges, as on a mesh."""
+    rng = np.random.default_rng(seed)
+    count = int(size / step) + 1
+    half = size / 2
+    jitter = rng.uniform(-0.9, 0.9, (count, count, 2))
+    points = [
+        [(i * step - half + jitter[j, i, 0], j * step - half + jitter[j, i, 1], 5.0) for i in range(count)]
+        for j in range(count)
+    ]
+    triangles = []
+    for j in range(count - 1):
+        for i in range(count - 1):
+            a, b, c, d = points[j][i], points[j][i + 1], points[j + 1][i + 1], points[j + 1][i]
+            for corners in ((a, b, c), (a, c, d)) if rng.random() < 0.5 else ((a, b, d), (b, c, d)):
+                triangles.append(Triangle3D(corners, (WHITE, WHITE, WHITE), True))
+    camera = CameraSpec(projection="orthographic", height=float(size))
+    return Scene(name="grid", stage="zbuffer", size=(size, size), triangles_3d=tuple(triangles), camera=camera)
+
+
+def _covered(triangles: npt.NDArray[np.float64], x: int, y: int) -> bool:
+    """The centre (x, y) lies inside or on one of the triangles (lab frame), in exact rational arithmetic."""
+    for t in triangles:
+        (ax, ay), (bx, by), (cx, cy) = (tuple(Fraction(float(v)) for v in corner) for corner in t)
+        signs = [
+            (qx - px) * (y - py) - (qy - py) * (x - px)
+            for (px, py), (qx, qy) in (((ax, ay), (bx, by)), ((bx, by), (cx, cy)), ((cx, cy), (ax, ay)))
+        ]
+        if all(s >= 0 for s in signs) or all(s <= 0 for s in signs):
+            return True
+    return False
+
+
+def test_a_centre_near_a_shared_edge_is_inside_the_union_and_one_near_its_boundary_is_not() -> None:
+    # Two triangles sharing the diagonal of a square whose corners lie a 1/1024 pixel off the lattice.
+    off = 2.0**-10
+    square = [(-4 + off, -4 + off, 5.0), (4 + off, -4 + off, 5.0), (4 + off, 4 + off, 5.0), (-4 + off, 4 + off, 5.0)]
+    scene = Scene(
+        name="square", stage="zbuffer", size=(16, 16),
+        triangles_3d=(
+            Triangle3D((square[0], square[1], square[2]), (WHITE, WHITE, WHITE), True),
+            Triangle3D((square[0], square[2], square[3]), (WHITE, WHITE, WHITE), True),
+        ),
+        camera=CameraSpec(projection="orthographic", height=16.0),
+    )  # fmt: skip
+    oracle = GeometryOracle.from_scene(scene, "none")
+    near = _union_interior_near(oracle, BLUR)
+    diagonal = [(k, k) for k in range(5, 12)]  # centres 1/1024 px from the shared diagonal, between its ends
+    assert all(oracle.edge_distance[y, x] < BLUR for x, y in diagonal)
+    assert all(near[y, x] for x, y in diagonal)
+    rim = [(4, 8), (12, 8), (8, 4), (8, 12)]  # as near to the square's own edges: either side is legal
+    assert all(oracle.edge_distance[y, x] < BLUR and not near[y, x] for x, y in rim)
+    assert not near[4, 4] and not near[12, 12]  # the diagonal's ends, corners of the square
+    assert near.sum() == len(diagonal)  # nothing else: every other centre is inside a triangle or outside
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_centre_near_a_shared_edge_stays_covered_when_the_vertices_move(seed: int) -> None:
+    """The rule's claim: wherever it says the union covers a centre, every placement of the vertices within the
+    blur (here: 20 random ones, and llvmpipe's own 1/256 snapping) still covers it with some triangle."""
+    scene = _grid_scene(seed)
+    oracle = GeometryOracle.from_scene(scene, "none")
+    near = _union_interior_near(oracle, BLUR)
+    ys, xs = np.nonzero(near)
+    assert len(xs) > 0
+    rng = np.random.default_rng(seed)
+    vertices, inverse = np.unique(oracle.triangles.reshape(-1, 2), axis=0, return_inverse=True)
+    placements = [np.round((vertices + 0.5) * 256) / 256 - 0.5]  # snapped to 1/256 in window coordinates
+    placements += [vertices + rng.uniform(-BLUR, BLUR, vertices.shape) / math.sqrt(2) for _ in range(20)]
+    for moved in placements:
+        triangles = moved[inverse.reshape(-1)].reshape(-1, 3, 2)
+        for x, y in zip(xs.tolist(), ys.tolist(), strict=True):
+            close = np.abs(triangles - (x, y)).max(axis=(1, 2)) < 8
+            assert _covered(triangles[close], x, y), (seed, x, y)
+
+
+def test_a_centre_near_an_edge_two_triangles_share_from_the_same_side_is_not_inside() -> None:
+    # A fold: both triangles lie above their shared edge, so centres just below it are outside the union.
+    off = 2.0**-10
+    a, b = (-4.0, off, 5.0), (4.0, off, 5.0)
+    scene = Scene(
+        name="fold", stage="zbuffer", size=(16, 16),
+        triangles_3d=(
+            Triangle3D((a, b, (0.0, -5.0, 5.0)), (WHITE, WHITE, WHITE), True),
+            Triangle3D((a, b, (1.0, -3.0, 5.0)), (WHITE, WHITE, WHITE), True),
+        ),
+        camera=CameraSpec(projection="orthographic", height=16.0),
+    )  # fmt: skip
+    oracle = GeometryOracle.from_scene(scene, "none")
+    assert all(oracle.edge_distance[8, x] < BLUR for x in range(5, 12))
+    assert not _union_interior_near(oracle, BLUR).any()

@@ -11,8 +11,8 @@ from tests.conftest import PLATFORM
 pytestmark = pytest.mark.gl
 
 CASES = {
-    "crack": ("triangles",),
-    "correct-d3d": ("triangles", "interpolation"),
+    "crack": ("triangles", "shading"),  # in 3D the ties lie within llvmpipe's snapping of the exact edges
+    "correct-d3d": ("triangles", "interpolation", "shading"),
     "correct-gl": ("lines", "zbuffer"),
     "swapped-channels": ("triangles", "zbuffer"),
     "missing-line-endpoint": ("lines",),
