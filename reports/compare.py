@@ -145,7 +145,8 @@ def compare(
                 f"; {int(hidden.sum())} pixels show a surface farther than the nearest one strictly containing "
                 "the centre (the depth test failed there, whatever the colours)"
             )
-    depth = compare_depth(candidate, reference, depth_tolerance, floor) if scene.needs_depth else None
+    degenerate = oracle.degenerate if oracle is not None else None
+    depth = compare_depth(candidate, reference, depth_tolerance, floor, degenerate) if scene.needs_depth else None
     if depth is not None and not depth.passed:
         passed = False
         reason += f"; depth off by up to {depth.max_relative:.2e} relative (allowed {depth.tolerance:.0e})"

@@ -40,14 +40,25 @@ class DepthComparison:
 
 
 def compare_depth(
-    candidate: Frame, reference: Frame, tolerance: float, depth_floor: float = 1.0
+    candidate: Frame,
+    reference: Frame,
+    tolerance: float,
+    depth_floor: float = 1.0,
+    degenerate: npt.NDArray[np.bool_] | None = None,
 ) -> DepthComparison | None:
     """The depths where both drew the same primitive, relative to the depth (or absolute below `depth_floor`:
-    window z lies in [0, 1] and reaches 0 at the near plane)."""
+    window z lies in [0, 1] and reaches 0 at the near plane). `degenerate` [P]: primitives of no area on screen,
+    whose depth is not compared: interpolation over a zero (or, after a driver's own transform of the snapped
+    vertices, a rounding-sized) area is undefined, and softpipe extrapolates it by 0.2% on the chinese dragon."""
     if candidate.depth is None or reference.depth is None:
         return None
     a_ids, b_ids = candidate.primitive_id, reference.primitive_id
     both = np.isfinite(candidate.depth) & np.isfinite(reference.depth)
+    if degenerate is not None and degenerate.any():
+        for ids in (a_ids, b_ids):
+            if ids is not None:
+                known = (ids >= 0) & (ids < len(degenerate))
+                both &= ~(known & degenerate[np.where(known, ids, 0)])
     if a_ids is not None and b_ids is not None:
         # A side that drew a primitive it does not name (-2: pyrender's mesh node) matches the other side.
         same = (

@@ -143,3 +143,46 @@ def test_texel_ties_of_an_external_candidate_come_from_the_geometry_texture(name
     assert from_geometry is not None and from_cpu is not None
     assert texel_ties(external, scene) is None  # no coordinates and no oracle: nothing to excuse
     assert int((from_geometry ^ from_cpu)[both].sum()) <= max(2, int(from_cpu.sum()) // 20)
+
+
+def _collinear_scene() -> Scene:
+    """Face 0 has no area on screen (three corners on row 10); face 1 is an ordinary triangle below it."""
+    from scenes.model import CameraSpec, Triangle3D
+
+    grey = ((128, 128, 128),) * 3
+    return Scene(
+        name="collinear", stage="zbuffer", size=(20, 20),
+        triangles_3d=(
+            Triangle3D(((-5.0, 0.0, 5.0), (0.0, 0.0, 5.0), (5.0, 0.0, 5.0)), grey, True),
+            Triangle3D(((-5.0, 2.0, 5.0), (5.0, 2.0, 5.0), (0.0, 8.0, 5.0)), grey, True),
+        ),
+        camera=CameraSpec(projection="orthographic", height=20.0),
+    )  # fmt: skip
+
+
+def _frames(offset_on: tuple[int, int]) -> tuple[Frame, Frame]:
+    """The reference draws face 0 on row 10 and face 1 at (10, 14); the candidate the same, but farther and
+    lighter at the pixel `offset_on` (row, column)."""
+    color = np.full((20, 20, 3), 255, np.uint8)
+    ids = np.full((20, 20), -1, np.int32)
+    depth = np.full((20, 20), np.inf, np.float32)
+    for (row, column), face in [((10, c), 0) for c in range(5, 16)] + [((14, 10), 1)]:
+        color[row, column], ids[row, column], depth[row, column] = 128, face, 5.0
+    reference = Frame(color.copy(), depth.copy(), ids.copy())
+    color[offset_on], depth[offset_on] = 168, 5.5
+    return Frame(color, depth, ids), reference
+
+
+def test_a_face_of_no_area_is_not_depth_compared() -> None:
+    # Interpolation over no area is undefined (softpipe extrapolates depth by 0.2% on collinear faces).
+    from reports.geometry_oracle import GeometryOracle
+
+    scene = _collinear_scene()
+    oracle = GeometryOracle.from_scene(scene, "none")
+    assert oracle.degenerate.tolist() == [True, False]
+    candidate, reference = _frames((10, 9))
+    result = compare(candidate, reference, "ref", scene, Tolerance("edge", 40), oracle=oracle)
+    assert result.depth is not None and result.depth.passed and result.depth.compared == 1  # face 1 alone
+    candidate, reference = _frames((14, 10))  # the same error on the face with an area fails
+    result = compare(candidate, reference, "ref", scene, Tolerance("edge", 40), oracle=oracle)
+    assert result.depth is not None and not result.depth.passed and not result.passed
