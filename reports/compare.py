@@ -124,6 +124,16 @@ def compare(
         candidate, reference, differs, primitives, scene.background, scene.needs_depth, edge_distance,
         oracle=oracle, scene=scene,
     )  # fmt: skip
+    if oracle is not None and tolerance.model != "coverage" and oracle.degenerate.any():
+        # A face of no area on screen is all boundary and its colours are undefined (interpolation over no area:
+        # softpipe, handed the lab's snapped vertices, extrapolates them on the chinese dragon's collinear faces):
+        # under the models that excuse edges its pixels are edge pixels. The coverage model keeps them: gl-exact
+        # reproduces llvmpipe's own values there.
+        ids = candidate.primitive_id if candidate.primitive_id is not None else reference.primitive_id
+        if ids is not None:
+            known = (ids >= 0) & (ids < len(oracle.degenerate))
+            flat_face = known & oracle.degenerate[np.where(known, ids, 0)]
+            class_map[flat_face & (class_map == CLASS_INDEX["shading"])] = CLASS_INDEX["edge"]
     mse = float((diff.astype(np.float64) ** 2).mean())
     ssim_value, ssim_map = ssim(a, b)
     # Depth relative to itself, or absolute below min(1, near): window z lies in [0, 1] and reaches 0 at the near

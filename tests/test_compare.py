@@ -186,3 +186,18 @@ def test_a_face_of_no_area_is_not_depth_compared() -> None:
     candidate, reference = _frames((14, 10))  # the same error on the face with an area fails
     result = compare(candidate, reference, "ref", scene, Tolerance("edge", 40), oracle=oracle)
     assert result.depth is not None and not result.depth.passed and not result.passed
+
+
+def test_a_face_of_no_area_is_all_edge_under_the_edge_model_and_kept_under_coverage() -> None:
+    from reports.geometry_oracle import GeometryOracle
+
+    scene = _collinear_scene()
+    oracle = GeometryOracle.from_scene(scene, "none")
+    candidate, reference = _frames((10, 9))
+    result = compare(candidate, reference, "ref", scene, Tolerance("edge", 1), oracle=oracle)
+    assert result.classes["edge"] == 1 and result.classes["shading"] == 0 and result.passed
+    result = compare(candidate, reference, "ref", scene, Tolerance("coverage", 1), oracle=oracle)
+    assert result.classes["shading"] == 1 and not result.passed  # gl-exact reproduces llvmpipe's values there
+    candidate, reference = _frames((14, 10))  # a face with an area: its colours are judged
+    result = compare(candidate, reference, "ref", scene, Tolerance("edge", 1), oracle=oracle)
+    assert result.classes["shading"] == 1 and not result.passed
