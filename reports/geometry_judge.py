@@ -592,8 +592,10 @@ def judge_geometry_any(
     background_ambiguous: npt.NDArray[np.bool_] | None = None,
 ) -> GeometryVerdict:
     """A candidate against every legal vertex model at once (the lab's vertices snapped to integer pixels, GL's
-    exact ones): it passes when one model fits; otherwise the verdict of the model that fits best (fewest pixels
-    in problems) is given."""
+    exact ones): it passes when one model fits; otherwise the verdict of a model under which the coverage is the
+    geometry sampled half a pixel off (a systematic mistake explains it better than any count: the lab's snapped
+    vertices, moved by up to half a pixel, fit a shifted image with a few "crack" pixels), else of the model that
+    fits best (fewest pixels in problems)."""
     verdicts = [judge_geometry(scene, o, frame, background_ambiguous=background_ambiguous) for o in oracles]
     passing = [v for v in verdicts if v.passed and v.judged]
     if passing:
@@ -601,7 +603,8 @@ def judge_geometry_any(
     judged = [v for v in verdicts if v.judged]
     if not judged:
         return verdicts[0]
-    return min(judged, key=lambda v: sum(p.pixels for p in v.problems))
+    shifted = [v for v in judged if v.shift is not None]
+    return min(shifted or judged, key=lambda v: sum(p.pixels for p in v.problems))
 
 
 def judge_lab_lines(scene: Scene, oracle: GeometryOracle, frame: Frame) -> list[Problem]:

@@ -16,7 +16,7 @@ CASES = {
     "correct-gl": ("lines", "zbuffer"),
     "swapped-channels": ("triangles", "zbuffer"),
     "missing-line-endpoint": ("lines",),
-    "half-pixel-shift": ("triangles",),
+    "half-pixel-shift": ("triangles", "shading"),  # in 3D the lab's snapped vertices fit a shift with few cracks
     "rows-flipped": ("interpolation",),
     "no-depth-test": ("zbuffer",),
 }
