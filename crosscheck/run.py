@@ -441,10 +441,14 @@ def _judge_against(
         return ReferenceOutcome.skipped_because(support.reason), None
     if name == "lab" and external and scene.is_3d and options.knobs != MODES["lab"]:
         # The lab's 3D pipeline interpolates in screen space with its own depth: another model than the mode
-        # GL is asked for, so a renderer correct for that mode could not pass both.
-        return ReferenceOutcome.skipped_because(
-            f"the lab's 3D pipeline is not the mode judged ({options.knobs.label()}): GL judges this scene"
-        ), None
+        # GL is asked for, so a renderer correct for that mode could not pass both. Its segments are the lab's
+        # Bresenham lines in every mode, though, and GL's diamond-exit rule would excuse a lost endpoint.
+        reason = f"the lab's 3D pipeline is not the mode judged ({options.knobs.label()}): GL judges this scene"
+        lines = _lab_lines(scene, candidate)
+        if lines:
+            verdict = "the lab's rules: " + "; ".join(p.message for p in lines) + f" ({reason}, but for its lines)"
+            return ReferenceOutcome(passed=False, verdict=verdict), None
+        return ReferenceOutcome.skipped_because(reason), None
     reference = _worker.frame(name, scene)
     # GL's own vertices: snapped to the lab's pixels by the moderngl reference in the lab's mode, exact otherwise
     # (the half-space modes, and pyrender always).

@@ -3,8 +3,8 @@
 Every zoo renderer runs as an external candidate, exactly as a student's would, over library scenes of its
 stages where its mistake can show. A known-bad renderer must be caught (the scene fails) and diagnosed (its bug
 among the scene's diagnoses); a correct one (each legal fill convention) must pass. The run compares with
-moderngl in the gl-exact mode (the zoo draws on exact vertices, as GL does) and, on the 2D stages, with the lab
-by the lab's rules. Exit 0 only when every cell of the matrix is right.
+moderngl in the gl-exact mode (the zoo draws on exact vertices, as GL does) and with the lab by the lab's rules
+(on the 3D stages its rule for segments alone). Exit 0 only when every cell of the matrix is right.
 """
 
 from __future__ import annotations
@@ -90,7 +90,7 @@ def selftest(
                     paths.append(path)
             if paths:
                 chosen[stage] = paths
-        for group, references in ((TWO_D, ("lab", "moderngl")), (None, ("moderngl",))):
+        for group, references in ((TWO_D, ("lab", "moderngl")), (None, ("lab", "moderngl"))):
             paths = [p for s, ps in chosen.items() if (s in TWO_D) == (group is not None) for p in ps]
             if not paths:
                 continue

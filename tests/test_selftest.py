@@ -15,7 +15,7 @@ CASES = {
     "correct-d3d": ("triangles", "interpolation", "shading"),
     "correct-gl": ("lines", "zbuffer"),
     "swapped-channels": ("triangles", "zbuffer"),
-    "missing-line-endpoint": ("lines",),
+    "missing-line-endpoint": ("lines", "zbuffer"),  # a 3D segment: GL's diamond-exit rule drops the end too
     "half-pixel-shift": ("triangles", "shading"),  # in 3D the lab's snapped vertices fit a shift with few cracks
     "rows-flipped": ("interpolation",),
     "no-depth-test": ("zbuffer",),

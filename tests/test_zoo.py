@@ -42,7 +42,7 @@ RUNS: dict[str, tuple[str, ...]] = {
     "texture-v-not-flipped": ("texture/quad_nearest_ppm",),
     "back-face-culling-wrong-winding": ("mesh/back_face_culling",),
     "shading-not-clamped": ("shading/lab_fig10_combined",),
-    "wrong-interpolation": ("interpolation/lab_rgb_barycentric",),
+    "wrong-interpolation": ("programmable/cartoon_sphere",),  # where it shows beyond 1 LSB: the bands
     "affine-interpolation": ("texture/floor_perspective",),
 }
 CASES = [(name, scene) for name, scenes in RUNS.items() for scene in scenes]
@@ -182,6 +182,12 @@ def test_zoo_visible_on_says_where_a_mistake_cannot_show() -> None:
     assert not ZOO["no-near-clipping"].visible_on(scene_of("projection/perspective_cube"))
     assert not ZOO["correct-gl"].visible_on(lines)
     assert not ZOO["crack"].visible_on(scene_of("triangles/degenerate"))
+    # Incremental for barycentric differs by 1 LSB of rounding in gl-exact (the stage allows 1): no judge may fail
+    # it; a nearest texel flipped on a texel boundary is either texel; quantised bands amplify it past a band.
+    wrong = ZOO["wrong-interpolation"]
+    assert not wrong.visible_on(scene_of("interpolation/lab_rgb_barycentric"))
+    assert not wrong.visible_on(scene_of("texture/floor_affine"))
+    assert wrong.visible_on(scene_of("programmable/cartoon_sphere"))
 
 
 # --- every candidate, as a candidate --------------------------------------------------------------------------

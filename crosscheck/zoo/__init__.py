@@ -83,6 +83,15 @@ def _drawn_differently(draw: str, structural: str) -> Callable[[Scene], bool]:
     return shows
 
 
+def _drawn_beyond_tolerance(draw: str, structural: str) -> Callable[[Scene], bool]:
+    def shows(scene: Scene) -> bool:
+        from crosscheck.zoo import bugs
+
+        return bugs.drawn_beyond_tolerance(getattr(bugs, draw), getattr(bugs, structural))(scene)
+
+    return shows
+
+
 def _entries() -> dict[str, ZooEntry]:
     entries = (
         ZooEntry(
@@ -181,7 +190,7 @@ def _entries() -> dict[str, ZooEntry]:
             "other way round.",
             False, "wrong-interpolation:incremental-vs-barycentric", ("interpolation", *STAGES_3D), ("shading",),
             _bug("draw_wrong_interpolation"),
-            _drawn_differently("draw_wrong_interpolation", "asks_interpolation"),
+            _drawn_beyond_tolerance("draw_wrong_interpolation", "asks_interpolation"),
         ),
         ZooEntry(
             "affine-interpolation",

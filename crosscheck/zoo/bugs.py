@@ -519,6 +519,30 @@ def overflows(scene: Scene) -> bool:
     return bool((np.rint(value[used]) > 255).any())
 
 
+def drawn_beyond_tolerance(
+    draw: Callable[[Scene], Pixels], structural: Callable[[Scene], bool]
+) -> Callable[[Scene], bool]:
+    """Whether a scene shows a colour mistake beyond the stage's own tolerance (gl-exact, as the selftest judges):
+    a difference no larger than the rounding the stage allows, or a nearest texel on a texel boundary (either
+    texel is right), is one no judge may fail."""
+
+    def shows(scene: Scene) -> bool:
+        from crosscheck.knobs import MODES
+        from reports.classify import texel_ties
+        from reports.tolerance import tolerance_for
+
+        if not structural(scene):
+            return False
+        correct = correct_frame(scene)
+        error = np.abs(draw(scene).astype(np.int16) - np.asarray(correct.color, np.int16)).max(axis=2)
+        boundary = texel_ties(correct, scene)
+        if boundary is not None:
+            error[boundary] = 0
+        return bool(error.max() > tolerance_for(scene, MODES["gl-exact"]).lsb)
+
+    return shows
+
+
 def drawn_differently(draw: Callable[[Scene], Pixels], structural: Callable[[Scene], bool]) -> Callable[[Scene], bool]:
     """Whether a scene shows a mistake whose visibility only drawing decides (rounding, constant attributes, a
     quad seen face-on): the structural condition, then the image compared with the correct one."""
