@@ -293,6 +293,13 @@ def classify(
     return class_map
 
 
+def drawn_by_flagged(ids: npt.NDArray[np.int32], flags: npt.NDArray[np.bool_]) -> npt.NDArray[np.bool_]:
+    """Pixels whose primitive id (an id map [H, W]) has its flag [P] set; ids beyond the flags (lines after the
+    triangles), -1 and unreported ids never."""
+    known = (ids >= 0) & (ids < len(flags))
+    return np.asarray(known & flags[np.where(known, ids, 0)], bool)
+
+
 def hidden_surfaces(candidate: Frame, reference: Frame, oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
     """Pixels whose depth test the candidate failed, whatever their colours: the reference shows the triangle the
     geometry says is nearest and strictly contains the centre (every legal rule covers it there, beyond

@@ -19,6 +19,7 @@ from reports.classify import (
     Primitives,
     classify,
     depth_ties,
+    drawn_by_flagged,
     hidden_surfaces,
     line_pixels_of,
     texel_ties,
@@ -131,8 +132,7 @@ def compare(
         # reproduces llvmpipe's own values there.
         ids = candidate.primitive_id if candidate.primitive_id is not None else reference.primitive_id
         if ids is not None:
-            known = (ids >= 0) & (ids < len(oracle.degenerate))
-            flat_face = known & oracle.degenerate[np.where(known, ids, 0)]
+            flat_face = drawn_by_flagged(ids, oracle.degenerate)
             class_map[flat_face & (class_map == CLASS_INDEX["shading"])] = CLASS_INDEX["edge"]
     mse = float((diff.astype(np.float64) ** 2).mean())
     ssim_value, ssim_map = ssim(a, b)

@@ -30,7 +30,7 @@ import numpy as np
 import numpy.typing as npt
 
 from crosscheck.frame import Frame
-from reports.geometry_oracle import GeometryOracle, Snap
+from reports.geometry_oracle import GeometryOracle, Snap, segment_distance, undirected_edge_keys
 from scenes.model import Scene
 
 # A pixel drawn farther than this from every primitive's edge (and not inside one) is drawn outside the geometry:
@@ -265,11 +265,7 @@ def _edge_table(
     with np.errstate(invalid="ignore"):
         inside_view = ((triangles >= low) & (triangles <= high)).all(axis=(1, 2))
     usable = oracle.judged[:count] & ~oracle.culled & ~oracle.degenerate & inside_view
-    starts = triangles
-    stops = np.roll(triangles, -1, axis=1)
-    swap = (starts[..., 0] > stops[..., 0]) | ((starts[..., 0] == stops[..., 0]) & (starts[..., 1] > stops[..., 1]))
-    keys = np.concatenate([np.where(swap[..., None], stops, starts), np.where(swap[..., None], starts, stops)], 2)
-    keys = keys.reshape(-1, 4) + 0.0  # -0.0 reads as 0.0
+    keys = undirected_edge_keys(triangles) + 0.0  # -0.0 reads as 0.0 (the keys are compared as bytes)
     rows = np.flatnonzero(np.repeat(usable, 3))
     table = np.ascontiguousarray(keys[rows]).view(np.dtype((np.void, 32))).reshape(-1)
     order = np.argsort(table, kind="stable")
@@ -299,7 +295,7 @@ def _union_interior_near(oracle: GeometryOracle, blur: float) -> npt.NDArray[np.
         at = np.arange(len(ids))
         point = np.column_stack([flat % width, flat // width]).astype(np.float64)
         mine = triangles[ids]
-        distances = [_segment_distance(mine[:, k], mine[:, (k + 1) % 3], point) for k in range(3)]
+        distances = [segment_distance(mine[:, k], mine[:, (k + 1) % 3], point) for k in range(3)]
         edge = np.argmin(np.stack(distances, axis=1), axis=1)  # the nearest edge of the nearest triangle
         query = np.ascontiguousarray(keys[ids * 3 + edge]).view(table.dtype).reshape(-1)
         first = np.searchsorted(table, query, side="left")
@@ -314,21 +310,10 @@ def _union_interior_near(oracle: GeometryOracle, blur: float) -> npt.NDArray[np.
         for corners, shared in ((mine, edge), (theirs, partner_edge)):  # far from the pair's other edges
             for k in (1, 2):
                 other = (shared + k) % 3
-                pair &= _segment_distance(corners[at, other], corners[at, (other + 1) % 3], point) > 2 * blur
+                pair &= segment_distance(corners[at, other], corners[at, (other + 1) % 3], point) > 2 * blur
         out.reshape(-1)[flat[pair]] = True
     out.setflags(write=False)
     return out
-
-
-def _segment_distance(
-    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], p: npt.NDArray[np.float64]
-) -> npt.NDArray[np.float64]:
-    """Distance from points p [N, 2] to segments a -> b [N, 2]."""
-    ab = b - a
-    length2 = (ab * ab).sum(axis=1)
-    t = np.where(length2 > 0, ((p - a) * ab).sum(axis=1) / np.where(length2 > 0, length2, 1.0), 0.0)
-    closest = a + np.clip(t, 0.0, 1.0)[:, None] * ab
-    return np.asarray(np.hypot(*(p - closest).T), np.float64)
 
 
 def _cross(
@@ -410,7 +395,7 @@ def _opposite_sides(
     corners = triangles[primitive]
     rows = np.arange(len(flat))
     a, b, c = corners[rows, k], corners[rows, (k + 1) % 3], corners[rows, (k + 2) % 3]
-    side = np.sign((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+    side = np.sign(_cross(a, b, c))
     direction = (b - a) * side[:, None]
     norm = np.hypot(direction[:, 0], direction[:, 1])
     unit = np.rint(direction / np.where(norm > 0, norm, 1.0)[:, None] * 1e9).astype(np.int64)  # rint(-u) = -rint(u)

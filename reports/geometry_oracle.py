@@ -704,18 +704,30 @@ def _band_distances(
     return np.concatenate(flats), np.concatenate(distances), np.concatenate(owners)
 
 
+def undirected_edge_keys(triangles: FloatArray) -> FloatArray:
+    """[3T, 4]: edge k of triangle t (row 3 t + k) as its endpoints in (x, y) order, whichever way it runs: the
+    two triangles sharing an edge give it the same key."""
+    a = triangles
+    b = np.roll(triangles, -1, axis=1)
+    swap = (a[..., 0] > b[..., 0]) | ((a[..., 0] == b[..., 0]) & (a[..., 1] > b[..., 1]))
+    first = np.where(swap[..., None], b, a)
+    second = np.where(swap[..., None], a, b)
+    return np.asarray(np.concatenate([first, second], axis=2).reshape(-1, 4), np.float64)
+
+
+def segment_distance(a: FloatArray, b: FloatArray, p: FloatArray) -> FloatArray:
+    """Distance from points p [N, 2] to segments a -> b [N, 2], by the oracle's own operations."""
+    dx, dy, _ = _segment_offsets(a, b, p)
+    return np.asarray(np.hypot(dx, dy), np.float64)
+
+
 def _shared_edges(triangles: FloatArray, usable: BoolArray) -> tuple[BoolArray, FloatArray]:
     """[T, 3]: edge k of each usable triangle has the same two endpoints as an edge of another one; and those
     edges [S, 2, 2], each once, in the order of their first appearance, endpoints in (x, y) order."""
     count = len(triangles)
     if count == 0:
         return np.zeros((0, 3), bool), np.zeros((0, 2, 2))
-    a = triangles
-    b = np.roll(triangles, -1, axis=1)
-    swap = (a[..., 0] > b[..., 0]) | ((a[..., 0] == b[..., 0]) & (a[..., 1] > b[..., 1]))
-    first = np.where(swap[..., None], b, a)
-    second = np.where(swap[..., None], a, b)
-    keys = np.concatenate([first, second], axis=2).reshape(-1, 4)
+    keys = undirected_edge_keys(triangles)
     valid = np.flatnonzero(np.repeat(usable, 3))
     inverse, counts, first_row = _equal_rows(keys[valid])
     shared = np.zeros(3 * count, bool)

@@ -10,7 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from crosscheck.frame import Frame
-from reports.classify import UNKNOWN_PRIMITIVE
+from reports.classify import UNKNOWN_PRIMITIVE, drawn_by_flagged
 
 
 @dataclass
@@ -57,8 +57,7 @@ def compare_depth(
     if degenerate is not None and degenerate.any():
         for ids in (a_ids, b_ids):
             if ids is not None:
-                known = (ids >= 0) & (ids < len(degenerate))
-                both &= ~(known & degenerate[np.where(known, ids, 0)])
+                both &= ~drawn_by_flagged(ids, degenerate)
     if a_ids is not None and b_ids is not None:
         # A side that drew a primitive it does not name (-2: pyrender's mesh node) matches the other side.
         same = (
