@@ -80,3 +80,21 @@ if(CPU_RENDERER_WERROR)
   target_compile_options(_core PRIVATE -Werror)
 endif()
 install(TARGETS _core LIBRARY DESTINATION cpu_renderer)
+
+# The geometric oracle's per-sample passes (reports/kernel): the judge's own code, sharing nothing with the core
+# above. Contraction off, so that every float64 operation rounds as numpy's does (the same bits as the Python
+# definitions).
+add_library(oracle_kernel STATIC reports/kernel/oracle_kernel.cpp)
+target_compile_options(oracle_kernel PRIVATE -Wall -Wextra -Wpedantic -ffp-contract=off)
+nanobind_add_module(_oracle_kernel NB_STATIC reports/_oracle_kernel.cpp)
+target_link_libraries(_oracle_kernel PRIVATE oracle_kernel)
+target_compile_options(_oracle_kernel PRIVATE -Wall -Wextra -ffp-contract=off)
+if(CPU_RENDERER_WERROR)
+  target_compile_options(oracle_kernel PRIVATE -Werror)
+  target_compile_options(_oracle_kernel PRIVATE -Werror)
+endif()
+if(CPU_RENDERER_SANITIZE)
+  target_compile_options(oracle_kernel PUBLIC -fsanitize=address,undefined -fno-omit-frame-pointer)
+  target_link_options(oracle_kernel PUBLIC -fsanitize=address,undefined)
+endif()
+install(TARGETS _oracle_kernel LIBRARY DESTINATION reports)

@@ -44,6 +44,7 @@ bench: setup
 
 stubs: build
 	$(PY) -m nanobind.stubgen -q -m cpu_renderer._core -o cpu_renderer/_core.pyi
+	$(PY) -m nanobind.stubgen -q -m reports._oracle_kernel -o reports/_oracle_kernel.pyi
 
 # The whole suite against an ASan + UBSan build of the extension (scripts/sanitize.sh): part of `make test`.
 sanitize: setup

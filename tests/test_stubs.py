@@ -1,4 +1,4 @@
-"""The committed type stub of the extension is what nanobind generates from the current bindings."""
+"""The committed type stubs of the extensions are what nanobind generates from the current bindings."""
 
 from __future__ import annotations
 
@@ -6,13 +6,16 @@ import subprocess
 import sys
 from pathlib import Path
 
-STUB = Path(__file__).resolve().parents[1] / "cpu_renderer" / "_core.pyi"
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
 
 
-def test_stub_is_in_step_with_the_bindings(tmp_path: Path) -> None:
-    fresh = tmp_path / "_core.pyi"
-    subprocess.run(
-        [sys.executable, "-m", "nanobind.stubgen", "-q", "-m", "cpu_renderer._core", "-o", str(fresh)],
-        check=True,
-    )
-    assert fresh.read_text() == STUB.read_text(), "regenerate with: make stubs"
+@pytest.mark.parametrize(
+    ("module", "stub"),
+    [("cpu_renderer._core", "cpu_renderer/_core.pyi"), ("reports._oracle_kernel", "reports/_oracle_kernel.pyi")],
+)
+def test_stub_is_in_step_with_the_bindings(tmp_path: Path, module: str, stub: str) -> None:
+    fresh = tmp_path / Path(stub).name
+    subprocess.run([sys.executable, "-m", "nanobind.stubgen", "-q", "-m", module, "-o", str(fresh)], check=True)
+    assert fresh.read_text() == (ROOT / stub).read_text(), "regenerate with: make stubs"
