@@ -34,6 +34,21 @@ def test_independence_judge_side_never_imports_the_renderer(package: str) -> Non
         assert not [m for m in _imports(path) if m.split(".")[0] == "cpu_renderer"], path
 
 
+def test_independence_oracle_kernel_includes_nothing_of_the_renderer() -> None:
+    # The oracle's C++ passes are the judge's own code: no header of the renderer's core (nor Python's in the
+    # kernel itself), and the build links it with no library of the renderer.
+    sources = sorted((ROOT / "reports").rglob("*.[ch]pp"))
+    assert sources
+    for path in sources:
+        includes = [line for line in path.read_text(encoding="utf-8").splitlines() if line.startswith("#include")]
+        assert not [line for line in includes if "cpu_renderer" in line or "core/" in line], path
+        if path.parent.name == "kernel":
+            assert not [line for line in includes if "nanobind" in line or "Python.h" in line], path
+    cmake = (ROOT / "CMakeLists.txt").read_text(encoding="utf-8")
+    links = [line for line in cmake.splitlines() if "target_link_libraries(" in line and "oracle" in line]
+    assert links and not [line for line in links if "cpu_renderer" in line], links
+
+
 def test_independence_renderer_never_imports_the_harness() -> None:
     for path in sorted((ROOT / "cpu_renderer").rglob("*.py")):
         harness = {"crosscheck", "reference", "reports", "scenes"}
