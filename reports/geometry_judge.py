@@ -399,11 +399,20 @@ def _opposite_sides(
     direction = (b - a) * side[:, None]
     norm = np.hypot(direction[:, 0], direction[:, 1])
     unit = np.rint(direction / np.where(norm > 0, norm, 1.0)[:, None] * 1e9).astype(np.int64)  # rint(-u) = -rint(u)
-    keys = np.column_stack([flat, unit])
-    opposite = np.column_stack([flat, -unit])
-    _, inverse = np.unique(np.concatenate([keys, opposite]), axis=0, return_inverse=True)
-    inverse = inverse.reshape(-1)
-    found = np.isin(inverse[len(flat) :], inverse[: len(flat)])
+    # Each row's direction up to sign (the sign making it point right, or down when vertical) and that sign: two
+    # rows of one sample with opposite directions share the first and differ in the second.
+    forward = (unit[:, 0] > 0) | ((unit[:, 0] == 0) & (unit[:, 1] > 0))
+    axis = np.where(forward[:, None], unit, -unit)
+    order = np.lexsort((axis[:, 1], axis[:, 0], flat))
+    key = np.column_stack([flat[order], axis[order]])
+    new = np.concatenate([[True], (key[1:] != key[:-1]).any(axis=1)])
+    group = np.cumsum(new) - 1
+    ahead = np.zeros(int(new.sum()), bool)
+    behind = np.zeros(len(ahead), bool)
+    ahead[group[forward[order]]] = True
+    behind[group[~forward[order]]] = True
+    found = np.zeros(len(flat), bool)
+    found[order] = (ahead & behind)[group] | ~(axis[order] != 0).any(axis=1)  # no direction: its own opposite
     return np.asarray(flat[found], np.int64)
 
 
