@@ -226,10 +226,13 @@ def _read_ids(out_dir: Path, image: str | None, shape: tuple[int, int]) -> dict[
 
 def _class_index(mask: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
     """The class of each pixel read back from a class mask (reports.images.class_mask): 255 where none."""
-    out = np.full(mask.shape[:2], _NO_CLASS, dtype=np.uint8)
-    for index, name in enumerate(CLASSES):
-        out[np.all(mask == np.array(CLASS_COLORS[name], dtype=np.uint8), axis=2)] = index
-    return out
+    rgb = mask.astype(np.uint32)
+    code = (rgb[..., 0] << 16) | (rgb[..., 1] << 8) | rgb[..., 2]  # one word per colour: one lookup per pixel
+    colours = np.array([(r << 16) | (g << 8) | b for r, g, b in (CLASS_COLORS[name] for name in CLASSES)], np.uint32)
+    order = np.argsort(colours)
+    at = np.minimum(np.searchsorted(colours[order], code), len(colours) - 1)
+    found = colours[order][at] == code
+    return np.where(found, order[at], _NO_CLASS).astype(np.uint8)
 
 
 def write_pixel_sidecar(result: dict[str, Any], out_dir: Path) -> str | None:
