@@ -485,7 +485,15 @@ def _judge_against(
         comparison = compare(candidate, reference, name, scene, ORACLE_TOLERANCE, primitives)
     else:
         comparison = compare(
-            candidate, reference, name, scene, tolerance, primitives, oracle=oracle, ties_legal=ties_legal
+            candidate,
+            reference,
+            name,
+            scene,
+            tolerance,
+            primitives,
+            oracle=oracle,
+            ties_legal=ties_legal,
+            sample_position_free=_rasterizer(renderer) not in (None, "llvmpipe"),
         )
     passed, verdict = comparison.passed, comparison.verdict_reason
     if vertex is not None and not vertex.passed:

@@ -442,6 +442,112 @@ def texel_ties(candidate: Frame, scene: Scene, oracle: GeometryOracle | None = N
     return np.asarray(near & sampled, bool)
 
 
+# GL leaves the subpixel grid that vertices are rounded to, and the rounding, to the implementation (the
+# conformance model asks for at least 4 bits): a vertex may move by up to 2^-4 px, and a varying at a centre inside
+# the moved triangle is then the exact triangle's at a point within as far of the centre (the barycentric mean of
+# the corners' moves). A driver with another rasterizer than llvmpipe (softpipe, a GPU's) may sample a texture as
+# at any such point: softpipe samples the top row of texture/uv_outside_repeat, whose centres lie 0.047 px inside
+# the quad, as at its edge, across the wrap seam (up to 49 LSB off the centre's texel).
+SAMPLE_POSITION_SLACK = 2.0**-4
+# A footprint wider than this many texels (a pixel minified that much) is not bounded: anything goes there.
+FOOTPRINT_LIMIT = 16
+
+
+def texture_position_span(
+    scene: Scene, oracle: GeometryOracle, where: npt.NDArray[np.bool_], slack: float = SAMPLE_POSITION_SLACK
+) -> npt.NDArray[np.float64] | None:
+    """At the pixels `where` [H, W], a bound [H, W, 3] on how far the scene's bilinear texture varies (max - min,
+    per channel) over the points within `slack` px of the centre on the plane of the triangle there (in front,
+    else the one of the nearest edge); 0 elsewhere. The box's image in (u, v) is the quadrilateral of its
+    corners' (a projective map keeps lines), so every bilinear sample in it mixes the texels of the footprint
+    around that quadrilateral's bounds: their range bounds the variation (inf where the footprint exceeds
+    FOOTPRINT_LIMIT texels). None for a 2D, untextured or nearest-filtered scene (a nearest texel has its own tie
+    rule: `texel_ties`)."""
+    if not scene.is_3d or scene.texture is None or scene.texture.filter != "linear":
+        return None
+    from reports.geometry_oracle import to_view
+    from scenes.geometry import scene_geometry
+    from scenes.textures import texture_pixels
+
+    geometry = scene_geometry(scene)
+    if geometry.uvs is None or len(geometry.faces) != oracle.triangle_count:
+        return None
+    count = oracle.triangle_count
+    front = oracle.front.reshape(-1)
+    nearest = oracle.nearest_primitive.reshape(-1)
+    owner = np.where(front >= 0, front, np.where(nearest < count, nearest, -1))
+    shown = np.flatnonzero(where.reshape(-1) & (owner >= 0))
+    span = np.zeros((oracle.height * oracle.width, 3))
+    if not len(shown):
+        return span.reshape(oracle.height, oracle.width, 3)
+    corners = oracle.triangles[owner[shown]]  # [N, 3, 2] lab frame: the centre of pixel (i, j) is (i, j)
+    faces = geometry.faces[owner[shown]]
+    uvs = geometry.uvs[faces]  # [N, 3, 2]
+    depth = to_view(geometry.positions, scene.camera)[:, 2][faces] if scene.interpolation == "perspective" else None
+    texels = texture_pixels(scene.texture)[::-1].astype(np.float64)  # GL's rows: v = 0 at the image's bottom
+    height, width = texels.shape[:2]
+    centre = np.column_stack([shown % oracle.width, shown // oracle.width]).astype(np.float64)
+    a, b, c = corners[:, 0], corners[:, 1], corners[:, 2]
+    area = _doubled_area(a, b, c)
+    at = []
+    for dx, dy in ((-slack, -slack), (slack, -slack), (-slack, slack), (slack, slack)):
+        q = centre + np.array([dx, dy])
+        with np.errstate(invalid="ignore", divide="ignore"):
+            weights = np.stack([_doubled_area(b, c, q), _doubled_area(c, a, q), _doubled_area(a, b, q)], axis=1)
+            weights /= area[:, None]
+            if depth is not None:
+                weights = weights / depth
+                weights /= weights.sum(axis=1, keepdims=True)
+        uv = np.einsum("nk,nkc->nc", weights, uvs)
+        at.append(np.column_stack([uv[:, 0] * width - 0.5, uv[:, 1] * height - 0.5]))  # texel coordinates
+    texel = np.stack(at)  # [4, N, 2]
+    with np.errstate(invalid="ignore"):
+        first = np.floor(texel.min(axis=0))
+        last = np.floor(texel.max(axis=0)) + 1
+        sides = last - first + 1
+        bounded = np.isfinite(sides).all(axis=1) & (sides <= FOOTPRINT_LIMIT).all(axis=1)
+    first, sides = first[bounded], sides[bounded].astype(np.int64)
+    low = np.full((len(first), 3), np.inf)
+    high = np.full((len(first), 3), -np.inf)
+    for i in range(int(sides[:, 0].max(initial=0))):
+        for j in range(int(sides[:, 1].max(initial=0))):
+            inside = (i < sides[:, 0]) & (j < sides[:, 1])
+            column = _wrapped(first[inside, 0] + i, width, scene.texture.wrap)
+            row = _wrapped(first[inside, 1] + j, height, scene.texture.wrap)
+            value = texels[row, column]
+            low[inside] = np.minimum(low[inside], value)
+            high[inside] = np.maximum(high[inside], value)
+    rows = np.full((len(shown), 3), np.inf)
+    rows[bounded] = high - low
+    span[shown] = rows
+    return span.reshape(oracle.height, oracle.width, 3)
+
+
+def position_excused(
+    diff: npt.NDArray[np.int16], over: npt.NDArray[np.bool_], lsb: int, scene: Scene, oracle: GeometryOracle
+) -> npt.NDArray[np.bool_] | None:
+    """Pixels of `over` whose channel differences `diff` [H, W, 3] lie within the texture's variation near the
+    centre (`texture_position_span`) plus `lsb`: both sides sampled the texture within SAMPLE_POSITION_SLACK of
+    it. None where the scene has no bilinear texture."""
+    span = texture_position_span(scene, oracle, over)
+    if span is None:
+        return None
+    return np.asarray(over & (diff <= span + lsb).all(axis=2), bool)
+
+
+def _doubled_area(
+    a: npt.NDArray[np.float64], b: npt.NDArray[np.float64], c: npt.NDArray[np.float64]
+) -> npt.NDArray[np.float64]:
+    return np.asarray((b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0]))
+
+
+def _wrapped(index: npt.NDArray[np.float64], size: int, wrap: str) -> npt.NDArray[np.int64]:
+    """Texel indices as GL_REPEAT wraps them, or GL_CLAMP_TO_EDGE clamps them."""
+    if wrap == "repeat":
+        return np.asarray(np.mod(index, size), np.int64)
+    return np.asarray(np.clip(index, 0, size - 1), np.int64)
+
+
 def geometry_texcoords(scene: Scene, oracle: GeometryOracle) -> npt.NDArray[np.float64] | None:
     """The (u, v) [H, W, 2] of each pixel centre on the triangle in front there (NaN where none), from the
     scene's own vertices, in float64: screen-linear weights, divided by each corner's view depth where the scene

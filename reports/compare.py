@@ -22,6 +22,7 @@ from reports.classify import (
     drawn_by_flagged,
     hidden_surfaces,
     line_pixels_of,
+    position_excused,
     texel_ties,
 )
 from reports.judge import judge
@@ -98,12 +99,15 @@ def compare(
     *,
     oracle: GeometryOracle | None = None,
     ties_legal: bool = False,
+    sample_position_free: bool = False,
 ) -> Comparison:
     """Compare two frames under `tolerance`; depth (3D scenes) within `depth_tolerance` relative, by default
     the tolerance's own or the stage-independent DEPTH_RELATIVE_TOLERANCE. With the scene's geometry `oracle`,
     centres exactly on an edge are told apart as ties (excused where edges are; under the coverage model only
     when `ties_legal`: the candidate follows another legal tie rule consistently, by its geometry verdict), and a
-    side without primitive ids is classified by the scene's colours or the geometry."""
+    side without primitive ids is classified by the scene's colours or the geometry. `sample_position_free`: the
+    reference is a driver whose subpixel grid is its own (not llvmpipe's), so that a bilinear texel may be
+    sampled as anywhere within SAMPLE_POSITION_SLACK of the centre (`position_excused`)."""
     if candidate.color.shape != reference.color.shape:
         raise ValueError(
             f"{scene.id}: image shapes differ: candidate {candidate.color.shape}, "
@@ -142,7 +146,10 @@ def compare(
     ties = depth_ties(candidate, reference, class_map, depth_tolerance, floor) if scene.needs_depth else None
     lines = line_pixels_of(candidate, reference, primitives, scene.background)
     texel_tie_pixels = texel_ties(candidate, scene, oracle)
-    passed, reason = judge(tolerance, error, class_map, a, b, ties, lines, texel_tie_pixels, ties_legal)
+    moved = None
+    if sample_position_free and oracle is not None:
+        moved = position_excused(diff, error > tolerance.lsb, tolerance.lsb, scene, oracle)
+    passed, reason = judge(tolerance, error, class_map, a, b, ties, lines, texel_tie_pixels, ties_legal, moved)
     if texel_tie_pixels is not None and tolerance.model != "texel":
         reason += f"; {int((texel_tie_pixels & (error > tolerance.lsb)).sum())} texel-boundary pixels excused"
     if scene.needs_depth and oracle is not None and tolerance.model != "silhouette":

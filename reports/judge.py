@@ -43,6 +43,9 @@ class Evidence:
     line_pixels: npt.NDArray[np.bool_] | None
     texel_ties: npt.NDArray[np.bool_] | None
     ties_legal: bool = False  # the candidate follows one legal tie rule consistently (its geometry verdict)
+    # Bilinear texels that differ within the texture's own variation around the centre, where the reference is a
+    # driver that may sample off the centre (reports.classify.SAMPLE_POSITION_SLACK); None: no such freedom.
+    position_excused: npt.NDArray[np.bool_] | None = None
 
     @property
     def name(self) -> str:
@@ -132,6 +135,8 @@ def _judge_border(e: Evidence) -> Verdict:
     the other side has within ±1 px, both ways."""
     excused = e.edge_like | (e.depth_ties if e.depth_ties is not None else e.none())
     over = e.over
+    moved = e.none() if e.position_excused is None else e.position_excused & over & ~excused
+    excused = excused | moved
     shifted = e.none()
     if e.tolerance.model == "band" or e.texel_ties is None:
         shifted = matches_within_a_pixel(e.candidate, e.reference, e.tolerance.lsb)
@@ -139,11 +144,18 @@ def _judge_border(e: Evidence) -> Verdict:
     what = "band-border" if e.tolerance.model == "band" else "texel-boundary"
     where = "band borders" if e.tolerance.model == "band" else "texel boundaries"
     bad = int((over & ~excused & ~shifted).sum())
+    sampled = (
+        f"; {int(moved.sum())} bilinear texels within the texture's variation over 1/16 px of the centre "
+        "(the driver's subpixel grid)"
+        if moved.any()
+        else ""
+    )
     if bad:
-        return False, f"{e.name}: {bad} pixels beyond ±{e.tolerance.lsb} away from edges and {where}"
+        return False, f"{e.name}: {bad} pixels beyond ±{e.tolerance.lsb} away from edges and {where}{sampled}"
+    excused_edges = int((over & excused & ~moved).sum())
     return (
         True,
-        f"{e.name}: {int((over & excused).sum())} edge pixels and {borders} {what} pixels excused, the rest within",
+        f"{e.name}: {excused_edges} edge pixels and {borders} {what} pixels excused{sampled}, the rest within",
     )
 
 
@@ -179,11 +191,21 @@ def judge(
     line_pixels: npt.NDArray[np.bool_] | None = None,
     texel_tie_pixels: npt.NDArray[np.bool_] | None = None,
     ties_legal: bool = False,
+    position_excused: npt.NDArray[np.bool_] | None = None,
 ) -> Verdict:
     """Apply a tolerance model; the reason names the model and what decided it."""
     if tolerance.model not in JUDGES:
         raise ValueError(f"unknown tolerance model {tolerance.model!r}")
     evidence = Evidence(
-        tolerance, error, class_map, candidate, reference, depth_ties, line_pixels, texel_tie_pixels, ties_legal
+        tolerance,
+        error,
+        class_map,
+        candidate,
+        reference,
+        depth_ties,
+        line_pixels,
+        texel_tie_pixels,
+        ties_legal,
+        position_excused,
     )
     return JUDGES[tolerance.model](evidence)

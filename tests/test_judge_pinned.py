@@ -86,6 +86,8 @@ def test_pinned_numbers() -> None:
         "SILHOUETTE_EDGE_DISTANCE": classify_module.SILHOUETTE_EDGE_DISTANCE,
         "TEXEL_TIE_DISTANCE": classify_module.TEXEL_TIE_DISTANCE,
         "TEXEL_TIE_UNITS": classify_module.TEXEL_TIE_UNITS,
+        "SAMPLE_POSITION_SLACK": classify_module.SAMPLE_POSITION_SLACK,
+        "FOOTPRINT_LIMIT": classify_module.FOOTPRINT_LIMIT,
     }
     assert current == numbers
 
@@ -327,6 +329,71 @@ def test_texel_tie_distance_is_tight() -> None:
     extent = 2.0**16  # units x extent x 2^-24 = 0.0156 texel at 4 units: far above the floor distance
     wide = TABLE["numbers"]["TEXEL_TIE_UNITS"] * extent * 2.0**-24
     assert tie_at(7.0 + 0.5 * wide, extent) and not tie_at(7.0 + 2.0 * wide, extent)
+
+
+def _sampled_off_centre(offset: float) -> tuple[Frame, Frame, Scene, list[tuple[int, int]]]:
+    """texture/uv_outside_repeat in gl-exact, and a copy whose quad's top row is sampled `offset` px above each
+    centre (where v crosses GL_REPEAT's seam: rows 0 and 299 of chelsea differ by up to 150 LSB), computed here
+    from the quad's own corners: the top-row pixels that then differ beyond the stage's 2 LSB."""
+    key = "texture/uv_outside_repeat"
+    scene = scene_of(key)
+    frame, _ = drawing(key, "gl-exact")
+    from reports.geometry_oracle import to_view, window_positions
+    from scenes.textures import texture_pixels
+
+    assert scene.texture is not None
+    corners = np.array([[-1.0, -1.0, 2.2], [1.0, 1.0, 2.2]])  # the quad's top-left (uv -1, 2) and bottom-right
+    (left, top), (right, bottom) = window_positions(to_view(corners, scene.camera), scene.camera, 150, 150)
+    texels = texture_pixels(scene.texture)[::-1].astype(np.float64)  # v = 0 at the image's bottom
+    height, width = texels.shape[:2]
+    moved = copy_frame(frame)
+    row = int(np.ceil(top - 0.5))  # the first row whose centre is inside the quad
+    changed = []
+    for x in range(int(np.ceil(left - 0.5)), int(np.floor(right - 0.5)) + 1):
+        u = -1.0 + 3.0 * (x + 0.5 - left) / (right - left)
+        v = 2.0 - 3.0 * (row + 0.5 - offset - top) / (bottom - top)
+        tx, ty = u * width - 0.5, v * height - 0.5
+        i, j = int(np.floor(tx)), int(np.floor(ty))
+        fx, fy = tx - i, ty - j
+        texel = [[texels[(j + b) % height, (i + a) % width] for a in (0, 1)] for b in (0, 1)]
+        upper = (1 - fx) * texel[0][0] + fx * texel[0][1]
+        value = (1 - fy) * upper + fy * ((1 - fx) * texel[1][0] + fx * texel[1][1])
+        moved.color[row, x] = np.round(value).astype(np.uint8)
+        if np.abs(moved.color[row, x].astype(int) - frame.color[row, x]).max() > 2:
+            changed.append((row, x))
+    return frame, moved, scene, changed
+
+
+def test_sample_position_slack_excuses_a_driver_sampling_near_the_centre() -> None:
+    """softpipe samples the quad's top row of texture/uv_outside_repeat as at its edge, 0.047 px above the centres:
+    a driver with its own subpixel grid may (SAMPLE_POSITION_SLACK), llvmpipe's exact model may not, and a texel
+    sampled a pixel off is no sampling freedom."""
+    frame, moved, scene, changed = _sampled_off_centre(0.047)
+    assert len(changed) >= 5  # softpipe showed 5 such pixels beyond 2 LSB
+    oracle = oracle_for(scene, "none")
+    conformance = tolerance_for(scene, None)
+    free = compare(frame, moved, "driver", scene, conformance, oracle=oracle, sample_position_free=True)
+    assert free.passed, free.verdict_reason
+    assert f"{len(changed)} bilinear texels within the texture's variation" in free.verdict_reason
+    assert not compare(frame, moved, "driver", scene, conformance, oracle=oracle).passed
+    _, far, _, moved_far = _sampled_off_centre(1.0)  # a whole pixel above: outside the slack's footprint
+    assert moved_far
+    verdict = compare(frame, far, "driver", scene, conformance, oracle=oracle, sample_position_free=True)
+    assert not verdict.passed, verdict.verdict_reason
+
+
+def test_sample_position_span_grows_with_the_slack() -> None:
+    """The bound is the slack's: four times the slack gives a wider footprint (a larger span) somewhere and a
+    smaller one nowhere, and every pixel of the quad has a finite span at the pinned slack (its footprint stays
+    within FOOTPRINT_LIMIT texels)."""
+    scene = scene_of("texture/uv_outside_repeat")
+    oracle = oracle_for(scene, "none")
+    span = classify_module.texture_position_span(scene, oracle, np.ones((150, 150), bool))
+    wide = classify_module.texture_position_span(scene, oracle, np.ones((150, 150), bool), 4 * 2.0**-4)
+    assert span is not None and wide is not None
+    inside = oracle.front >= 0
+    assert (span[inside] <= wide[inside]).all() and (span[inside] < wide[inside]).any()
+    assert np.isfinite(span[inside]).all()
 
 
 def test_texel_tie_excuses_only_a_tie() -> None:
