@@ -13,16 +13,9 @@ import numpy.typing as npt
 
 import cpu_renderer._core as core
 from crosscheck.renderers.cpu import make_camera, render_scene
+from crosscheck.renderers.cpu_drawer import GL_EXACT, Drawer, Pixels, geometry_of, primitive_fragments
 from crosscheck.zoo import ties
-from crosscheck.zoo.render import (
-    GL_EXACT,
-    Drawer,
-    Pixels,
-    correct_frame,
-    correct_image,
-    geometry_of,
-    primitive_fragments,
-)
+from crosscheck.zoo.render import correct_frame, correct_image
 from scenes.model import Scene
 
 if TYPE_CHECKING:

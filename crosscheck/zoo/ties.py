@@ -28,7 +28,8 @@ import numpy as np
 import numpy.typing as npt
 
 from crosscheck.renderers.cpu import render_scene
-from crosscheck.zoo.render import GL_EXACT, Drawer, Pixels, correct_frame, geometry_of, outlines
+from crosscheck.renderers.cpu_drawer import GL_EXACT, Drawer, Pixels, geometry_of
+from crosscheck.zoo.render import correct_frame, outlines
 from scenes.model import Scene
 
 RULES = ("gl", "d3d", "strict")
