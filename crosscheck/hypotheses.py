@@ -14,11 +14,8 @@ import numpy.typing as npt
 from crosscheck.frame import Frame
 from crosscheck.knobs import RenderKnobs
 from crosscheck.renderers.cpu import cpu_mesh, render_scene, render_scene_3d
+from crosscheck.renderers.cpu_drawer import Drawer, primitive_fragments
 from scenes.model import MeshInstance, Scene
-
-# Drawing each primitive alone to composite it without (or with a reversed) depth test: scenes of at most this
-# many triangles (the zbuffer and projection stages').
-COMPOSITE_LIMIT = 64
 
 
 def hypotheses(scene: Scene, knobs: RenderKnobs) -> Callable[[str], Frame | None]:
@@ -59,22 +56,22 @@ def _reversed_faces(
     return vertices, np.ascontiguousarray(faces[:, ::-1]), normals
 
 
-def _composite(scene: Scene, knobs: RenderKnobs, *, reverse: bool) -> Frame | None:
-    """The scene's triangles each drawn alone, composited in drawing order: the last wins (no depth test) or
-    the farthest (the test reversed)."""
-    if scene.meshes or scene.lines_3d or not 0 < len(scene.triangles_3d) <= COMPOSITE_LIMIT:
-        return None
+def _composite(scene: Scene, knobs: RenderKnobs, *, reverse: bool) -> Frame:
+    """The scene's primitives (faces, then lines) each drawn alone by the lab's renderer from its own geometry,
+    composited in drawing order: the last wins (no depth test), or the farthest (GREATER, the buffer cleared to
+    0 so that anything draws)."""
+    from scenes.geometry import scene_geometry
+
     color = np.empty((scene.height, scene.width, 3), np.uint8)
     color[:] = scene.background
-    depth = np.full((scene.height, scene.width), np.inf if not reverse else -np.inf, np.float32)
+    depth = np.zeros((scene.height, scene.width), np.float64)
     ids = np.full((scene.height, scene.width), -1, np.int32)
-    for index, triangle in enumerate(scene.triangles_3d):
-        alone = render_scene(dataclasses.replace(scene, triangles_3d=(triangle,)), knobs)
-        assert alone.primitive_id is not None and alone.depth is not None
-        drawn = alone.primitive_id >= 0
+    for fragments in primitive_fragments(Drawer(scene, scene_geometry(scene, cpu_mesh), knobs)):
+        wins = fragments.mask.copy()
         if reverse:
-            drawn &= alone.depth > depth
-            depth[drawn] = alone.depth[drawn]
-        color[drawn] = alone.color[drawn]
-        ids[drawn] = index
+            window = depth[fragments.rows, fragments.cols]
+            wins &= fragments.depth > window
+            window[wins] = fragments.depth[wins]
+        color[fragments.rows, fragments.cols][wins] = fragments.color[wins]
+        ids[fragments.rows, fragments.cols][wins] = fragments.primitive
     return Frame(color=color, primitive_id=ids)

@@ -457,12 +457,12 @@ def texture_position_span(
     scene: Scene, oracle: GeometryOracle, where: npt.NDArray[np.bool_], slack: float = SAMPLE_POSITION_SLACK
 ) -> npt.NDArray[np.float64] | None:
     """At the pixels `where` [H, W], a bound [H, W, 3] on how far the scene's bilinear texture varies (max - min,
-    per channel) over the points within `slack` px of the centre on the plane of the triangle there (in front,
-    else the one of the nearest edge); 0 elsewhere. The box's image in (u, v) is the quadrilateral of its
-    corners' (a projective map keeps lines), so every bilinear sample in it mixes the texels of the footprint
-    around that quadrilateral's bounds: their range bounds the variation (inf where the footprint exceeds
-    FOOTPRINT_LIMIT texels). None for a 2D, untextured or nearest-filtered scene (a nearest texel has its own tie
-    rule: `texel_ties`)."""
+    per channel) over the points within `slack` px of the centre on the plane of the triangle there (the one in
+    front, or the one whose edge passes through the centre); 0 elsewhere (and where that triangle has no area).
+    The box's image in (u, v) is the quadrilateral of its corners' (a projective map keeps lines), so every
+    bilinear sample in it mixes the texels of the footprint around that quadrilateral's bounds: their range
+    bounds the variation (inf where the footprint exceeds FOOTPRINT_LIMIT texels). None for a 2D, untextured or
+    nearest-filtered scene (a nearest texel has its own tie rule: `texel_ties`)."""
     if not scene.is_3d or scene.texture is None or scene.texture.filter != "linear":
         return None
     from reports.geometry_oracle import to_view
@@ -475,7 +475,9 @@ def texture_position_span(
     count = oracle.triangle_count
     front = oracle.front.reshape(-1)
     nearest = oracle.nearest_primitive.reshape(-1)
-    owner = np.where(front >= 0, front, np.where(nearest < count, nearest, -1))
+    on_edge = (oracle.tie_count.reshape(-1) > 0) & (nearest >= 0) & (nearest < count)  # a tie: distance 0
+    owner = np.where(front >= 0, front, np.where(on_edge, nearest, -1))
+    owner[owner >= 0] = np.where(oracle.degenerate[owner[owner >= 0]], -1, owner[owner >= 0])
     shown = np.flatnonzero(where.reshape(-1) & (owner >= 0))
     span = np.zeros((oracle.height * oracle.width, 3))
     if not len(shown):
@@ -505,7 +507,8 @@ def texture_position_span(
         first = np.floor(texel.min(axis=0))
         last = np.floor(texel.max(axis=0)) + 1
         sides = last - first + 1
-        bounded = np.isfinite(sides).all(axis=1) & (sides <= FOOTPRINT_LIMIT).all(axis=1)
+        finite = np.isfinite(sides).all(axis=1)  # else no sample there: nothing excused
+        bounded = finite & (sides <= FOOTPRINT_LIMIT).all(axis=1)
     first, sides = first[bounded], sides[bounded].astype(np.int64)
     low = np.full((len(first), 3), np.inf)
     high = np.full((len(first), 3), -np.inf)
@@ -517,7 +520,7 @@ def texture_position_span(
             value = texels[row, column]
             low[inside] = np.minimum(low[inside], value)
             high[inside] = np.maximum(high[inside], value)
-    rows = np.full((len(shown), 3), np.inf)
+    rows = np.where(finite[:, None], np.inf, np.zeros((len(shown), 3)))
     rows[bounded] = high - low
     span[shown] = rows
     return span.reshape(oracle.height, oracle.width, 3)

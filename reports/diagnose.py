@@ -24,6 +24,10 @@ from reports.geometry_oracle import GeometryOracle
 from scenes.model import Scene
 
 HIGH, MEDIUM = 0.95, 0.70
+# Two pictures of mistakes whose shares of the differences lie this close explain them alike: both are named.
+TIED_SHARE = 0.02
+# Fewer differing pixels than this: a picture of a mistake must explain them all (see _hypothesis_fits).
+FEW_PIXELS = 8
 CHANNELS = ("red", "green", "blue")
 
 
@@ -209,28 +213,36 @@ def _flipped(e: Evidence) -> list[Diagnosis]:
     return out
 
 
-def _hypothesis_fits(e: Evidence, change: str) -> float | None:
-    """Of the pixels where the candidate differs from the reference, the share the changed renderer explains."""
+def _hypothesis_fits(e: Evidence, change: str) -> tuple[float, str] | None:
+    """Of the pixels where the candidate differs from the reference, the share the changed renderer explains, and
+    how sure that makes the diagnosis (None: not sure at all). Under FEW_PIXELS differing pixels a chance match
+    is likelier: only a change that explains every one of them fits, and at most with medium confidence (a
+    missing depth test shows on one pixel where two segments cross at one depth)."""
     if e.hypothesis is None:
         return None
     picture = e.hypothesis(change)
     if picture is None:
         return None
     where = e.differs
-    if where.sum() < 8:
+    count = int(where.sum())
+    if count == 0:
         return None
     # The change must explain the candidate where it differs, and be a real change there.
     explains = e.close(e.candidate.color, picture.color) & ~e.close(picture.color, e.reference.color)
-    return float(explains[where].mean())
+    share = float(explains[where].mean())
+    if count < FEW_PIXELS:
+        return (share, "medium") if share == 1.0 else None
+    confidence = _confidence(share)
+    return None if confidence is None else (share, confidence)
 
 
 def _texture_v(e: Evidence) -> list[Diagnosis]:
     if e.scene.texture is None:
         return []
-    share = _hypothesis_fits(e, "texture-v-not-flipped")
-    confidence = None if share is None else _confidence(share)
-    if confidence is None:
+    fit = _hypothesis_fits(e, "texture-v-not-flipped")
+    if fit is None:
         return []
+    _, confidence = fit
     return [
         Diagnosis(
             "texture-v-not-flipped",
@@ -246,28 +258,28 @@ def _depth_test(e: Evidence) -> list[Diagnosis]:
         return []
     fits = {change: _hypothesis_fits(e, change) for change in ("no-depth-test", "reversed-depth-test")}
     known = {k: v for k, v in fits.items() if v is not None}
-    if known:
-        change, share = max(known.items(), key=lambda item: item[1])
-        confidence = _confidence(share)
-        if confidence is not None:
-            words = {
-                "no-depth-test": "no depth test: primitives are drawn in order and the last one wins; keep a "
-                "z-buffer and write only where z < zbuffer",
-                "reversed-depth-test": "the depth test is reversed: the farthest surface wins; write where "
-                "z < zbuffer (GL_LESS), with the buffer cleared to +inf",
-            }
-            return [Diagnosis(change, words[change], confidence)]
-    return []
+    if not known:
+        return []
+    words = {
+        "no-depth-test": "no depth test: primitives are drawn in order and the last one wins; keep a "
+        "z-buffer and write only where z < zbuffer",
+        "reversed-depth-test": "the depth test is reversed: the farthest surface wins; write where "
+        "z < zbuffer (GL_LESS), with the buffer cleared to +inf",
+    }
+    best = max(share for share, _ in known.values())
+    # Where the last drawn is also the farthest everywhere it matters, the two pictures agree: name both.
+    tied = [change for change, (share, _) in known.items() if share >= best - TIED_SHARE]
+    return [Diagnosis(change, words[change], known[change][1]) for change in tied]
 
 
 def _culling(e: Evidence) -> list[Diagnosis]:
     """Back-face culling with the wrong winding: the candidate draws the culled faces and not the front ones."""
     if not e.scene.cull_back_faces:
         return []
-    share = _hypothesis_fits(e, "back-face-culling-wrong-winding")
-    confidence = None if share is None else _confidence(share)
-    if confidence is None:
+    fit = _hypothesis_fits(e, "back-face-culling-wrong-winding")
+    if fit is None:
         return []
+    _, confidence = fit
     return [
         Diagnosis(
             "back-face-culling-wrong-winding",
@@ -325,10 +337,9 @@ def _interpolation(e: Evidence) -> list[Diagnosis]:
     for other in ("incremental", "barycentric", "perspective"):
         if other == asked or (other == "perspective" and not e.scene.is_3d):
             continue
-        share = _hypothesis_fits(e, f"interpolation:{other}")
-        confidence = None if share is None else _confidence(share)
-        if confidence is not None:
-            found.append((share or 0.0, other, confidence))
+        fit = _hypothesis_fits(e, f"interpolation:{other}")
+        if fit is not None:
+            found.append((fit[0], other, fit[1]))
     if not found:
         return []
     _, other, confidence = max(found)

@@ -18,7 +18,8 @@ CASES = {
     "missing-line-endpoint": ("lines", "zbuffer"),  # a 3D segment: GL's diamond-exit rule drops the end too
     "half-pixel-shift": ("triangles", "shading"),  # in 3D the lab's snapped vertices fit a shift with few cracks
     "rows-flipped": ("interpolation",),
-    "no-depth-test": ("zbuffer",),
+    "no-depth-test": ("zbuffer", "shading"),  # on a mesh: its faces drawn one at a time, composited
+    "reversed-depth-test": ("projection",),
 }
 
 

@@ -1,0 +1,71 @@
+"""The diagnoses' reading of pictures of mistakes (reports.diagnose): how much of the difference a changed
+renderer must explain, with how few differing pixels, and when two changes explain it alike."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from crosscheck.frame import Frame
+from reports import diagnose
+from scenes import library_paths, load_scene
+
+SCENE = load_scene(next(p for p in library_paths(["zbuffer"]) if p.stem == "draw_order"))
+
+
+def _evidence(candidate: np.ndarray, reference: np.ndarray, pictures: dict[str, np.ndarray]) -> Any:
+    def hypothesis(change: str) -> Frame | None:
+        return Frame(color=pictures[change]) if change in pictures else None
+
+    return diagnose.Evidence(
+        SCENE,
+        Frame(color=candidate),
+        Frame(color=reference),
+        1,
+        None,
+        None,
+        [],
+        hypothesis,  # type: ignore[arg-type]
+    )
+
+
+def _images(changed: int) -> tuple[np.ndarray, np.ndarray]:
+    reference = np.full((SCENE.height, SCENE.width, 3), 200, np.uint8)
+    candidate = reference.copy()
+    candidate.reshape(-1, 3)[:changed] = (20, 40, 60)
+    return candidate, reference
+
+
+def test_diagnose_one_differing_pixel_explained_is_named_with_medium_confidence() -> None:
+    candidate, reference = _images(1)
+    found = diagnose._depth_test(_evidence(candidate, reference, {"no-depth-test": candidate}))
+    assert [(d.bug, d.confidence) for d in found] == [("no-depth-test", "medium")]
+
+
+def test_diagnose_few_differing_pixels_must_all_be_explained() -> None:
+    candidate, reference = _images(diagnose.FEW_PIXELS - 1)
+    picture = candidate.copy()
+    picture.reshape(-1, 3)[0] = reference.reshape(-1, 3)[0]  # all but one explained
+    assert diagnose._depth_test(_evidence(candidate, reference, {"no-depth-test": picture})) == []
+    candidate, reference = _images(diagnose.FEW_PIXELS)  # enough pixels: the share decides
+    picture = candidate.copy()
+    picture.reshape(-1, 3)[0] = reference.reshape(-1, 3)[0]  # 7 of 8 explained: 0.875, medium
+    found = diagnose._depth_test(_evidence(candidate, reference, {"no-depth-test": picture}))
+    assert [(d.bug, d.confidence) for d in found] == [("no-depth-test", "medium")]
+
+
+def test_diagnose_two_changes_that_explain_alike_are_both_named() -> None:
+    candidate, reference = _images(40)
+    pictures = {"no-depth-test": candidate, "reversed-depth-test": candidate}
+    found = diagnose._depth_test(_evidence(candidate, reference, pictures))
+    assert sorted(d.bug for d in found) == ["no-depth-test", "reversed-depth-test"]
+    weaker = candidate.copy()
+    weaker.reshape(-1, 3)[:4] = reference.reshape(-1, 3)[:4]  # explains 36 of 40: 0.9, not alike
+    found = diagnose._depth_test(_evidence(candidate, reference, {**pictures, "reversed-depth-test": weaker}))
+    assert [(d.bug, d.confidence) for d in found] == [("no-depth-test", "high")]
+
+
+def test_diagnose_a_picture_equal_to_the_reference_explains_nothing() -> None:
+    candidate, reference = _images(40)
+    assert diagnose._depth_test(_evidence(candidate, reference, {"no-depth-test": reference})) == []
