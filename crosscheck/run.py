@@ -99,6 +99,9 @@ class _Worker:
     renderers: dict[str, Renderer] = field(default_factory=dict)
     # The current scene's reference frames: drawn once, judged against every candidate of a class.
     frames: dict[str, Frame] = field(default_factory=dict)
+    # What the current scene's files hold, by path relative to out_dir (images, side buffers): the pixel sidecar
+    # is made from them without reading the files back.
+    written: dict[str, Any] = field(default_factory=dict)
 
     def renderer(self, name: str) -> Renderer:
         if name not in self.renderers:
@@ -182,6 +185,7 @@ def process_scene(path: Path, scene_id: str | None = None) -> list[SceneResult]:
     except Exception as error:
         return [SceneResult.unloadable(path, _describe(error), scene, candidate=n) for n in names]
     _worker.frames.clear()
+    _worker.written.clear()
     results = []
     try:
         for spec, name in zip(specs, names, strict=True):
@@ -193,10 +197,11 @@ def process_scene(path: Path, scene_id: str | None = None) -> list[SceneResult]:
             result.seconds = time.perf_counter() - started
             # The hover data beside the images, here in the worker (in parallel) rather than by the report.
             with contextlib.suppress(Exception):  # the report writes it then, or leaves it out
-                result.pixels = write_pixel_sidecar(result.to_json(), _worker.options.out_dir)
+                result.pixels = write_pixel_sidecar(result.to_json(), _worker.options.out_dir, _worker.written)
             results.append(result)
     finally:
         _worker.frames.clear()
+        _worker.written.clear()
     return results
 
 
@@ -233,7 +238,9 @@ def _process_scene(path: Path, scene: Scene, spec: tuple[str, str] | None = None
     def write(suffix: str, pixels: Any) -> str:
         file = image_base.parent / f"{image_base.name}-{suffix}.png"
         save_png(pixels, file)
-        return str(file.relative_to(options.out_dir))
+        relative = str(file.relative_to(options.out_dir))
+        _worker.written[relative] = pixels
+        return relative
 
     tolerance = tolerance_for(scene, options.knobs)
     depth_tolerance = DEPTH_RELATIVE_TOLERANCE if tolerance.depth is None else tolerance.depth
@@ -545,6 +552,8 @@ def _write_side_buffers(image: Path, frame: Frame) -> None:
         if array is not None
     }
     if arrays:
+        if _worker is not None:
+            _worker.written[str(image.relative_to(_worker.options.out_dir)) + IDS_SUFFIX] = arrays
         # np.savez_compressed's archive, at zlib level 1 (it has no level: 6, twice the time for ~10 % less).
         with zipfile.ZipFile(image.with_name(image.name + IDS_SUFFIX), "w", zipfile.ZIP_DEFLATED, compresslevel=1) as z:
             for name, array in arrays.items():

@@ -38,6 +38,7 @@ import json
 import math
 import re
 import zlib
+from collections.abc import Mapping
 from dataclasses import dataclass
 from datetime import datetime, timezone
 from pathlib import Path
@@ -183,9 +184,14 @@ def _inside(out_dir: Path, relative: str) -> Path | None:
     return path if path == root or root in path.parents else None
 
 
-def _read_rgb(out_dir: Path, relative: str | None, shape: tuple[int, int]) -> npt.NDArray[np.uint8] | None:
+def _read_rgb(
+    out_dir: Path, relative: str | None, shape: tuple[int, int], written: Mapping[str, Any] | None = None
+) -> npt.NDArray[np.uint8] | None:
     if not relative:
         return None
+    if written is not None and relative in written:  # what the file holds, still in memory
+        pixels = np.asarray(written[relative])
+        return pixels if pixels.shape == (*shape, 3) and pixels.dtype == np.uint8 else None
     path = _inside(out_dir, relative)
     if path is None or not path.is_file():
         return None
@@ -199,12 +205,11 @@ def _read_rgb(out_dir: Path, relative: str | None, shape: tuple[int, int]) -> np
     return pixels if pixels.shape[:2] == shape else None
 
 
-def _read_ids(out_dir: Path, image: str | None, shape: tuple[int, int]) -> dict[str, npt.NDArray[Any]]:
+def _read_ids(
+    out_dir: Path, image: str | None, shape: tuple[int, int], written: Mapping[str, Any] | None = None
+) -> dict[str, npt.NDArray[Any]]:
     """The runner's optional archive beside an image (see the module's docstring); {} where there is none."""
     if not image:
-        return {}
-    path = _inside(out_dir, image + IDS_SUFFIX)
-    if path is None or not path.is_file():
         return {}
     wanted = {
         "primitive_id": (shape, np.int32),
@@ -212,6 +217,16 @@ def _read_ids(out_dir: Path, image: str | None, shape: tuple[int, int]) -> dict[
         "weights": ((*shape, 3), np.float32),
     }
     out: dict[str, npt.NDArray[Any]] = {}
+    if written is not None and image + IDS_SUFFIX in written:  # what the archive holds, still in memory
+        for name, array in written[image + IDS_SUFFIX].items():
+            want_shape, dtype = wanted.get(name, ((), None))
+            array = np.asarray(array)
+            if dtype is not None and array.shape == want_shape and array.dtype.kind in "iuf":
+                out[name] = array.astype(dtype)
+        return out
+    path = _inside(out_dir, image + IDS_SUFFIX)
+    if path is None or not path.is_file():
+        return {}
     try:
         with np.load(path, allow_pickle=False) as archive:
             for name, (want_shape, dtype) in wanted.items():
@@ -235,9 +250,10 @@ def _class_index(mask: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
     return np.where(found, order[at], _NO_CLASS).astype(np.uint8)
 
 
-def write_pixel_sidecar(result: dict[str, Any], out_dir: Path) -> str | None:
+def write_pixel_sidecar(result: dict[str, Any], out_dir: Path, written: Mapping[str, Any] | None = None) -> str | None:
     """Write the scene's pixel sidecar beside its images; its path relative to out_dir, or None where no image of
-    the scene's size could be read."""
+    the scene's size could be read. `written`: what files the caller has just written hold (by path relative to
+    out_dir: an image's pixels, a side archive's arrays by name), used instead of reading them back."""
     size = result.get("size") or [0, 0]
     width, height = int(size[0]), int(size[1])
     if width <= 0 or height <= 0:
@@ -245,24 +261,24 @@ def write_pixel_sidecar(result: dict[str, Any], out_dir: Path) -> str | None:
     shape = (height, width)
     layers: dict[str, dict[str, Any]] = {}
     candidate_image = (result.get("images") or {}).get("candidate")
-    candidate = _read_rgb(out_dir, candidate_image, shape)
+    candidate = _read_rgb(out_dir, candidate_image, shape, written)
     if candidate is not None:
         layer = {"rgb": _pack(candidate)}
-        layer.update({k: _pack(v) for k, v in _read_ids(out_dir, candidate_image, shape).items()})
+        layer.update({k: _pack(v) for k, v in _read_ids(out_dir, candidate_image, shape, written).items()})
         layers["candidate"] = layer
     anchor_image = candidate_image if candidate is not None else None
     for name, outcome in result.get("references", {}).items():
         images = outcome.get("images") or {}
-        rgb = _read_rgb(out_dir, images.get("reference"), shape)
+        rgb = _read_rgb(out_dir, images.get("reference"), shape, written)
         if rgb is None:
             continue
         anchor_image = anchor_image or images["reference"]
         # Stored as the difference to the candidate (uint8 wraps: modulo 256), mostly zeros.
         layer = {"rgb": _pack(rgb) if candidate is None else _pack(rgb - candidate, delta="candidate")}
-        mask = _read_rgb(out_dir, images.get("classes"), shape)
+        mask = _read_rgb(out_dir, images.get("classes"), shape, written)
         if mask is not None:
             layer["classes"] = _pack(_class_index(mask))
-        layer.update({k: _pack(v) for k, v in _read_ids(out_dir, images["reference"], shape).items()})
+        layer.update({k: _pack(v) for k, v in _read_ids(out_dir, images["reference"], shape, written).items()})
         layers[f"ref:{name}"] = layer
     if not layers or anchor_image is None:
         return None
