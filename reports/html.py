@@ -47,7 +47,7 @@ from urllib.parse import quote
 
 import numpy as np
 import numpy.typing as npt
-from jinja2 import Environment, PackageLoader, select_autoescape
+from jinja2 import Environment, FileSystemBytecodeCache, PackageLoader, select_autoescape
 
 from crosscheck.knobs import RenderKnobs
 from reports.compare import CLASSES
@@ -80,7 +80,13 @@ def thumb_size(size: list[int] | tuple[int, int]) -> tuple[int, int]:
 
 
 def _environment() -> Environment:
-    return Environment(loader=PackageLoader("reports", "templates"), autoescape=select_autoescape(["j2"]))
+    # Compiled templates kept between runs (Jinja's per-user folder in the temporary directory, keyed by each
+    # template's source): compiling the six costs 0.6 s, a third of writing a report.
+    return Environment(
+        loader=PackageLoader("reports", "templates"),
+        autoescape=select_autoescape(["j2"]),
+        bytecode_cache=FileSystemBytecodeCache(),
+    )
 
 
 def _gl_line(gl: dict[str, Any]) -> str:
