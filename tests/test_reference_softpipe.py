@@ -134,3 +134,22 @@ def _in_neighbourhood(ids: np.ndarray, around: np.ndarray) -> np.ndarray:
         for dx in range(3):
             found |= padded[dy : dy + height, dx : dx + width] == ids
     return found
+
+
+def test_reference_softpipe_samples_a_texture_off_the_centre_legally(tmp_path: Path) -> None:
+    """softpipe, in gl-exact, samples the quad's top row of texture/uv_outside_repeat as at the quad's edge (its
+    centres lie 0.047 px inside it), across GL_REPEAT's seam: up to 49 LSB off the centre's texel on 5 pixels. A
+    driver with its own subpixel grid may (reports.classify.SAMPLE_POSITION_SLACK): the scene passes, and the
+    verdict counts those pixels."""
+    env = {**os.environ, **SOFTPIPE_ENV}
+    scene = ROOT / "scenes" / "texture" / "uv_outside_repeat.toml"
+    command = [sys.executable, "-m", "crosscheck", "run", "--platform", PLATFORM, "--mode", "gl-exact"]
+    command += ["--reference", "moderngl", "--scene", str(scene), "--out", str(tmp_path / "out")]
+    process = subprocess.run(command, cwd=ROOT, env=env, capture_output=True, text=True, timeout=600)
+    results = json.loads((tmp_path / "out" / "results.json").read_text())
+    if results["gl"]["renderer"] != "softpipe":
+        pytest.skip("softpipe is not available here")
+    assert process.returncode == 0, process.stdout[-3000:]
+    verdict = results["scenes"][0]["references"]["moderngl"]["verdict"]
+    assert "bilinear texels within the texture's variation" in verdict, verdict
+    assert "softpipe's rasterizer: judged by the stage's conformance model" in verdict
