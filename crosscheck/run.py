@@ -321,8 +321,11 @@ def _process_scene(path: Path, scene: Scene, spec: tuple[str, str] | None = None
         plain = np.all(candidate.color == background.astype(np.uint8), axis=2)
         plain_too = np.abs(reference.color.astype(np.int16) - background).max(axis=2) <= max(tolerance.lsb, 2)
         if scene.texture is not None or scene.programmable is not None:
-            # ... or within a pixel of it where a texel or band border may lie one pixel off (those models).
-            padded = np.pad(plain_too, 1)
+            # ... or within a pixel of it where a texel or band border may lie one pixel off (those models):
+            # a border on the surface (a plain pixel the geometry covers), not the background beyond its
+            # silhouette, whose neighbours a half-pixel shift leaves undrawn.
+            on_surface = np.logical_or.reduce([(o.inside_count > 0) | (o.tie_count > 0) for o in oracles])
+            padded = np.pad(plain_too & on_surface, 1)
             height, width = plain_too.shape
             plain_too = np.logical_or.reduce(
                 [padded[dy : dy + height, dx : dx + width] for dy in range(3) for dx in range(3)]

@@ -16,7 +16,9 @@ CASES = {
     "correct-gl": ("lines", "zbuffer"),
     "swapped-channels": ("triangles", "zbuffer"),
     "missing-line-endpoint": ("lines", "zbuffer"),  # a 3D segment: GL's diamond-exit rule drops the end too
-    "half-pixel-shift": ("triangles", "shading"),  # in 3D the lab's snapped vertices fit a shift with few cracks
+    # In 3D the lab's snapped vertices fit a shift with few cracks; on a banded surface the background beyond the
+    # silhouette is no band border (its neighbours inside, left undrawn, show the shift).
+    "half-pixel-shift": ("triangles", "shading", "programmable"),
     "rows-flipped": ("interpolation",),
     "no-depth-test": ("zbuffer", "shading"),  # on a mesh: its faces drawn one at a time, composited
     "reversed-depth-test": ("projection",),
