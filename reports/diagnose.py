@@ -26,6 +26,8 @@ from scenes.model import Scene
 HIGH, MEDIUM = 0.95, 0.70
 # Two pictures of mistakes whose shares of the differences lie this close explain them alike: both are named.
 TIED_SHARE = 0.02
+# Without near clipping a triangle's image is another shape: at least this share of its clipped image differs.
+CUT_SHARE = 0.2
 # Fewer differing pixels than this: a picture of a mistake must explain them all (see _hypothesis_fits).
 FEW_PIXELS = 8
 CHANNELS = ("red", "green", "blue")
@@ -79,6 +81,7 @@ def diagnose(evidence: Evidence) -> list[Diagnosis]:
         _texture_v,
         _depth_test,
         _culling,
+        _near_clipping,
         _factor,
         _interpolation,
     ):
@@ -286,6 +289,47 @@ def _culling(e: Evidence) -> list[Diagnosis]:
             "back-face culling keeps the wrong side: front faces "
             "wind counter-clockwise on screen (GL's default); cull the clockwise ones",
             confidence,
+        )
+    ]
+
+
+def _near_clipping(e: Evidence) -> list[Diagnosis]:
+    """No clipping at the near plane: the scene has triangles with a corner nearer than the near plane, the
+    candidate differs on much of what the reference draws of them (CUT_SHARE), and only there (or within a
+    pixel of it, or where the reference shows the background), not where it draws another primitive. Needs the
+    reference's ids."""
+    ids = e.reference.primitive_id
+    if not e.scene.is_3d or e.scene.camera.projection != "perspective" or ids is None:
+        return []
+    from reports.geometry_oracle import to_view
+    from scenes.geometry import scene_geometry
+
+    geometry = scene_geometry(e.scene)
+    if not len(geometry.faces):
+        return []
+    z = to_view(geometry.positions, e.scene.camera)[:, 2]
+    cut = np.flatnonzero((z[geometry.faces] < e.scene.camera.near).any(axis=1))
+    where = e.differs
+    if not len(cut) or where.sum() < FEW_PIXELS:
+        return []
+    on_cut = np.isin(ids, cut)
+    padded = np.pad(on_cut, 1)
+    height, width = on_cut.shape
+    near_cut = np.logical_or.reduce([padded[dy : dy + height, dx : dx + width] for dy in range(3) for dx in range(3)])
+    others = (ids >= 0) & ~on_cut
+    if not others.any() or (where & others & ~near_cut).mean() > 0.01 * others.mean():
+        return []  # the primitives the near plane leaves alone differ too: another mistake
+    explained = where & (near_cut | (ids < 0))
+    share = float(explained[where].mean())
+    if share < HIGH or (where & on_cut).sum() < CUT_SHARE * on_cut.sum():
+        return []  # a few pixels of the clipped triangles (a crack along their fan's diagonal): not the clipping
+    return [
+        Diagnosis(
+            "no-near-clipping",
+            f"the {len(cut)} triangles with a corner nearer than the near plane (z = {e.scene.camera.near:g}) are "
+            "drawn wrong, the others right: clip each triangle against z = near in the camera's frame (or "
+            "w = near in clip space) before the perspective divide, as GL does",
+            "medium",
         )
     ]
 

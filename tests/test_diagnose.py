@@ -69,3 +69,32 @@ def test_diagnose_two_changes_that_explain_alike_are_both_named() -> None:
 def test_diagnose_a_picture_equal_to_the_reference_explains_nothing() -> None:
     candidate, reference = _images(40)
     assert diagnose._depth_test(_evidence(candidate, reference, {"no-depth-test": reference})) == []
+
+
+def _near_evidence(candidate: np.ndarray, reference: Frame) -> Any:
+    scene = load_scene(next(p for p in library_paths(["projection"]) if p.stem == "near_plane_clipping"))
+    return diagnose.Evidence(scene, Frame(color=candidate), reference, 1, None, None, [], None)  # type: ignore[arg-type]
+
+
+def test_diagnose_near_clipping_names_a_clipped_triangle_drawn_wrong_and_nothing_else() -> None:
+    """projection/near_plane_clipping's first triangle crosses the near plane: drawn wrong on much of its image,
+    the rest right, it is named; a few of its pixels wrong (a crack along its fan) or the other triangle wrong
+    too is another mistake."""
+    from crosscheck.knobs import MODES
+    from crosscheck.renderers.cpu import render_scene
+
+    scene = load_scene(next(p for p in library_paths(["projection"]) if p.stem == "near_plane_clipping"))
+    reference = render_scene(scene, MODES["gl-exact"])
+    assert reference.primitive_id is not None
+    cut = reference.primitive_id == 0
+    assert cut.sum() > 100 and (reference.primitive_id == 1).any()
+    background = np.array(scene.background, np.uint8)
+    candidate = reference.color.copy()
+    candidate[cut & (np.arange(scene.width)[None, :] % 2 == 0)] = background  # half of its image lost
+    assert [d.bug for d in diagnose._near_clipping(_near_evidence(candidate, reference))] == ["no-near-clipping"]
+    few = reference.color.copy()
+    few[np.argwhere(cut)[:12].T.tolist()] = background  # a dozen of its pixels: no
+    assert diagnose._near_clipping(_near_evidence(few, reference)) == []
+    both = candidate.copy()
+    both[reference.primitive_id == 1] = background  # the triangle in front of the near plane too: no
+    assert diagnose._near_clipping(_near_evidence(both, reference)) == []

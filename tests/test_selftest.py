@@ -22,6 +22,7 @@ CASES = {
     "rows-flipped": ("interpolation",),
     "no-depth-test": ("zbuffer", "shading"),  # on a mesh: its faces drawn one at a time, composited
     "reversed-depth-test": ("projection",),
+    "no-near-clipping": ("projection",),
 }
 
 
