@@ -22,13 +22,13 @@ test: setup
 	$(MAKE) --no-print-directory fuzz FUZZ_SECONDS=15
 	$(MAKE) --no-print-directory sanitize SANITIZE_TESTS="$(CORE_TESTS)"
 
-# The tests that drive the C++ core directly: what `make test` runs against the sanitized build (`make sanitize`
-# alone runs the whole suite there).
+# The tests that drive the C++ core (or the oracle's kernel) directly: what `make test` runs against the sanitized
+# build (`make sanitize` alone runs the whole suite there).
 CORE_TESTS := tests/test_image.py tests/test_mesh.py tests/test_lines.py tests/test_triangles.py \
 	tests/test_interpolation.py tests/test_zbuffer.py tests/test_projection.py tests/test_shading.py \
 	tests/test_halfspace.py tests/test_texture.py tests/test_programmable.py tests/test_extremes.py \
 	tests/test_raster_properties.py tests/test_bad_input.py tests/test_hostile.py tests/test_knobs.py \
-	tests/test_scene_geometry.py tests/test_threads.py tests/test_render_outputs.py
+	tests/test_scene_geometry.py tests/test_threads.py tests/test_render_outputs.py tests/test_oracle_kernel.py
 
 # The whole suite on EGL, then everything that draws with OpenGL again on OSMesa.
 test-egl:

@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
-# The sanitizer check: the C++ extension built with AddressSanitizer and UndefinedBehaviorSanitizer (any report
-# aborts the run), and the whole test suite run against it. The instrumented module goes into a copy of the
-# source tree, run by its own virtual environment .venv-asan (where the package is not installed, so nothing
-# else can be imported in its place). Python is not instrumented, so the sanitizer runtimes are preloaded; leak
-# checking is off (CPython and Mesa keep memory until exit by design).
+# The sanitizer check: the C++ extensions (the renderer's core, the oracle's kernel) built with AddressSanitizer
+# and UndefinedBehaviorSanitizer (any report aborts the run), and the whole test suite run against them. The
+# instrumented modules go into a copy of the source tree, run by its own virtual environment .venv-asan (where the
+# package is not installed, so nothing else can be imported in their place). Python is not instrumented, so the
+# sanitizer runtimes are preloaded; leak checking is off (CPython and Mesa keep memory until exit by design).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 REPO=$(pwd)
@@ -21,6 +21,7 @@ tar --exclude=./.venv --exclude=./.venv-asan --exclude=./build --exclude=./.cach
   | tar -xf - -C "$tree"
 (cd "$tree" && "$VENV/bin/python" -m zipfile -e "$REPO"/build/asan-wheel/*.whl wheel)
 cp "$tree"/wheel/cpu_renderer/_core*.so "$tree/cpu_renderer/"
+cp "$tree"/wheel/reports/_oracle_kernel*.so "$tree/reports/"  # the judge's own C++ passes, sanitized too
 rm -rf "$tree/wheel"
 export CROSSCHECK_CGAL_MESHES="$REPO/.cache/cgal/meshes"
 export PYTHONPATH="$tree"  # external candidate programs the tests start import the sanitized package too
@@ -30,6 +31,7 @@ export ASAN_OPTIONS="detect_leaks=0:abort_on_error=1:halt_on_error=1:log_path=$t
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1:log_path=$tree/ubsan"
 cd "$tree"
 "$VENV/bin/python" -c "import cpu_renderer._core as c; print('sanitized extension:', c.__file__)"
+"$VENV/bin/python" -c "import reports._oracle_kernel as k; print('sanitized oracle kernel:', k.__file__)"
 status=0
 "$VENV/bin/python" -m pytest -q -p no:cacheprovider "$@" || status=$?
 if ls "$tree"/asan.* "$tree"/ubsan.* >/dev/null 2>&1; then
