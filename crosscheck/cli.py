@@ -9,6 +9,7 @@ import signal
 import sys
 import time
 from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 from typing import Any
@@ -204,7 +205,7 @@ def command_run(args: argparse.Namespace) -> int:
     junit_inside = args.junit is not None and args.junit.resolve().is_relative_to(out)
     if junit_inside:
         _check_junit_inside(args.junit.resolve(), out)
-    with ReportFolder(out) as folder:
+    with ReportFolder(out) as folder, ThreadPoolExecutor(1) as hashing:
         options = RunOptions(
             scene_paths=paths,
             out_dir=folder.staging,
@@ -218,6 +219,10 @@ def command_run(args: argparse.Namespace) -> int:
             scene_ids=ids,
             threads=_checked_threads(args.threads),
         )
+        # The scenes' inputs are hashed (textures decoded) in this process while the workers draw: it idles.
+        from crosscheck.provenance import collect, scenes_inputs
+
+        inputs = hashing.submit(scenes_inputs, paths, ids)
         started = time.perf_counter()
         with Progress(
             TextColumn("{task.description}"), BarColumn(), MofNCompleteColumn(), TimeElapsedColumn(),
@@ -241,9 +246,7 @@ def command_run(args: argparse.Namespace) -> int:
             "knobs": options.knobs.as_dict(),
             "mode": args.mode,
         }
-        from crosscheck.provenance import collect
-
-        meta["provenance"] = collect(paths, ids, results, knobs=meta["knobs"], mode=args.mode)
+        meta["provenance"] = collect(paths, ids, results, knobs=meta["knobs"], mode=args.mode, scenes=inputs.result())
         if shard is not None:
             meta["shard"] = shard
         try:

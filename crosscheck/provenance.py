@@ -150,6 +150,12 @@ def inputs_digest(scenes: dict[str, dict[str, Any]]) -> str:
     return digest.hexdigest()
 
 
+def scenes_inputs(scene_paths: Sequence[Path], scene_ids: Sequence[str]) -> dict[str, dict[str, Any]]:
+    """Every scene's `scene_inputs`, by id (a file loaded by several scenes is hashed once)."""
+    cache: dict[Path, str] = {}
+    return {scene_id: scene_inputs(path, cache) for path, scene_id in zip(scene_paths, scene_ids, strict=True)}
+
+
 def collect(
     scene_paths: Sequence[Path],
     scene_ids: Sequence[str],
@@ -158,11 +164,12 @@ def collect(
     knobs: dict[str, Any],
     mode: str | None,
     argv: Sequence[str] | None = None,
+    scenes: dict[str, dict[str, Any]] | None = None,
 ) -> dict[str, Any]:
     """The provenance of a run over `scene_paths` (with their ids) that gave `results`; `argv`: the command's
-    arguments (default: this process's)."""
-    cache: dict[Path, str] = {}
-    scenes = {scene_id: scene_inputs(path, cache) for path, scene_id in zip(scene_paths, scene_ids, strict=True)}
+    arguments (default: this process's); `scenes`: the scenes' inputs (`scenes_inputs`) if taken already."""
+    if scenes is None:
+        scenes = scenes_inputs(scene_paths, scene_ids)
     return {
         **git_state(),
         "packages": package_versions(),
