@@ -44,6 +44,7 @@ from reports.geometry_judge import (
 from reports.geometry_oracle import GeometryOracle
 from reports.html import IDS_SUFFIX, write_pixel_sidecar
 from reports.images import class_mask, depth_error_image, heat_map, save_png, ssim_image
+from reports.reductions import channel_max
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE, HALFSPACE_DEPTH_TOLERANCE, ORACLE_TOLERANCE, tolerance_for
 from scenes.geometry import scene_geometry
 from scenes.loader import load_scene, scene_ids
@@ -319,7 +320,7 @@ def _process_scene(path: Path, scene: Scene, spec: tuple[str, str] | None = None
         reference = next(iter(pictures.values()))
         background = np.array(scene.background, np.int16)
         plain = np.all(candidate.color == background.astype(np.uint8), axis=2)
-        plain_too = np.abs(reference.color.astype(np.int16) - background).max(axis=2) <= max(tolerance.lsb, 2)
+        plain_too = channel_max(np.abs(reference.color.astype(np.int16) - background)) <= max(tolerance.lsb, 2)
         if scene.texture is not None or scene.programmable is not None:
             # ... or within a pixel of it where a texel or band border may lie one pixel off (those models):
             # a border on the surface (a plain pixel the geometry covers), not the background beyond its

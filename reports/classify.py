@@ -11,6 +11,7 @@ import numpy as np
 import numpy.typing as npt
 
 from crosscheck.frame import Frame
+from reports.reductions import all_of
 
 if TYPE_CHECKING:
     from reports.geometry_oracle import GeometryOracle
@@ -70,7 +71,7 @@ class Primitives:
         """Closed outlines [P, K, 2] (NaN-padded: a polygon of fewer corners repeats its first; a primitive with no
         corner at all is kept far away); the first triangle_count are triangles, the rest segments (whose outline
         is the segment there and back)."""
-        finite: npt.NDArray[np.bool_] = np.asarray(np.isfinite(outlines).all(axis=2), bool)
+        finite: npt.NDArray[np.bool_] = all_of(np.isfinite(outlines))
         first = np.where(finite[:, :1, None], outlines[:, :1], 1e12)
         starts = np.where(finite[..., None], outlines, first)
         ends = np.roll(starts, -1, axis=1)
@@ -507,8 +508,8 @@ def texture_position_span(
         first = np.floor(texel.min(axis=0))
         last = np.floor(texel.max(axis=0)) + 1
         sides = last - first + 1
-        finite = np.isfinite(sides).all(axis=1)  # else no sample there: nothing excused
-        bounded = finite & (sides <= FOOTPRINT_LIMIT).all(axis=1)
+        finite = all_of(np.isfinite(sides))  # else no sample there: nothing excused
+        bounded = finite & all_of(sides <= FOOTPRINT_LIMIT)
     first, sides = first[bounded], sides[bounded].astype(np.int64)
     low = np.full((len(first), 3), np.inf)
     high = np.full((len(first), 3), -np.inf)
@@ -535,7 +536,7 @@ def position_excused(
     span = texture_position_span(scene, oracle, over)
     if span is None:
         return None
-    return np.asarray(over & (diff <= span + lsb).all(axis=2), bool)
+    return np.asarray(over & all_of(diff <= span + lsb), bool)
 
 
 def _doubled_area(
@@ -567,7 +568,7 @@ def geometry_texcoords(scene: Scene, oracle: GeometryOracle) -> npt.NDArray[np.f
     weights = oracle.front_weights.reshape(-1, 3)
     front = oracle.front.reshape(-1)
     out = np.full((len(front), 2), np.nan)
-    shown = np.flatnonzero((front >= 0) & np.isfinite(weights).all(axis=1))
+    shown = np.flatnonzero((front >= 0) & all_of(np.isfinite(weights)))
     corners = geometry.faces[front[shown]]  # [N, 3] vertex indices
     w = weights[shown]
     if scene.interpolation == "perspective":

@@ -27,6 +27,7 @@ from reports.classify import (
 )
 from reports.judge import judge
 from reports.metrics import DepthComparison, compare_depth, silhouettes, ssim
+from reports.reductions import channel_max
 from reports.tolerance import DEPTH_RELATIVE_TOLERANCE
 from scenes.model import Scene, Tolerance
 
@@ -122,7 +123,7 @@ def compare(
         depth_tolerance = DEPTH_RELATIVE_TOLERANCE if tolerance.depth is None else tolerance.depth
     a, b = candidate.color, reference.color
     diff = np.abs(a.astype(np.int16) - b.astype(np.int16))
-    error = diff.max(axis=2)
+    error = channel_max(diff)
     differs = error > 0
     edge_distance = SILHOUETTE_EDGE_DISTANCE if tolerance.model == "silhouette" else EDGE_DISTANCE
     class_map = classify(

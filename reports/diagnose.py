@@ -21,6 +21,7 @@ import numpy.typing as npt
 from crosscheck.frame import Frame
 from reports.geometry_judge import GeometryVerdict, Problem
 from reports.geometry_oracle import GeometryOracle
+from reports.reductions import channel_max
 from scenes.model import Scene
 
 HIGH, MEDIUM = 0.95, 0.70
@@ -63,7 +64,7 @@ class Evidence:
     hypothesis: Callable[[str], Frame | None] | None = None
 
     def close(self, a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> npt.NDArray[np.bool_]:
-        return np.asarray(np.abs(a.astype(np.int16) - b.astype(np.int16)).max(axis=2) <= max(self.lsb, 2))
+        return np.asarray(channel_max(np.abs(a.astype(np.int16) - b.astype(np.int16))) <= max(self.lsb, 2))
 
     @property
     def differs(self) -> npt.NDArray[np.bool_]:

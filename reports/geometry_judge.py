@@ -31,6 +31,7 @@ import numpy.typing as npt
 
 from crosscheck.frame import Frame
 from reports.geometry_oracle import GeometryOracle, Snap, segment_distance, undirected_edge_keys
+from reports.reductions import all_of, any_of, reduce_axes
 from scenes.model import Scene
 
 # A pixel drawn farther than this from every primitive's edge (and not inside one) is drawn outside the geometry:
@@ -263,7 +264,7 @@ def _edge_table(
     low = np.array([-0.5, -0.5])
     high = np.array([oracle.width - 0.5, oracle.height - 0.5])
     with np.errstate(invalid="ignore"):
-        inside_view = ((triangles >= low) & (triangles <= high)).all(axis=(1, 2))
+        inside_view = all_of((triangles >= low) & (triangles <= high), (1, 2))
     usable = oracle.judged[:count] & ~oracle.culled & ~oracle.degenerate & inside_view
     keys = undirected_edge_keys(triangles) + 0.0  # -0.0 reads as 0.0 (the keys are compared as bytes)
     rows = np.flatnonzero(np.repeat(usable, 3))
@@ -405,14 +406,14 @@ def _opposite_sides(
     axis = np.where(forward[:, None], unit, -unit)
     order = np.lexsort((axis[:, 1], axis[:, 0], flat))
     key = np.column_stack([flat[order], axis[order]])
-    new = np.concatenate([[True], (key[1:] != key[:-1]).any(axis=1)])
+    new = np.concatenate([[True], any_of(key[1:] != key[:-1])])
     group = np.cumsum(new) - 1
     ahead = np.zeros(int(new.sum()), bool)
     behind = np.zeros(len(ahead), bool)
     ahead[group[forward[order]]] = True
     behind[group[~forward[order]]] = True
     found = np.zeros(len(flat), bool)
-    found[order] = (ahead & behind)[group] | ~(axis[order] != 0).any(axis=1)  # no direction: its own opposite
+    found[order] = (ahead & behind)[group] | ~any_of(axis[order] != 0)  # no direction: its own opposite
     return np.asarray(flat[found], np.int64)
 
 
@@ -425,7 +426,7 @@ def _clipped_ties(oracle: GeometryOracle) -> npt.NDArray[np.bool_]:
     low = np.array([-0.5, -0.5])
     high = np.array([oracle.width - 0.5, oracle.height - 0.5])
     with np.errstate(invalid="ignore"):
-        crosses = ((triangles < low) | (triangles > high)).any(axis=(1, 2))
+        crosses = any_of((triangles < low) | (triangles > high), (1, 2))
     crosses_border: npt.NDArray[np.bool_] = np.asarray(crosses, bool).reshape(-1)
     weak = np.zeros((oracle.height, oracle.width), bool)
     ties = oracle.tie_edges
@@ -497,7 +498,7 @@ def _shift(
 ) -> tuple[float, float] | None:
     """The half-pixel offset whose samples explain the drawn triangles' coverage far better than the centres."""
     triangles = oracle.triangles[oracle.judged[: oracle.triangle_count] & ~oracle.culled & ~oracle.degenerate]
-    triangles = triangles[np.isfinite(triangles).all(axis=(1, 2))]
+    triangles = triangles[all_of(np.isfinite(triangles), (1, 2))]
     if len(triangles) == 0:
         return None
     region = certain & (oracle.line_cover == 0)  # lines are judged by their own rules
@@ -528,13 +529,13 @@ def coverage_at(
     area = (b[:, 0] - a[:, 0]) * (c[:, 1] - a[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - a[:, 0])
     keep = area != 0
     triangles, area = triangles[keep], area[keep]
-    low = np.floor(triangles.min(axis=1) - np.array([dx, dy])).astype(np.int64)
-    high = np.ceil(triangles.max(axis=1) - np.array([dx, dy])).astype(np.int64)
+    low = np.floor(reduce_axes(np.minimum, triangles, 1) - np.array([dx, dy])).astype(np.int64)
+    high = np.ceil(reduce_axes(np.maximum, triangles, 1) - np.array([dx, dy])).astype(np.int64)
     low = np.maximum(low, 0)
     high = np.minimum(high, np.array([width - 1, height - 1]))
     spans = np.maximum(high - low + 1, 0)
-    size = spans.max(axis=1)
-    visible = (spans > 0).all(axis=1)
+    size = reduce_axes(np.maximum, spans)
+    visible = all_of(spans > 0)
     smaller = 0
     for side in (4, 16, 64):
         chosen = np.flatnonzero(visible & (size > smaller) & (size <= side))

@@ -63,6 +63,7 @@ import numpy as np
 import numpy.typing as npt
 
 from reports import _oracle_kernel
+from reports.reductions import all_of, reduce_axes
 from scenes.geometry import scene_geometry
 from scenes.model import CameraSpec, Scene
 
@@ -305,12 +306,12 @@ def _project_scene(scene: Scene, snap: Snap) -> _Projected:
     lab = lab_pixels(window, snap)
     faces = geometry.faces
     triangles = lab[faces] if len(faces) else np.zeros((0, 3, 2))
-    projectable = np.isfinite(triangles).all(axis=(1, 2))
+    projectable = all_of(np.isfinite(triangles), (1, 2))
     z = view[:, 2]
     with np.errstate(invalid="ignore"):
         depth_ok = (z >= spec.near) & (z <= spec.far)
     vertex_ok = depth_ok if snap == "none" else _inside_view_volume(view, window, scene)
-    judged = projectable & vertex_ok[faces].all(axis=1) if len(faces) else np.zeros(0, bool)
+    judged = projectable & all_of(vertex_ok[faces]) if len(faces) else np.zeros(0, bool)
     culled = np.zeros(len(faces), bool)
     if scene.cull_back_faces and len(faces):
         # Front faces wind counter-clockwise in GL's window (y up): clockwise, negative area, in our rows.
@@ -363,9 +364,9 @@ def _boxes(points: FloatArray, margin: float, width: int, height: int) -> tuple[
 
 def _extent(points: FloatArray) -> tuple[BoolArray, FloatArray, FloatArray]:
     """Which of points [P, K, 2] are all finite, and their least and greatest coordinates [P, 2] (0 if not)."""
-    finite: BoolArray = np.asarray(np.isfinite(points).all(axis=(1, 2)), bool)
+    finite: BoolArray = all_of(np.isfinite(points), (1, 2))
     safe = np.where(finite[:, None, None], points, 0.0)
-    return finite, safe.min(axis=1), safe.max(axis=1)
+    return finite, reduce_axes(np.minimum, safe, 1), reduce_axes(np.maximum, safe, 1)
 
 
 def _boxes_of(
@@ -535,9 +536,9 @@ def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) ->
     triangles = projected.triangles
     tri_count, line_count = len(triangles), len(projected.lines)
     a, b, c = triangles[:, 0], triangles[:, 1], triangles[:, 2]
-    finite: BoolArray = np.asarray(np.isfinite(triangles).all(axis=(1, 2)), bool)
-    integral = finite & (triangles == np.round(triangles)).all(axis=(1, 2))
-    exact_float = integral & (np.abs(np.where(finite[:, None, None], triangles, 0)) < _EXACT_INTEGER).all(axis=(1, 2))
+    finite: BoolArray = all_of(np.isfinite(triangles), (1, 2))
+    integral = finite & all_of(triangles == np.round(triangles), (1, 2))
+    exact_float = integral & all_of(np.abs(np.where(finite[:, None, None], triangles, 0)) < _EXACT_INTEGER, (1, 2))
     orientation, doubled_area = _orient(np.nan_to_num(a), np.nan_to_num(b), np.nan_to_num(c), exact_float)
     degenerate = finite & (orientation == 0)
     counted = projected.judged & ~projected.culled & ~degenerate  # triangles whose coverage the oracle counts
@@ -631,7 +632,7 @@ def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) ->
     if projected.whole_image_uncertain:
         uncertain[:] = True
     loose_lo, loose_hi = _boxes_of(extent, 1.0, width, height)
-    unjudged = np.flatnonzero(~projected.judged & finite & (loose_lo <= loose_hi).all(axis=1))
+    unjudged = np.flatnonzero(~projected.judged & finite & all_of(loose_lo <= loose_hi))
     if len(unjudged):
         marks = np.zeros((height + 1, width + 1), np.int64)
         x0, y0 = loose_lo[unjudged, 0], loose_lo[unjudged, 1]
@@ -759,7 +760,7 @@ def _equal_rows(rows: FloatArray) -> tuple[npt.NDArray[np.int64], npt.NDArray[np
     code, bits = code[order], bits[order]
     new = np.ones(len(code), bool)
     new[1:] = code[1:] != code[:-1]
-    if not (new[1:] | (bits[1:] == bits[:-1]).all(axis=1)).all():
+    if not (new[1:] | all_of(bits[1:] == bits[:-1])).all():
         void = np.ascontiguousarray(rows, np.float64).view(np.dtype((np.void, 32))).reshape(-1)
         _, first, inverse, counts = np.unique(void, return_index=True, return_inverse=True, return_counts=True)
         return inverse.astype(np.int64), counts.astype(np.int64), first.astype(np.int64)

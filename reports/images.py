@@ -9,6 +9,7 @@ import numpy as np
 import numpy.typing as npt
 
 from reports.compare import CLASSES
+from reports.reductions import channel_max, channel_mean
 
 # One colour per class of differing pixel; chosen to stay distinct for colour-blind readers.
 CLASS_COLORS: dict[str, tuple[int, int, int]] = {
@@ -62,7 +63,7 @@ _HEAT_COLOURS = _heat_colours()
 
 def heat_map(diff: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
     """The largest channel difference of each pixel, amplified: black where equal."""
-    return np.asarray(_HEAT_COLOURS[diff.max(axis=2)], np.uint8)
+    return np.asarray(_HEAT_COLOURS[channel_max(diff)], np.uint8)
 
 
 def ssim_image(ssim_map: npt.NDArray[np.float64] | None, shape: tuple[int, int]) -> npt.NDArray[np.uint8]:
@@ -75,7 +76,7 @@ def ssim_image(ssim_map: npt.NDArray[np.float64] | None, shape: tuple[int, int])
 
 def class_mask(class_map: npt.NDArray[np.int8], context: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
     """Differing pixels in their class colour over a faded grey copy of the image for context."""
-    grey = context.astype(np.float64).mean(axis=2)
+    grey = channel_mean(context)
     out = np.repeat((170 + grey / 255 * 70)[..., None], 3, axis=2).round().astype(np.uint8)
     for index, name in enumerate(CLASSES):
         out[class_map == index] = CLASS_COLORS[name]

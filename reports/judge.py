@@ -9,24 +9,36 @@ import numpy as np
 import numpy.typing as npt
 
 from reports.classify import CLASS_INDEX
+from reports.reductions import channel_max
 from scenes.model import Tolerance
 
 
-def _deviation_ok(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int) -> npt.NDArray[np.bool_]:
-    """dEQP-style position deviation: each pixel of a matches some pixel of b within ±1 px (and lsb)."""
+def _deviation_ok(
+    a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int, where: npt.NDArray[np.bool_]
+) -> npt.NDArray[np.bool_]:
+    """dEQP-style position deviation: each pixel of a (of those `where` says; False elsewhere) matches some pixel
+    of b within ±1 px (and lsb)."""
     height, width = a.shape[:2]
-    padded = np.pad(b.astype(np.int16), ((1, 1), (1, 1), (0, 0)), mode="edge")
+    rows, cols = np.nonzero(where)
+    colours = a[rows, cols].astype(np.int16)
+    found = np.zeros(rows.size, bool)
+    for dy in (-1, 0, 1):
+        for dx in (-1, 0, 1):
+            # Clamped at the border: the image's own edge pixel stands for the one outside (numpy's "edge" pad).
+            neighbour = b[np.clip(rows + dy, 0, height - 1), np.clip(cols + dx, 0, width - 1)].astype(np.int16)
+            found |= channel_max(np.abs(colours - neighbour)) <= lsb
     ok = np.zeros((height, width), bool)
-    for dy in (0, 1, 2):
-        for dx in (0, 1, 2):
-            shifted = padded[dy : dy + height, dx : dx + width]
-            ok |= np.abs(a.astype(np.int16) - shifted).max(axis=2) <= lsb
+    ok[rows, cols] = found
     return ok
 
 
-def matches_within_a_pixel(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int) -> npt.NDArray[np.bool_]:
-    """Pixels where each image's colour is found in the other within ±1 px (and lsb): both ways."""
-    return _deviation_ok(a, b, lsb) & _deviation_ok(b, a, lsb)
+def matches_within_a_pixel(
+    a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8], lsb: int, where: npt.NDArray[np.bool_] | None = None
+) -> npt.NDArray[np.bool_]:
+    """Pixels where each image's colour is found in the other within ±1 px (and lsb): both ways. Only the pixels
+    `where` says are looked at (the others are False; a verdict needs those over the LSB); by default every one."""
+    where = np.ones(a.shape[:2], bool) if where is None else where
+    return _deviation_ok(a, b, lsb, where) & _deviation_ok(b, a, lsb, where)
 
 
 @dataclass(frozen=True)
@@ -139,7 +151,7 @@ def _judge_border(e: Evidence) -> Verdict:
     excused = excused | moved
     shifted = e.none()
     if e.tolerance.model == "band" or e.texel_ties is None:
-        shifted = matches_within_a_pixel(e.candidate, e.reference, e.tolerance.lsb)
+        shifted = matches_within_a_pixel(e.candidate, e.reference, e.tolerance.lsb, over & ~excused)
     borders = int((over & ~excused & shifted).sum()) + e.texel_excused
     what = "band-border" if e.tolerance.model == "band" else "texel-boundary"
     where = "band borders" if e.tolerance.model == "band" else "texel boundaries"
@@ -161,7 +173,7 @@ def _judge_border(e: Evidence) -> Verdict:
 
 def _judge_deviation(e: Evidence) -> Verdict:
     """dEQP's position deviation: every differing pixel matches the other side within ±1 px."""
-    ok = matches_within_a_pixel(e.candidate, e.reference, e.tolerance.lsb)
+    ok = matches_within_a_pixel(e.candidate, e.reference, e.tolerance.lsb, e.over)
     bad = int((e.over & ~ok).sum())
     if bad:
         return False, f"{e.name}: {bad} pixels match nothing within ±1 px"

@@ -11,6 +11,7 @@ import numpy.typing as npt
 
 from crosscheck.frame import Frame
 from reports.classify import UNKNOWN_PRIMITIVE, drawn_by_flagged
+from reports.reductions import channel_mean
 
 
 @dataclass
@@ -99,7 +100,7 @@ def ssim(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> tuple[float | No
     value, full = structural_similarity(  # type: ignore[no-untyped-call]
         a.astype(np.float32), b.astype(np.float32), data_range=255, channel_axis=-1, win_size=win_size, full=True
     )
-    return float(value), np.asarray(full, dtype=np.float64).mean(axis=2)
+    return float(value), channel_mean(np.asarray(full, dtype=np.float64))
 
 
 def silhouettes(
