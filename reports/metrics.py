@@ -11,7 +11,7 @@ import numpy.typing as npt
 
 from crosscheck.frame import Frame
 from reports.classify import UNKNOWN_PRIMITIVE, drawn_by_flagged
-from reports.reductions import channel_mean
+from reports.reductions import any_of, channel_mean
 
 
 @dataclass
@@ -95,12 +95,31 @@ def ssim(a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> tuple[float | No
     # this module.
     from skimage.metrics import structural_similarity
 
+    # Where both images' windows are equal the local SSIM is exactly 1 (its numerator's terms equal its
+    # denominator's), so only the box around the differing pixels is computed, widened so that no window reaching
+    # past the box holds a difference; the rest of the map is 1.
+    height, width = a.shape[:2]
+    rows, cols = np.nonzero(any_of(a != b))
+    if not len(rows):
+        return 1.0, np.ones((height, width))
+    margin = 2 * win_size
+    y0, y1 = max(0, int(rows.min()) - margin), min(height, int(rows.max()) + 1 + margin)
+    x0, x1 = max(0, int(cols.min()) - margin), min(width, int(cols.max()) + 1 + margin)
     # In float32 (scikit-image computes in the input's float type): SSIM is information here, never a verdict,
     # and float32 halves its cost for a value within 1e-7 of float64's (its map within 2e-4).
-    value, full = structural_similarity(  # type: ignore[no-untyped-call]
-        a.astype(np.float32), b.astype(np.float32), data_range=255, channel_axis=-1, win_size=win_size, full=True
+    _, part = structural_similarity(  # type: ignore[no-untyped-call]
+        a[y0:y1, x0:x1].astype(np.float32),
+        b[y0:y1, x0:x1].astype(np.float32),
+        data_range=255,
+        channel_axis=-1,
+        win_size=win_size,
+        full=True,
     )
-    return float(value), channel_mean(np.asarray(full, dtype=np.float64))
+    full = np.ones(a.shape, np.float64)
+    full[y0:y1, x0:x1] = part
+    pad = (win_size - 1) // 2  # scikit-image's mean leaves out the windows that reach past the image
+    value = float(full[pad : height - pad, pad : width - pad].mean())
+    return value, channel_mean(full)
 
 
 def silhouettes(

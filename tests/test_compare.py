@@ -101,6 +101,31 @@ def test_compare_ssim_never_fails_on_small_images(side: int) -> None:
         assert value == pytest.approx(1.0) and full is not None and full.shape == (side, side + 1)
 
 
+@pytest.mark.parametrize(
+    ("height", "width", "spots"), [(40, 50, [(3, 4)]), (120, 90, [(60, 20), (70, 80)]), (9, 9, [(8, 0)])]
+)
+def test_compare_ssim_is_scikit_images_though_computed_only_around_the_differences(
+    height: int, width: int, spots: list[tuple[int, int]]
+) -> None:
+    """SSIM is computed only in a box around the differing pixels (elsewhere exactly 1): its map is scikit-image's
+    over the whole image, and its value within float32's rounding of it."""
+    from skimage.metrics import structural_similarity
+
+    rng = np.random.default_rng(5)
+    a = rng.integers(0, 256, (height, width, 3)).astype(np.uint8)
+    b = a.copy()
+    for y, x in spots:
+        b[y, x] = 255 - b[y, x]
+    value, full = ssim(a, b)
+    win = min(7, min(height, width) if min(height, width) % 2 else min(height, width) - 1)
+    expected_value, expected = structural_similarity(
+        a.astype(np.float32), b.astype(np.float32), data_range=255, channel_axis=-1, win_size=win, full=True
+    )
+    assert full is not None and value is not None
+    assert np.abs(full - np.asarray(expected, np.float64).mean(axis=2)).max() <= 1e-6
+    assert value == pytest.approx(float(expected_value), abs=1e-6) and value < 1.0
+
+
 def test_compare_rejects_mismatched_shapes() -> None:
     a = frame_of(SQUARE)
     with pytest.raises(ValueError, match="image shapes differ"):
