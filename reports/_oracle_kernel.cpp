@@ -23,6 +23,7 @@ namespace {
 using corners_in = nb::ndarray<const double, nb::shape<-1, 3, 2>, nb::c_contig, nb::device::cpu>;
 using boxes_in = nb::ndarray<const std::int32_t, nb::shape<-1, 2>, nb::c_contig, nb::device::cpu>;
 using ids_in = nb::ndarray<const std::int64_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
+using pixel_out = nb::ndarray<std::int32_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>;
 
 template <typename T>
 nb::ndarray<nb::numpy, T> owned_array(std::vector<T> values, std::initializer_list<std::size_t> shape) {
@@ -105,4 +106,55 @@ NB_MODULE(_oracle_kernel, m) {
         "tie_primitive"_a,
         "Per sample (flat, H*W) the least distance within `radius` to an edge of triangles `ids` over their boxes\n"
         "(+inf beyond) and the highest id at it (-1); ties count at distance 0.");
+    m.def(
+        "shared_edges",
+        [](const corners_in& corners,
+           const nb::ndarray<const std::uint8_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>& usable) {
+            check_per_triangle(usable.shape(0), corners.shape(0), "usable");
+            geometry_oracle::shared_edge_rows rows;
+            {
+                nb::gil_scoped_release released;
+                rows = geometry_oracle::shared_edges(corners.data(), corners.shape(0), usable.data());
+            }
+            const std::size_t count = corners.shape(0), shared = rows.edges.size() / 4;
+            return std::make_tuple(owned_array(std::move(rows.shared), {count, 3}),
+                                   owned_array(std::move(rows.edges), {shared, 2, 2}));
+        },
+        "corners"_a, "usable"_a,
+        "Edge k of each usable triangle (from corner k to k + 1) has the same endpoints, as bytes, as another usable\n"
+        "triangle's edge: (shared [T, 3] as uint8, each shared edge once [S, 2, 2], endpoints in (x, y) order, in\n"
+        "the order of its first row 3 t + k).");
+
+    m.def(
+        "accumulate",
+        [](const ids_in& flat,
+           const nb::ndarray<const std::int32_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>& values, pixel_out count,
+           pixel_out least, pixel_out greatest) {
+            if (values.shape(0) != flat.shape(0)) throw std::invalid_argument("flat and values differ in length");
+            if (least.shape(0) != count.shape(0) || greatest.shape(0) != count.shape(0))
+                throw std::invalid_argument("count, least and greatest differ in length");
+            nb::gil_scoped_release released;
+            geometry_oracle::accumulate(flat.data(), values.data(), flat.shape(0), count.shape(0), count.data(),
+                                        least.data(), greatest.data());
+        },
+        "flat"_a, "values"_a, "count"_a, "least"_a, "greatest"_a,
+        "In place, per pixel over the (flat, value) pairs: count += 1, least = min, greatest = max.");
+
+    m.def(
+        "depth_order",
+        [](const ids_in& flat, const nb::ndarray<const std::int32_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>& ids,
+           const nb::ndarray<const double, nb::shape<-1>, nb::c_contig, nb::device::cpu>& z,
+           const nb::ndarray<const std::int32_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>& inside_count,
+           pixel_out front, nb::ndarray<double, nb::shape<-1>, nb::c_contig, nb::device::cpu> gap) {
+            if (ids.shape(0) != flat.shape(0) || z.shape(0) != flat.shape(0))
+                throw std::invalid_argument("flat, ids and z differ in length");
+            if (front.shape(0) != inside_count.shape(0) || gap.shape(0) != inside_count.shape(0))
+                throw std::invalid_argument("inside_count, front and gap differ in length");
+            nb::gil_scoped_release released;
+            geometry_oracle::depth_order(flat.data(), ids.data(), z.data(), flat.shape(0), inside_count.data(),
+                                         inside_count.shape(0), front.data(), gap.data());
+        },
+        "flat"_a, "ids"_a, "z"_a, "inside_count"_a, "front"_a, "gap"_a,
+        "In place: the nearest triangle per pixel (equal z: lowest id) into `front`, and the relative depth gap to\n"
+        "the next where two or more contain the centre into `gap`.");
 }

@@ -516,18 +516,35 @@ def segment_distance(a: FloatArray, b: FloatArray, p: FloatArray) -> FloatArray:
 
 
 def _shared_edges(triangles: FloatArray, usable: BoolArray) -> tuple[BoolArray, FloatArray]:
-    """[T, 3]: edge k of each usable triangle has the same two endpoints as an edge of another one; and those
-    edges [S, 2, 2], each once, in the order of their first appearance, endpoints in (x, y) order."""
-    count = len(triangles)
-    if count == 0:
-        return np.zeros((0, 3), bool), np.zeros((0, 2, 2))
-    keys = undirected_edge_keys(triangles)
-    valid = np.flatnonzero(np.repeat(usable, 3))
-    inverse, counts, first_row = _equal_rows(keys[valid])
-    shared = np.zeros(3 * count, bool)
-    shared[valid] = counts[inverse] >= 2
-    edges = keys[valid[np.sort(first_row[counts >= 2])]].reshape(-1, 2, 2)
-    return shared.reshape(count, 3), np.asarray(edges, np.float64)
+    """[T, 3]: edge k of each usable triangle has the same two endpoints (as bytes) as an edge of another one; and
+    those edges [S, 2, 2], each once, in the order of their first appearance, endpoints in (x, y) order."""
+    shared, edges = _oracle_kernel.shared_edges(
+        np.ascontiguousarray(triangles, np.float64), np.ascontiguousarray(usable, np.uint8)
+    )
+    return shared.view(bool), edges
+
+
+def _depth_order(
+    rows: tuple[npt.NDArray[np.int64], IntArray, FloatArray] | None,
+    last_inside: IntArray,
+    inside_count: IntArray,
+) -> tuple[IntArray, FloatArray]:
+    """Per pixel, the triangle nearest the camera among those strictly containing the centre (in 2D the last
+    drawn, which overwrites the others) and the relative gap (z2 - z1) / |z1| to the next one; equal depths go
+    by id."""
+    front = np.where(inside_count > 0, last_inside, -1).astype(np.int32)
+    gap = np.full(len(last_inside), np.inf)
+    if rows is not None and len(rows[0]):
+        flat, ids, z = rows
+        _oracle_kernel.depth_order(
+            np.ascontiguousarray(flat, np.int64),
+            np.ascontiguousarray(ids, np.int32),
+            np.ascontiguousarray(z, np.float64),
+            np.ascontiguousarray(inside_count, np.int32),
+            front,
+            gap,
+        )
+    return front, gap
 
 
 def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) -> GeometryOracle:
@@ -556,11 +573,9 @@ def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) ->
     lo, hi = _boxes_of(extent, 0.0, width, height)
     cover = _coverage(finite_triangles, np.flatnonzero(counted), lo, hi, exact_float, orientation, width, height)
     inside_count = np.zeros(pixels, np.int32)
-    _count(inside_count, cover.flat)
     first_inside = np.full(pixels, np.iinfo(np.int32).max, np.int32)
     last_inside = np.full(pixels, -1, np.int32)
-    np.minimum.at(first_inside, cover.flat, cover.primitive)
-    np.maximum.at(last_inside, cover.flat, cover.primitive)
+    _accumulate(cover.flat, cover.primitive, inside_count, first_inside, last_inside)
     tie_flat = cover.tie_y.astype(np.int64) * width + cover.tie_x
     tie_count = np.zeros(pixels, np.int32)
     _count(tie_count, tie_flat)
@@ -573,9 +588,9 @@ def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) ->
         refused = ~takes[cover.tie_primitive]
         taken[rule] = ~((on[0] & refused[:, 0]) | (on[1] & refused[:, 1]) | (on[2] & refused[:, 2]))
         covered[rule] = inside_count.copy()
-        _count(covered[rule], tie_flat[taken[rule]])
         last[rule] = last_inside.copy()
-        np.maximum.at(last[rule], tie_flat[taken[rule]], cover.tie_primitive[taken[rule]])
+        unused_least = np.zeros(pixels, np.int32)
+        _accumulate(tie_flat[taken[rule]], cover.tie_primitive[taken[rule]], covered[rule], unused_least, last[rule])
     through = shared[cover.tie_primitive]
     on_shared = (on[0] & through[:, 0]) | (on[1] & through[:, 1]) | (on[2] & through[:, 2])
     ties = TieEdges(
@@ -704,72 +719,19 @@ def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) ->
     )
 
 
-def _depth_order(
-    rows: tuple[npt.NDArray[np.int64], IntArray, FloatArray] | None,
-    last_inside: IntArray,
-    inside_count: IntArray,
-) -> tuple[IntArray, FloatArray]:
-    """Per pixel, the triangle nearest the camera among those strictly containing the centre (in 2D the last
-    drawn, which overwrites the others) and the relative gap (z2 - z1) / |z1| to the next one; equal depths go
-    by id."""
-    pixels = len(last_inside)
-    front = np.where(inside_count > 0, last_inside, -1).astype(np.int32)
-    gap = np.full(pixels, np.inf)
-    if rows is None or not len(rows[0]):
-        return front, gap
-    flat, ids, z = rows
-    nearest_z = np.full(pixels, np.inf)
-    np.minimum.at(nearest_z, flat, z)
-    level = z == nearest_z[flat]
-    first = np.full(pixels, np.iinfo(np.int32).max, np.int32)
-    np.minimum.at(first, flat[level], ids[level])
-    seen = np.bincount(flat, minlength=pixels) > 0
-    front[seen] = first[seen]
-    rest = ids != first[flat]
-    next_z = np.full(pixels, np.inf)
-    np.minimum.at(next_z, flat[rest], z[rest])
-    two = np.flatnonzero(seen & (inside_count > 1))
-    gap[two] = (next_z[two] - nearest_z[two]) / np.maximum(np.abs(nearest_z[two]), 1e-300)
-    return front, gap
-
-
 def _count(counter: IntArray, flat: npt.NDArray[np.int64]) -> None:
     if len(flat):
         counter += np.bincount(flat, minlength=len(counter)).astype(np.int32)
 
 
-def _mix(word: npt.NDArray[np.uint64]) -> npt.NDArray[np.uint64]:
-    """SplitMix64's finaliser: every bit of the word reaches every bit of the hash."""
-    word = (word ^ (word >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
-    word = (word ^ (word >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
-    return np.asarray(word ^ (word >> np.uint64(31)), np.uint64)
-
-
-def _equal_rows(rows: FloatArray) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int64]]:
-    """Groups of rows [N, 4] equal as bytes: each row's group, each group's size and its first row (the groups in
-    no particular order). Rows are sorted by a hash of their bytes, then neighbours compared; a collision between
-    different rows (never seen) falls back to np.unique."""
-    bits = np.ascontiguousarray(rows, np.float64).view(np.uint64)
-    if not len(bits):
-        none = np.zeros(0, np.int64)
-        return none, none, none
-    code = _mix(bits[:, 0])
-    for column in range(1, 4):
-        code = _mix(code ^ bits[:, column])
-    order = np.argsort(code)
-    code, bits = code[order], bits[order]
-    new = np.ones(len(code), bool)
-    new[1:] = code[1:] != code[:-1]
-    if not (new[1:] | all_of(bits[1:] == bits[:-1])).all():
-        void = np.ascontiguousarray(rows, np.float64).view(np.dtype((np.void, 32))).reshape(-1)
-        _, first, inverse, counts = np.unique(void, return_index=True, return_inverse=True, return_counts=True)
-        return inverse.astype(np.int64), counts.astype(np.int64), first.astype(np.int64)
-    group = np.cumsum(new) - 1
-    inverse = np.empty(len(code), np.int64)
-    inverse[order] = group
-    starts = np.flatnonzero(new)
-    counts = np.diff(np.append(starts, len(code)))
-    return inverse, counts, np.minimum.reduceat(order, starts)
+def _accumulate(
+    flat: npt.NDArray[np.int64], values: IntArray, count: IntArray, least: IntArray, greatest: IntArray
+) -> None:
+    """In place, per pixel over the (flat, value) pairs: count += 1, least = min, greatest = max (in C++: numpy's
+    bincount, minimum.at and maximum.at, tests/oracle_reference.accumulate)."""
+    _oracle_kernel.accumulate(
+        np.ascontiguousarray(flat, np.int64), np.ascontiguousarray(values, np.int32), count, least, greatest
+    )
 
 
 # --- lines ------------------------------------------------------------------------------------------------------

@@ -29,6 +29,7 @@ from reports.geometry_oracle import (
     IntArray,
     _band_distances,
     _Coverage,
+    undirected_edge_keys,
 )
 
 # Samples of one block of small boxes evaluated at once (a block's arrays stay within the caches).
@@ -317,3 +318,94 @@ def nearest_edges(
     winner = near_distance == best[near_flat]
     np.maximum.at(nearest, near_flat[winner], near_id[winner])  # equal distances: the highest id
     return best, nearest
+
+
+# --- per-pixel bookkeeping (reports.geometry_oracle's _shared_edges, _accumulate and _depth_order in C++) ---------
+
+
+def accumulate(
+    flat: npt.NDArray[np.int64], values: IntArray, count: IntArray, least: IntArray, greatest: IntArray
+) -> None:
+    """In place, per pixel over the (flat, value) pairs: count += 1, least = min, greatest = max."""
+    if len(flat):
+        count += np.bincount(flat, minlength=len(count)).astype(np.int32)
+    np.minimum.at(least, flat, values)
+    np.maximum.at(greatest, flat, values)
+
+
+def shared_edges(triangles: FloatArray, usable: BoolArray) -> tuple[BoolArray, FloatArray]:
+    """[T, 3]: edge k of each usable triangle has the same two endpoints as an edge of another one; and those
+    edges [S, 2, 2], each once, in the order of their first appearance, endpoints in (x, y) order."""
+    count = len(triangles)
+    if count == 0:
+        return np.zeros((0, 3), bool), np.zeros((0, 2, 2))
+    keys = undirected_edge_keys(triangles)
+    valid = np.flatnonzero(np.repeat(usable, 3))
+    inverse, counts, first_row = _equal_rows(keys[valid])
+    shared = np.zeros(3 * count, bool)
+    shared[valid] = counts[inverse] >= 2
+    edges = keys[valid[np.sort(first_row[counts >= 2])]].reshape(-1, 2, 2)
+    return shared.reshape(count, 3), np.asarray(edges, np.float64)
+
+
+def depth_order(
+    rows: tuple[npt.NDArray[np.int64], IntArray, FloatArray] | None,
+    last_inside: IntArray,
+    inside_count: IntArray,
+) -> tuple[IntArray, FloatArray]:
+    """Per pixel, the triangle nearest the camera among those strictly containing the centre (in 2D the last
+    drawn, which overwrites the others) and the relative gap (z2 - z1) / |z1| to the next one; equal depths go
+    by id."""
+    pixels = len(last_inside)
+    front = np.where(inside_count > 0, last_inside, -1).astype(np.int32)
+    gap = np.full(pixels, np.inf)
+    if rows is None or not len(rows[0]):
+        return front, gap
+    flat, ids, z = rows
+    nearest_z = np.full(pixels, np.inf)
+    np.minimum.at(nearest_z, flat, z)
+    level = z == nearest_z[flat]
+    first = np.full(pixels, np.iinfo(np.int32).max, np.int32)
+    np.minimum.at(first, flat[level], ids[level])
+    seen = np.bincount(flat, minlength=pixels) > 0
+    front[seen] = first[seen]
+    rest = ids != first[flat]
+    next_z = np.full(pixels, np.inf)
+    np.minimum.at(next_z, flat[rest], z[rest])
+    two = np.flatnonzero(seen & (inside_count > 1))
+    gap[two] = (next_z[two] - nearest_z[two]) / np.maximum(np.abs(nearest_z[two]), 1e-300)
+    return front, gap
+
+
+def _mix(word: npt.NDArray[np.uint64]) -> npt.NDArray[np.uint64]:
+    """SplitMix64's finaliser: every bit of the word reaches every bit of the hash."""
+    word = (word ^ (word >> np.uint64(30))) * np.uint64(0xBF58476D1CE4E5B9)
+    word = (word ^ (word >> np.uint64(27))) * np.uint64(0x94D049BB133111EB)
+    return np.asarray(word ^ (word >> np.uint64(31)), np.uint64)
+
+
+def _equal_rows(rows: FloatArray) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.int64], npt.NDArray[np.int64]]:
+    """Groups of rows [N, 4] equal as bytes: each row's group, each group's size and its first row (the groups in
+    no particular order). Rows are sorted by a hash of their bytes, then neighbours compared; a collision between
+    different rows (never seen) falls back to np.unique."""
+    bits = np.ascontiguousarray(rows, np.float64).view(np.uint64)
+    if not len(bits):
+        none = np.zeros(0, np.int64)
+        return none, none, none
+    code = _mix(bits[:, 0])
+    for column in range(1, 4):
+        code = _mix(code ^ bits[:, column])
+    order = np.argsort(code)
+    code, bits = code[order], bits[order]
+    new = np.ones(len(code), bool)
+    new[1:] = code[1:] != code[:-1]
+    if not (new[1:] | (bits[1:] == bits[:-1]).all(axis=1)).all():
+        void = np.ascontiguousarray(rows, np.float64).view(np.dtype((np.void, 32))).reshape(-1)
+        _, first, inverse, counts = np.unique(void, return_index=True, return_inverse=True, return_counts=True)
+        return inverse.astype(np.int64), counts.astype(np.int64), first.astype(np.int64)
+    group = np.cumsum(new) - 1
+    inverse = np.empty(len(code), np.int64)
+    inverse[order] = group
+    starts = np.flatnonzero(new)
+    counts = np.diff(np.append(starts, len(code)))
+    return inverse, counts, np.minimum.reduceat(order, starts)

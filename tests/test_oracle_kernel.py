@@ -99,6 +99,46 @@ def _assert_passes_agree(triangles: npt.NDArray[np.float64], width: int, height:
     )
     assert best.tobytes() == slow_best.tobytes()
     np.testing.assert_array_equal(nearest, slow_nearest)
+    _assert_bookkeeping_agrees(np.asarray(triangles, np.float64), arrays, fast, width, height)
+
+
+def _assert_bookkeeping_agrees(
+    triangles: npt.NDArray[np.float64],
+    arrays: dict[str, npt.NDArray[np.generic]],
+    cover: oracle._Coverage,
+    width: int,
+    height: int,
+) -> None:
+    """The per-pixel bookkeeping over the passes' samples: shared edges, counts with least and greatest ids, and
+    the depth order (z from made-up corner depths with equal and NaN ones, as the lab's z is interpolated)."""
+    usable = np.zeros(len(triangles), bool)
+    usable[arrays["counted"]] = True
+    shared, edges = oracle._shared_edges(triangles, usable)
+    slow_shared, slow_edges = reference.shared_edges(triangles, usable)
+    np.testing.assert_array_equal(shared, slow_shared)
+    assert edges.tobytes() == slow_edges.tobytes()
+
+    pixels = width * height
+    fast_arrays = [np.zeros(pixels, np.int32), np.full(pixels, 2**31 - 1, np.int32), np.full(pixels, -1, np.int32)]
+    slow_arrays = [a.copy() for a in fast_arrays]
+    oracle._accumulate(cover.flat, cover.primitive, *fast_arrays)
+    reference.accumulate(cover.flat, cover.primitive, *slow_arrays)
+    for fast, slow in zip(fast_arrays, slow_arrays, strict=True):
+        np.testing.assert_array_equal(fast, slow)
+
+    inside_count, last_inside = fast_arrays[0], fast_arrays[2]
+    rng = np.random.default_rng(len(triangles))
+    depths = rng.choice([1.0, 2.0, 2.5, -3.0], size=(len(triangles), 3))  # few values: equal z at many pixels
+    depths[::7] = np.nan
+    _, area = oracle._orient(*(np.nan_to_num(triangles[:, k]) for k in range(3)), np.asarray(arrays["exact"], bool))
+    weights = cover.values[:, [1, 2, 0]] / np.where(area[cover.primitive] != 0, area[cover.primitive], 1.0)[:, None]
+    for z in ((weights * depths[cover.primitive]).sum(axis=1), np.zeros(len(cover.flat))):
+        rows = (cover.flat, cover.primitive, z)
+        front, gap = oracle._depth_order(rows, last_inside, inside_count)
+        with np.errstate(invalid="ignore"):  # numpy's minimum warns of the NaN it propagates
+            slow_front, slow_gap = reference.depth_order(rows, last_inside, inside_count)
+        np.testing.assert_array_equal(front, slow_front)
+        assert gap.tobytes() == slow_gap.tobytes()
 
 
 def _library_scenes() -> list[str]:
@@ -157,3 +197,17 @@ def test_kernel_rejects_a_box_outside_the_image() -> None:
         _oracle_kernel.coverage(corners, lo, hi, ids + 3, np.ones(1, np.uint8), np.ones(1, np.int8), 8, 8)
     with pytest.raises(ValueError, match="outside the image"):
         _oracle_kernel.nearest_edges(corners, lo, hi, ids, 2.0, 1024, 8, 8, np.array([64]), np.array([0], np.int32))
+
+
+def test_bookkeeping_rejects_samples_outside_the_image_and_mismatched_arrays() -> None:
+    count, least, greatest = np.zeros(4, np.int32), np.zeros(4, np.int32), np.zeros(4, np.int32)
+    with pytest.raises(ValueError, match="sample 4 is not one of the 4 pixels"):
+        _oracle_kernel.accumulate(np.array([4], np.int64), np.array([0], np.int32), count, least, greatest)
+    with pytest.raises(ValueError, match="differ in length"):
+        _oracle_kernel.accumulate(np.array([0, 1], np.int64), np.array([0], np.int32), count, least, greatest)
+    front, gap = np.zeros(4, np.int32), np.zeros(4)
+    with pytest.raises(ValueError, match="sample -1 is not one of the 4 pixels"):
+        _oracle_kernel.depth_order(np.array([-1]), np.array([0], np.int32), np.zeros(1), count, front, gap)
+    with pytest.raises(ValueError, match="one value per triangle"):
+        _oracle_kernel.shared_edges(np.zeros((2, 3, 2)), np.ones(1, np.uint8))
+    assert not count.any() and not front.any()  # nothing written before the check

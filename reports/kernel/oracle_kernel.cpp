@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -249,6 +250,135 @@ void nearest_edges(const triangle_boxes& triangles, const std::int64_t* ids, std
                     if (distance <= radius) offer(distance, id, flat, best, nearest);
                 }
             }
+        }
+    }
+}
+
+namespace {
+
+// SplitMix64's finaliser: every bit of the word reaches every bit of the hash.
+std::uint64_t mix(std::uint64_t word) {
+    word = (word ^ (word >> 30)) * 0xBF58476D1CE4E5B9ULL;
+    word = (word ^ (word >> 27)) * 0x94D049BB133111EBULL;
+    return word ^ (word >> 31);
+}
+
+}  // namespace
+
+shared_edge_rows shared_edges(const double* corners, std::size_t count, const std::uint8_t* usable) {
+    using edge_key = std::array<std::uint64_t, 4>;  // the bits of (first x, first y, second x, second y)
+    std::vector<edge_key> keys(3 * count);
+    std::vector<std::uint64_t> hashes(3 * count);
+    std::size_t rows = 0;
+    for (std::size_t t = 0; t < count; ++t) {
+        if (!usable[t]) continue;
+        for (std::size_t k = 0; k < 3; ++k) {
+            const double* a = corners + 6 * t + 2 * k;
+            const double* b = corners + 6 * t + 2 * ((k + 1) % 3);
+            const bool swap = a[0] > b[0] || (a[0] == b[0] && a[1] > b[1]);
+            const double* first = swap ? b : a;
+            const double* second = swap ? a : b;
+            const double values[4] = {first[0], first[1], second[0], second[1]};
+            std::uint64_t hash = 0;
+            for (std::size_t i = 0; i < 4; ++i) {
+                std::memcpy(&keys[3 * t + k][i], &values[i], sizeof(double));
+                hash = mix(hash ^ keys[3 * t + k][i]);
+            }
+            hashes[3 * t + k] = hash;
+            ++rows;
+        }
+    }
+    // An open-addressing table (linear probing, at most half full) of the keys, each slot the first row with its
+    // key and how many rows have it; rows are inserted in ascending order, so a slot's row is its key's first.
+    std::size_t capacity = 1;
+    while (capacity < 2 * rows) capacity <<= 1;
+    const std::size_t mask = capacity - 1;
+    std::vector<std::int64_t> slot_row(capacity, -1);
+    std::vector<std::int32_t> slot_count(capacity, 0);
+    std::vector<std::size_t> row_slot(3 * count, 0);
+    for (std::size_t t = 0; t < count; ++t) {
+        if (!usable[t]) continue;
+        for (std::size_t row = 3 * t; row < 3 * t + 3; ++row) {
+            std::size_t slot = hashes[row] & mask;
+            while (slot_row[slot] >= 0 && keys[static_cast<std::size_t>(slot_row[slot])] != keys[row])
+                slot = (slot + 1) & mask;
+            if (slot_row[slot] < 0) slot_row[slot] = static_cast<std::int64_t>(row);
+            ++slot_count[slot];
+            row_slot[row] = slot;
+        }
+    }
+    shared_edge_rows out;
+    out.shared.assign(3 * count, 0);
+    for (std::size_t t = 0; t < count; ++t) {
+        if (!usable[t]) continue;
+        for (std::size_t row = 3 * t; row < 3 * t + 3; ++row) {
+            const std::size_t slot = row_slot[row];
+            if (slot_count[slot] < 2) continue;
+            out.shared[row] = 1;
+            if (slot_row[slot] != static_cast<std::int64_t>(row)) continue;
+            for (std::size_t i = 0; i < 4; ++i) {
+                double value;
+                std::memcpy(&value, &keys[row][i], sizeof(double));
+                out.edges.push_back(value);
+            }
+        }
+    }
+    return out;
+}
+
+void accumulate(const std::int64_t* flat, const std::int32_t* values, std::size_t n, std::size_t pixels,
+                std::int32_t* count, std::int32_t* least, std::int32_t* greatest) {
+    for (std::size_t i = 0; i < n; ++i)
+        if (flat[i] < 0 || static_cast<std::size_t>(flat[i]) >= pixels)
+            throw std::invalid_argument("sample " + std::to_string(flat[i]) + " is not one of the " +
+                                        std::to_string(pixels) + " pixels");
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto p = static_cast<std::size_t>(flat[i]);
+        count[p] += 1;
+        least[p] = std::min(least[p], values[i]);
+        greatest[p] = std::max(greatest[p], values[i]);
+    }
+}
+
+namespace {
+
+// numpy's minimum: NaN when either is.
+double nan_min(double a, double b) {
+    return std::isnan(a) || std::isnan(b) ? std::numeric_limits<double>::quiet_NaN() : std::min(a, b);
+}
+
+}  // namespace
+
+void depth_order(const std::int64_t* flat, const std::int32_t* ids, const double* z, std::size_t n,
+                 const std::int32_t* inside_count, std::size_t pixels, std::int32_t* front, double* gap) {
+    for (std::size_t i = 0; i < n; ++i)
+        if (flat[i] < 0 || static_cast<std::size_t>(flat[i]) >= pixels)
+            throw std::invalid_argument("sample " + std::to_string(flat[i]) + " is not one of the " +
+                                        std::to_string(pixels) + " pixels");
+    constexpr double inf = std::numeric_limits<double>::infinity();
+    std::vector<double> nearest_z(pixels, inf), next_z(pixels, inf);
+    std::vector<std::int32_t> first(pixels, std::numeric_limits<std::int32_t>::max());
+    std::vector<std::uint8_t> seen(pixels, 0);
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto p = static_cast<std::size_t>(flat[i]);
+        nearest_z[p] = nan_min(nearest_z[p], z[i]);
+        seen[p] = 1;
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto p = static_cast<std::size_t>(flat[i]);
+        if (z[i] == nearest_z[p]) first[p] = std::min(first[p], ids[i]);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto p = static_cast<std::size_t>(flat[i]);
+        if (ids[i] != first[p]) next_z[p] = nan_min(next_z[p], z[i]);
+    }
+    for (std::size_t p = 0; p < pixels; ++p) {
+        if (!seen[p]) continue;
+        front[p] = first[p];
+        if (inside_count[p] > 1) {
+            const double magnitude = std::abs(nearest_z[p]);
+            const double floor = std::isnan(magnitude) ? magnitude : std::max(magnitude, 1e-300);
+            gap[p] = (next_z[p] - nearest_z[p]) / floor;
         }
     }
 }

@@ -48,4 +48,26 @@ void nearest_edges(const triangle_boxes& triangles, const std::int64_t* ids, std
                    std::int64_t large_box, int width, int height, const std::int64_t* tie_flat,
                    const std::int32_t* tie_primitive, std::size_t tie_count, double* best, std::int32_t* nearest);
 
+// The edges shared by usable triangles: edge k of triangle t (row 3 t + k, from corner k to corner k + 1) keyed
+// by its endpoints in (x, y) order whichever way it runs, compared as the bytes of their doubles; `shared` [3T]
+// says the row's key is another usable row's, and `edges` [S][4] lists each such key once (first x, first y,
+// second x, second y), in the order of its first row.
+struct shared_edge_rows {
+    std::vector<std::uint8_t> shared;
+    std::vector<double> edges;
+};
+shared_edge_rows shared_edges(const double* corners, std::size_t count, const std::uint8_t* usable);
+
+// Per pixel over (flat, value) pairs: count[p] += pairs at p, least[p] = min(least[p], values), greatest[p] =
+// max(greatest[p], values) (numpy's bincount and minimum.at / maximum.at). Flat indices must lie below `pixels`.
+void accumulate(const std::int64_t* flat, const std::int32_t* values, std::size_t n, std::size_t pixels,
+                std::int32_t* count, std::int32_t* least, std::int32_t* greatest);
+
+// The depth order of the samples strictly inside triangles (flat, id, the lab's z): per pixel the nearest
+// triangle (equal z: the lowest id; `front` starts as the last containing triangle or -1 and is overwritten
+// where a sample has a z) and the relative gap (z2 - z1) / max(|z1|, 1e-300) to the nearest other triangle where
+// two or more contain the centre (`gap` starts at +inf). NaN propagates as numpy's minimum propagates it.
+void depth_order(const std::int64_t* flat, const std::int32_t* ids, const double* z, std::size_t n,
+                 const std::int32_t* inside_count, std::size_t pixels, std::int32_t* front, double* gap);
+
 }  // namespace geometry_oracle
