@@ -412,7 +412,11 @@ class ShadingParameters:
     in colour units (0..255); ns is the specular exponent.
     """
 
-    def __init__(self, ambient: float, diffuse: float, specular: float, specular_exponent: float) -> None: ...
+    def __init__(self, ambient: float, diffuse: float, specular: float, specular_exponent: float, *, unit_normals: bool = True, saturate: bool = True) -> None:
+        """
+        unit_normals=False (normals never normalised) and saturate=False (channels past 255 wrap modulo 256)
+        are two classic mistakes, drawn only for the diagnoses' pictures.
+        """
 
     @property
     def ambient(self) -> float: ...
@@ -425,6 +429,12 @@ class ShadingParameters:
 
     @property
     def specular_exponent(self) -> float: ...
+
+    @property
+    def unit_normals(self) -> bool: ...
+
+    @property
+    def saturate(self) -> bool: ...
 
 class LightParameters:
     """

@@ -1,7 +1,7 @@
 """Pictures of mistakes for the diagnoses (reports.diagnose): the scene drawn by the lab's renderer with one thing
 changed — the interpolation, the texture sampled upside down, the depth test dropped or reversed, back-face
-culling with the wrong winding. They only name a mistake once the judge has failed a scene; no verdict rests on
-them."""
+culling with the wrong winding, normals never normalised, shaded channels wrapping past 255. They only name a
+mistake once the judge has failed a scene; no verdict rests on them."""
 
 from __future__ import annotations
 
@@ -46,7 +46,38 @@ def _draw(scene: Scene, knobs: RenderKnobs, change: str) -> Frame | None:
         return render_scene_3d(reversed_scene, knobs, resolve_mesh=_reversed_faces).frame
     if change in ("no-depth-test", "reversed-depth-test") and scene.is_3d:
         return _composite(scene, knobs, reverse=change == "reversed-depth-test")
+    if change == "unnormalized-normals" and scene.is_3d and scene.lighting is not None:
+        return render_scene_3d(scene, knobs, resolve_mesh=_raw_normal_mesh, normals=_given_normals(scene),
+                               unit_normals=False, outlines=False).frame  # fmt: skip
+    if change == "shading-not-clamped" and scene.is_3d and scene.lighting is not None:
+        return render_scene_3d(scene, knobs, saturate=False, outlines=False).frame
     return None
+
+
+def _raw_normal_mesh(
+    instance: MeshInstance,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32], npt.NDArray[np.float64]]:
+    """A mesh with the normals a renderer that never normalises has: at each vertex the sum of its faces' cross
+    products (twice their area-weighted normals), as they come."""
+    vertices, faces, _ = cpu_mesh(instance)
+    cross = np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]])
+    raw = np.zeros_like(vertices)
+    for k in range(3):
+        np.add.at(raw, faces[:, k], cross)
+    return vertices, faces, raw
+
+
+def _given_normals(scene: Scene) -> npt.NDArray[np.float64]:
+    """Every vertex's normal unnormalised: a triangle's as the scene gives it (else its face's cross product), then
+    the meshes' raw sums (_raw_normal_mesh)."""
+    from scenes.geometry import scene_geometry
+
+    normals = np.array(scene_geometry(scene, _raw_normal_mesh).normals, np.float64)
+    for i, triangle in enumerate(scene.triangles_3d):  # explicit triangles come first, three vertices each
+        v = np.array(triangle.vertices, np.float64)
+        cross = np.cross(v[1] - v[0], v[2] - v[0])
+        normals[3 * i : 3 * i + 3] = np.array(triangle.normals, np.float64) if triangle.normals else cross
+    return normals
 
 
 def _reversed_faces(

@@ -2,9 +2,10 @@
 
 Each detector tests one hypothesis about the mistake against the evidence: the scene's geometry (the oracle and
 the geometry verdict), the reference's image, and where a hypothesis needs a picture of the mistake (the wrong
-interpolation, a texture sampled upside down, a depth test missing or reversed), the picture the lab's renderer
-draws with that one change, made by the harness. A hypothesis is reported when it explains the differences
-(`HIGH`: at least 95 % of the pixels it could explain, `MEDIUM`: 70 %); none fitting is "no diagnosis".
+interpolation, a texture sampled upside down, a depth test missing or reversed, normals never normalised, channels
+wrapping past 255), the picture the lab's renderer draws with that one change, made by the harness. A hypothesis
+is reported when it explains the differences (`HIGH`: at least 95 % of the pixels it could explain, `MEDIUM`:
+70 %); none fitting is "no diagnosis".
 """
 
 from __future__ import annotations
@@ -83,10 +84,11 @@ def diagnose(evidence: Evidence) -> list[Diagnosis]:
         _depth_test,
         _culling,
         _near_clipping,
+        _shading,
         _factor,
         _interpolation,
     ):
-        found += detector(evidence)
+        found += [d for d in detector(evidence) if all(d.bug != f.bug for f in found)]
     return found
 
 
@@ -221,7 +223,9 @@ def _hypothesis_fits(e: Evidence, change: str) -> tuple[float, str] | None:
     """Of the pixels where the candidate differs from the reference, the share the changed renderer explains, and
     how sure that makes the diagnosis (None: not sure at all). Under FEW_PIXELS differing pixels a chance match
     is likelier: only a change that explains every one of them fits, and at most with medium confidence (a
-    missing depth test shows on one pixel where two segments cross at one depth)."""
+    missing depth test shows on one pixel where two segments cross at one depth). Where the candidate differs by
+    no more than the pictures' own rounding (2 LSB), the picture must come nearer to the candidate than the
+    reference does, within the stage's LSB, on HIGH a share of the pixels beyond it, and the diagnosis is medium."""
     if e.hypothesis is None:
         return None
     picture = e.hypothesis(change)
@@ -230,7 +234,16 @@ def _hypothesis_fits(e: Evidence, change: str) -> tuple[float, str] | None:
     where = e.differs
     count = int(where.sum())
     if count == 0:
-        return None
+        to_reference, to_picture = (
+            channel_max(np.abs(e.candidate.color.astype(np.int16) - other.color.astype(np.int16)))
+            for other in (e.reference, picture)
+        )
+        where = to_reference > e.lsb
+        fine = int(where.sum())
+        if fine < FEW_PIXELS:
+            return None
+        share = float(((to_picture < to_reference) & (to_picture <= e.lsb))[where].mean())
+        return (share, "medium") if share >= HIGH else None
     # The change must explain the candidate where it differs, and be a real change there.
     explains = e.close(e.candidate.color, picture.color) & ~e.close(picture.color, e.reference.color)
     share = float(explains[where].mean())
@@ -335,6 +348,33 @@ def _near_clipping(e: Evidence) -> list[Diagnosis]:
     ]
 
 
+SHADING_MISTAKES = {
+    "unnormalized-normals": "the normals are not normalised, so the lighting's cosines <n, l> and <s, t> are off "
+    "wherever |n| differs from 1: normalise each vertex normal after summing its faces' normals (and the "
+    "interpolated normal, when lighting per fragment)",
+    "shading-not-clamped": "colour values past 255 wrap around instead of clamping: "
+    "clamp each channel of I = ka c + kd <n, l> c + ks <s, t>^ns cL to 0..255",
+}
+
+
+def _shading(e: Evidence) -> list[Diagnosis]:
+    """The lighting's two classic mistakes, each by its picture (normals never normalised, channels wrapping
+    past 255); where both pictures explain the differences alike (normals longer than 1 push channels past 255),
+    both are named."""
+    if not e.scene.is_3d or e.scene.lighting is None:
+        return []
+    fits = {change: _hypothesis_fits(e, change) for change in SHADING_MISTAKES}
+    known = {k: v for k, v in fits.items() if v is not None}
+    if not known:
+        return []
+    best = max(share for share, _ in known.values())
+    return [
+        Diagnosis(change, SHADING_MISTAKES[change], confidence)
+        for change, (share, confidence) in known.items()
+        if share >= best - TIED_SHARE
+    ]
+
+
 def _factor(e: Evidence) -> list[Diagnosis]:
     """Colours off by a constant factor, or wrapping past 255 instead of clamping, where both drew."""
     where = _drawn_both(e) & e.differs
@@ -344,16 +384,11 @@ def _factor(e: Evidence) -> list[Diagnosis]:
     reference = e.reference.color[where].astype(np.float64)
     out = []
     wrapped = (reference >= 250) & (candidate < 128)
-    if wrapped.any(axis=1).mean() >= MEDIUM:
+    # A lit scene has the picture of the mistake (_shading), which tells wrapping from a darker surface.
+    pictured = e.hypothesis is not None and e.scene.is_3d and e.scene.lighting is not None
+    if not pictured and wrapped.any(axis=1).mean() >= MEDIUM:
         sure = _confidence(float(wrapped.any(axis=1).mean())) or "medium"
-        out.append(
-            Diagnosis(
-                "shading-not-clamped",
-                "colour values past 255 wrap around instead of clamping: "
-                "clamp each channel of I = ka c + kd <n, l> c + ks <s, t>^ns cL to 0..255",
-                sure,
-            )
-        )
+        out.append(Diagnosis("shading-not-clamped", SHADING_MISTAKES["shading-not-clamped"], sure))
         return out
     usable = (reference > 24) & (reference < 250)
     if usable.sum() < 16:

@@ -3,6 +3,7 @@ renderer must explain, with how few differing pixels, and when two changes expla
 
 from __future__ import annotations
 
+import dataclasses
 from typing import Any
 
 import numpy as np
@@ -69,6 +70,53 @@ def test_diagnose_two_changes_that_explain_alike_are_both_named() -> None:
 def test_diagnose_a_picture_equal_to_the_reference_explains_nothing() -> None:
     candidate, reference = _images(40)
     assert diagnose._depth_test(_evidence(candidate, reference, {"no-depth-test": reference})) == []
+
+
+def test_diagnose_differences_within_the_pictures_rounding_need_a_picture_nearer_than_the_reference() -> None:
+    """Where the candidate is off by no more than 2 LSB (a normal 1 % short), a picture explains a pixel beyond
+    the stage's LSB only by coming nearer to the candidate than the reference does; it must do so on HIGH a share
+    of them, and the diagnosis is medium."""
+    reference = np.full((SCENE.height, SCENE.width, 3), 200, np.uint8)
+    candidate = reference.copy()
+    candidate.reshape(-1, 3)[:20] = 198  # 2 LSB off, the stage's LSB is 1
+    nearer = candidate.copy()
+    nearer.reshape(-1, 3)[:20] = 199  # within 1 LSB of the candidate, nearer than the reference
+    found = diagnose._depth_test(_evidence(candidate, reference, {"no-depth-test": nearer}))
+    assert [(d.bug, d.confidence) for d in found] == [("no-depth-test", "medium")]
+    partly = nearer.copy()
+    partly.reshape(-1, 3)[:2] = 200  # 18 of 20: 0.9, below HIGH
+    assert diagnose._depth_test(_evidence(candidate, reference, {"no-depth-test": partly})) == []
+    assert diagnose._depth_test(_evidence(candidate, reference, {"no-depth-test": reference})) == []
+    few = reference.copy()
+    few.reshape(-1, 3)[: diagnose.FEW_PIXELS - 1] = 198
+    assert diagnose._depth_test(_evidence(few, reference, {"no-depth-test": few})) == []
+
+
+def test_diagnose_shading_mistakes_are_named_by_their_pictures_and_alike_both() -> None:
+    scene = load_scene(next(p for p in library_paths(["shading"]) if p.stem == "lab_fig10_combined"))
+    reference = np.full((scene.height, scene.width, 3), 200, np.uint8)
+    candidate = reference.copy()
+    candidate.reshape(-1, 3)[:40] = (20, 40, 60)
+
+    def evidence(pictures: dict[str, np.ndarray]) -> Any:
+        def hypothesis(change: str) -> Frame | None:
+            return Frame(color=pictures[change]) if change in pictures else None
+
+        return diagnose.Evidence(scene, Frame(color=candidate), Frame(color=reference), 1, None, None, [], hypothesis)  # type: ignore[arg-type]
+
+    found = diagnose._shading(evidence({"unnormalized-normals": candidate, "shading-not-clamped": reference}))
+    assert [(d.bug, d.confidence) for d in found] == [("unnormalized-normals", "high")]
+    found = diagnose._shading(evidence({"unnormalized-normals": candidate, "shading-not-clamped": candidate}))
+    assert sorted(d.bug for d in found) == ["shading-not-clamped", "unnormalized-normals"]
+    assert diagnose._shading(evidence({})) == []
+    # Past 255 the colour-ratio test would read wrapping; it stays silent where a picture decides.
+    reference[:] = (250, 255, 250)  # not the background (black): both drew there
+    candidate[:] = reference
+    candidate.reshape(-1, 3)[:40] = (20, 40, 60)
+    wrapped = diagnose._factor(evidence({"shading-not-clamped": reference}))
+    assert wrapped == []
+    blind = dataclasses.replace(evidence({}), hypothesis=None)
+    assert [d.bug for d in diagnose._factor(blind)] == ["shading-not-clamped"]
 
 
 def _near_evidence(candidate: np.ndarray, reference: Frame) -> Any:

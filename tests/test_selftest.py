@@ -23,6 +23,8 @@ CASES = {
     "no-depth-test": ("zbuffer", "shading"),  # on a mesh: its faces drawn one at a time, composited
     "reversed-depth-test": ("projection",),
     "no-near-clipping": ("projection",),
+    "unnormalized-normals": ("shading",),  # a triangle's normals 1 % short: 2 LSB, nearer the picture
+    "shading-not-clamped": ("shading",),
 }
 
 

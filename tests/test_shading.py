@@ -50,3 +50,44 @@ def test_shading_negative_cosines_clamp_and_zero_normal_is_ambient() -> None:
     )
     with pytest.raises(ValueError, match="finite and >= 0"):
         ShadingParameters(-1.0, 0.0, 0.0, 1.0)
+
+
+def test_shading_wraps_past_255_only_when_asked() -> None:
+    """saturate=False is the diagnoses' picture of a channel stored in 8 bits: past 255 it wraps modulo 256."""
+    p, n, t = (0.0, 0.0, 2.0), (0.0, 0.0, -1.0), (0.0, 0.0, -1.0)
+    light = LightParameters((0.0, 0.0, -5.0))  # every cosine is 1
+    wrapping = ShadingParameters(1.0, 1.0, 0.0, 1.0, saturate=False)
+    assert shading(p, n, t, (250, 100, 128), wrapping, light) == (500.0 % 256, 200.0, 256.0 % 256)
+    assert shading(p, n, t, (250, 100, 128), ShadingParameters(1.0, 1.0, 0.0, 1.0), light) == (255.0, 200.0, 255.0)
+    assert ShadingParameters(0.1, 0.2, 0.0, 1.0).saturate and ShadingParameters(0.1, 0.2, 0.0, 1.0).unit_normals
+
+
+@pytest.mark.parametrize("per", ["vertex", "fragment"])
+def test_lighting_uses_the_normals_as_given_only_when_asked(per: str) -> None:
+    """unit_normals=False is the diagnoses' picture of normals never normalised: the same normals at half their
+    length darken the lit triangle, which the renderer's own normalisation leaves as it was; per fragment the
+    interpolated normal is used as it comes too."""
+    import dataclasses
+
+    from crosscheck.knobs import MODES
+    from crosscheck.renderers.cpu import cpu_mesh, render_scene_3d
+    from scenes import library_paths, load_scene
+    from scenes.geometry import scene_geometry
+
+    scene = load_scene(next(p for p in library_paths(["shading"]) if p.stem == "coloured_light_triangle"))
+    knobs = dataclasses.replace(MODES["gl-exact"], shading=per)
+    normals = scene_geometry(scene, cpu_mesh).normals
+
+    def draw(**changes: object) -> np.ndarray:
+        return np.asarray(render_scene_3d(scene, knobs, outlines=False, **changes).frame.color, np.int16)  # type: ignore[arg-type]
+
+    lit = draw()
+    drawn = np.any(lit != np.array(scene.background), axis=2)
+    assert np.abs(draw(normals=0.5 * normals) - lit).max() == 0  # normalised by the renderer
+    as_given = np.abs(draw(normals=normals, unit_normals=False) - lit).max()
+    if per == "vertex":
+        assert as_given <= 1  # unit already: as they were
+    else:
+        assert as_given > 8  # interpolated unit normals are shorter than 1 inside the triangle: not renormalised
+    halved = draw(normals=0.5 * normals, unit_normals=False)
+    assert halved[drawn].mean() < lit[drawn].mean() - 20

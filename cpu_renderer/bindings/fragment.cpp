@@ -79,18 +79,23 @@ void bind_fragment(nb::module_& m) {
                                    "in colour units (0..255); ns is the specular exponent.")
         .def(
             "__init__",
-            [](shading_parameters* self, double ka, double kd, double ks, double ns) {
+            [](shading_parameters* self, double ka, double kd, double ks, double ns, bool unit_normals, bool saturate) {
                 for (double v : {ka, kd, ks, ns})
                     if (!std::isfinite(v) || v < 0.0)
                         throw std::invalid_argument("shading parameters must be finite and >= 0, got " +
                                                     std::to_string(v));
-                new (self) shading_parameters{ka, kd, ks, ns};
+                new (self) shading_parameters{ka, kd, ks, ns, unit_normals, saturate};
             },
-            "ambient"_a, "diffuse"_a, "specular"_a, "specular_exponent"_a)
+            "ambient"_a, "diffuse"_a, "specular"_a, "specular_exponent"_a, nb::kw_only(), "unit_normals"_a = true,
+            "saturate"_a = true,
+            "unit_normals=False (normals never normalised) and saturate=False (channels past 255 wrap modulo 256)\n"
+            "are two classic mistakes, drawn only for the diagnoses' pictures.")
         .def_ro("ambient", &shading_parameters::ambient)
         .def_ro("diffuse", &shading_parameters::diffuse)
         .def_ro("specular", &shading_parameters::specular)
-        .def_ro("specular_exponent", &shading_parameters::specular_exponent);
+        .def_ro("specular_exponent", &shading_parameters::specular_exponent)
+        .def_ro("unit_normals", &shading_parameters::unit_normals)
+        .def_ro("saturate", &shading_parameters::saturate);
 
     nb::class_<light_parameters>(m, "LightParameters",
                                  "A point light in the camera's frame (the lab's: x right, y down, z forward).")

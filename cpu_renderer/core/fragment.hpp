@@ -19,6 +19,11 @@ struct shading_parameters {
     double diffuse = 0.8;
     double specular = 0.0;
     double specular_exponent = 1.0;
+    // Two classic mistakes, for the pictures the diagnoses compare a failing renderer with (crosscheck.hypotheses)
+    // and never in a mode: the lighting's normals used as they come (never normalised), and a channel past 255
+    // stored in 8 bits (modulo 256) instead of clamped.
+    bool unit_normals = true;
+    bool saturate = true;
 };
 
 // The light: a point at `light_position` in the camera's frame (the lab's frame: the camera at the origin
@@ -63,7 +68,8 @@ color fragment_shader::shade_as(const fragment_attributes& f) const {
     color c{to_channel(f[varying::red]), to_channel(f[varying::green]), to_channel(f[varying::blue])};
     if constexpr (Lit) {
         const v3 position{f[varying::position_x], f[varying::position_y], f[varying::position_z]};
-        const v3 normal = v3{f[varying::normal_x], f[varying::normal_y], f[varying::normal_z]}.normalized();
+        const v3 interpolated{f[varying::normal_x], f[varying::normal_y], f[varying::normal_z]};
+        const v3 normal = sha.unit_normals ? interpolated.normalized() : interpolated;
         const v3 to_camera = orthographic ? v3{0.0, 0.0, -1.0} : (-position).normalized();
         const shaded_color s = shading(position, normal, to_camera, c, sha, light);
         c = {to_channel(s.r), to_channel(s.g), to_channel(s.b)};

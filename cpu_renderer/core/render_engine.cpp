@@ -267,9 +267,11 @@ view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size
             throw std::invalid_argument("vertex " + std::to_string(i) + ": texture coordinates must be finite");
     }
     if (lit.sha != nullptr && arrays.normals != nullptr) {
-        const v3 n = camera_.direction_to_view(read_v3(arrays.normals + 3 * i)).normalized();
+        const v3 given = camera_.direction_to_view(read_v3(arrays.normals + 3 * i));
+        const v3 unit = given.normalized();
+        const v3 n = lit.sha->unit_normals ? unit : given;  // the lighting's normal
         // The cartoon's silhouette term: how far the surface turns away from the camera.
-        a[varying::rim] = 1.0 - n.dot(camera_.to_camera(view));
+        a[varying::rim] = 1.0 - unit.dot(camera_.to_camera(view));
         if (per_fragment) {
             // The material colour stays; the normal and position go to the fragments.
             const double np[6] = {n.x, n.y, n.z, view.x, view.y, view.z};
@@ -303,8 +305,8 @@ void render_engine::assemble_face(const triangle_arrays& arrays, const std::vect
         view_vertex& v = polygon[static_cast<std::size_t>(k)];
         set_color(v.attributes, c[0], c[1], c[2]);
         if (lit.sha == nullptr || arrays.normals == nullptr || per_fragment) continue;
-        const v3 n =
-            camera_.direction_to_view(read_v3(arrays.normals + 3 * static_cast<std::size_t>(face[k]))).normalized();
+        const v3 given = camera_.direction_to_view(read_v3(arrays.normals + 3 * static_cast<std::size_t>(face[k])));
+        const v3 n = lit.sha->unit_normals ? given.normalized() : given;
         const shaded_color s = shading(v.view, n, camera_.to_camera(v.view), {c[0], c[1], c[2]}, *lit.sha, lit.light);
         set_color(v.attributes, s.r, s.g, s.b);
     }

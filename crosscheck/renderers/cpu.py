@@ -3,6 +3,7 @@ lab classes (`cpu_renderer` itself knows nothing of scenes), and the renderer ob
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -207,14 +208,20 @@ def render_scene_3d(
     *,
     resolve_mesh: MeshResolver | None = None,
     flip_texture_rows: bool = False,
+    normals: npt.NDArray[np.float64] | None = None,
+    unit_normals: bool = True,
+    saturate: bool = True,
     outlines: bool = True,
     threads: int = 1,
 ) -> Drawing3D:
     """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer.
     `outlines`: record each primitive's clipped outline (the comparison's; a picture alone does not need them)."""
     started = time.perf_counter()
-    # resolve_mesh and flip_texture_rows draw a changed scene: the diagnoses' hypotheses (crosscheck.hypotheses).
+    # resolve_mesh, flip_texture_rows, normals (one per vertex of the resolved geometry, instead of its own),
+    # unit_normals and saturate draw a changed scene: the diagnoses' hypotheses (crosscheck.hypotheses).
     geometry = scene_geometry(scene, resolve_mesh or cpu_mesh)
+    if normals is not None:
+        geometry = dataclasses.replace(geometry, normals=np.ascontiguousarray(normals, np.float64))
     resolved = time.perf_counter()
     image = ImageDrawableZBuffer(scene.width, scene.height)
     image.fill(scene.background)
@@ -242,7 +249,14 @@ def render_scene_3d(
             geometry.colors,
             geometry.faces,
             normals=geometry.normals,
-            shading=ShadingParameters(lighting.ambient, lighting.diffuse, lighting.specular, lighting.exponent),
+            shading=ShadingParameters(
+                lighting.ambient,
+                lighting.diffuse,
+                lighting.specular,
+                lighting.exponent,
+                unit_normals=unit_normals,
+                saturate=saturate,
+            ),
             light=LightParameters(lighting.light_position, lighting.light_color),
             uvs=geometry.uvs,
         )
