@@ -297,6 +297,15 @@ class RenderState:
     def cull_back_faces(self, arg: bool, /) -> None: ...
 
     @property
+    def strict_ties(self) -> bool:
+        """
+        a diagnostic, never a mode's: the half-space rasterizer leaves every centre on an edge uncovered (cracks)
+        """
+
+    @strict_ties.setter
+    def strict_ties(self, arg: bool, /) -> None: ...
+
+    @property
     def texture_arithmetic(self) -> TextureArithmetic:
         """how the texture is sampled"""
 

@@ -1,7 +1,8 @@
 """Pictures of mistakes for the diagnoses (reports.diagnose): the scene drawn by the lab's renderer with one thing
 changed — the interpolation, the texture sampled upside down, the depth test dropped or reversed, back-face
-culling with the wrong winding, normals never normalised, shaded channels wrapping past 255. They only name a
-mistake once the judge has failed a scene; no verdict rests on them."""
+culling with the wrong winding, normals never normalised, shaded channels wrapping past 255, a fill rule that
+leaves every centre on an edge uncovered (cracks along shared edges). They only name a mistake once the judge has
+failed a scene; no verdict rests on them."""
 
 from __future__ import annotations
 
@@ -51,6 +52,10 @@ def _draw(scene: Scene, knobs: RenderKnobs, change: str) -> Frame | None:
                                unit_normals=False, outlines=False).frame  # fmt: skip
     if change == "shading-not-clamped" and scene.is_3d and scene.lighting is not None:
         return render_scene_3d(scene, knobs, saturate=False, outlines=False).frame
+    if change == "crack" and scene.is_3d:
+        # The tie rule is the half-space rasterizer's (the lab's scanline has none): drawn in that raster.
+        halfspace = dataclasses.replace(knobs, raster="halfspace")
+        return render_scene_3d(scene, halfspace, strict_ties=True, outlines=False).frame
     return None
 
 

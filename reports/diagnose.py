@@ -77,6 +77,7 @@ def diagnose(evidence: Evidence) -> list[Diagnosis]:
     found: list[Diagnosis] = []
     for detector in (
         _geometry,
+        _crack_behind,
         _lines,
         _channels,
         _flipped,
@@ -102,6 +103,25 @@ def _geometry(e: Evidence) -> list[Diagnosis]:
         elif problem.kind == "blank":
             out.append(Diagnosis("blank", f"{problem.message}: nothing of the scene was drawn", "high"))
     return out
+
+
+def _crack_behind(e: Evidence) -> list[Diagnosis]:
+    """Cracks in 3D, where what lies behind a crack shows through it (so no pixel is left undrawn for the
+    geometry to see): the picture of a fill rule that leaves every centre on an edge uncovered."""
+    if not e.scene.is_3d:
+        return []
+    fit = _hypothesis_fits(e, "crack")
+    if fit is None:
+        return []
+    return [
+        Diagnosis(
+            "crack",
+            "cracks along the edges triangles share: centres exactly on a shared edge are drawn by neither triangle "
+            "(what lies behind shows through): the fill rule must give each such centre to exactly one of them "
+            "(GL's top-left rule)",
+            fit[1],
+        )
+    ]
 
 
 def _crack_sentence(e: Evidence, problem: Problem) -> str:

@@ -73,6 +73,26 @@ def test_halfspace_pixel_centres_on_edges_follow_gl_fill_rule() -> None:
     assert hits.max() == 1 and (xs.min(), xs.max(), ys.min(), ys.max()) == (10, 19, 11, 20)
 
 
+def test_halfspace_strict_ties_leave_every_centre_on_an_edge_uncovered() -> None:
+    """The diagnoses' picture of the classic crack (render_state.strict_ties, never a mode's): the square of the
+    test above, split along a diagonal through pixel centres, covers only the centres strictly inside one of its
+    triangles: 9 x 9 inside the square less the 9 on the diagonal, which neither triangle draws."""
+    square = [np.array(t, np.float32) for t in ([(10.5, 10.5), (20.5, 10.5), (20.5, 20.5)],
+                                                 [(10.5, 10.5), (20.5, 20.5), (10.5, 20.5)])]  # fmt: skip
+    hits = np.zeros((SIDE, SIDE), int)
+    for triangle in square:
+        image = cr.ImageDrawable(SIDE)
+        state = image.state
+        state.strict_ties = True
+        image.set_state(state)
+        image.triangle_window(triangle.tolist(), (0, 0, 0), (0, 0, 0), (0, 0, 0), 8)
+        hits += np.asarray(image.primitive_ids == 0)
+    ys, xs = np.nonzero(hits)
+    assert hits.max() == 1 and len(xs) == 81 - 9
+    assert (xs.min(), xs.max(), ys.min(), ys.max()) == (11, 19, 11, 19) and not (xs == ys).any()
+    assert not cr.ImageDrawable(SIDE).state.strict_ties  # off unless asked
+
+
 def test_halfspace_zero_area_and_subpixel_triangles() -> None:
     assert not coverage(np.array([(5.2, 5.2), (9.7, 9.7), (20.1, 20.1)], np.float32)).any()  # collinear
     # Smaller than the snapping step: collapses to one point, zero area.

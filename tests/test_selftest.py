@@ -11,7 +11,8 @@ from tests.conftest import PLATFORM
 pytestmark = pytest.mark.gl
 
 CASES = {
-    "crack": ("triangles", "shading"),  # in 3D the ties lie within llvmpipe's snapping of the exact edges
+    # In 3D the ties lie within llvmpipe's snapping of the exact edges: the picture of a strict fill rule names it.
+    "crack": ("triangles", "shading", "extremes"),
     "correct-d3d": ("triangles", "interpolation", "shading"),
     "correct-gl": ("lines", "zbuffer"),
     "swapped-channels": ("triangles", "zbuffer"),

@@ -83,7 +83,8 @@ void bind_drawable(nb::module_& m) {
                                                   fragment_attributes::from(cs[2])};
                 nb::gil_scoped_release release;
                 draw_lock lock(im.draw_mutex());
-                im.raster_triangle_window(x, y, a, {triangle_fill::barycentric, subpixel_bits, false},
+                im.raster_triangle_window(x, y, a,
+                                          {triangle_fill::barycentric, subpixel_bits, false, im.state().strict_ties},
                                           im.take_primitive_id());
             },
             "window"_a, "c0"_a, "c1"_a, "c2"_a, "subpixel_bits"_a = 8,

@@ -58,6 +58,8 @@ void bind_state(nb::module_& m) {
     knob(state, "single_precision", &render_state::single_precision, "set-up and interpolation in float");
     knob(state, "shading", &render_state::shading, "the engine's lighting, per vertex or per fragment");
     knob(state, "cull_back_faces", &render_state::cull_back_faces, "the engine drops clockwise triangles");
+    knob(state, "strict_ties", &render_state::strict_ties,
+         "a diagnostic, never a mode's: the half-space rasterizer leaves every centre on an edge uncovered (cracks)");
     knob(state, "texture_arithmetic", &render_state::texture_arithmetic, "how the texture is sampled");
     state
         .def_prop_rw(

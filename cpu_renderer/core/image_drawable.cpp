@@ -237,7 +237,7 @@ void image_drawable::halfspace_triangle_2d(const P& program, const p2d u[3], con
         v[k] = {{wx / w * 2.0f - 1.0f, wy / h * 2.0f - 1.0f, 0.0f, 1.0f}, {}};
         for (int i = varying::red; i <= varying::depth; ++i) v[k].attr[i] = static_cast<float>((*a[k])[i]);
     }
-    raster_triangle_clip_with(program, v, {fill, state_.subpixel_bits, false}, id, nullptr);
+    raster_triangle_clip_with(program, v, {fill, state_.subpixel_bits, false, state_.strict_ties}, id, nullptr);
 }
 
 void image_drawable::raster_triangle_window(const float x[3], const float y[3], const fragment_attributes a[3],
@@ -251,7 +251,7 @@ void image_drawable::raster_triangle_window(const float x[3], const float y[3], 
         const fragment_attributes* const pa[3] = {&a[0], &a[1], &a[2]};
         const color flat_color = rounded(a[0]);
         const halfspace_triangle tri(gl_window_triangle{{x[0], x[1], x[2]}, {y_gl[0], y_gl[1], y_gl[2]}},
-                                     s.subpixel_bits);
+                                     s.subpixel_bits, s.strict_ties);
         fill_halfspace(program, tri, x, y_gl, pa, s, id, s.fill == triangle_fill::flat ? &flat_color : nullptr);
     });
 }
@@ -295,7 +295,8 @@ void image_drawable::raster_triangle_clip_with(const P& program, const clip_spac
         for (int j = 0; j < 3; ++j) x[j] = window_x_[k[j]], y[j] = window_y_[k[j]];
     };
     const auto set_up = [&](const float x[3], const float y[3]) {
-        return halfspace_triangle(gl_window_triangle{{x[0], x[1], x[2]}, {y[0], y[1], y[2]}}, setup.subpixel_bits);
+        return halfspace_triangle(gl_window_triangle{{x[0], x[1], x[2]}, {y[0], y[1], y[2]}}, setup.subpixel_bits,
+                                  setup.strict_ties);
     };
     const auto varyings = [&](std::size_t k, fragment_attributes& a) {
         for (int i = 0; i < varying::count; ++i) a[i] = polygon[k].attr[i];
@@ -356,7 +357,7 @@ void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_v
     const gl_vertex* const t[3] = {v[1], v[2], v[0]};
     const clip_space_vertex* const tc[3] = {c[1], c[2], c[0]};
     const std::int64_t fx[3] = {t[0]->fx, t[1]->fx, t[2]->fx}, fy[3] = {t[0]->fy, t[1]->fy, t[2]->fy};
-    const halfspace_triangle tri(fx, fy, setup.subpixel_bits);
+    const halfspace_triangle tri(fx, fy, setup.subpixel_bits, setup.strict_ties);
     if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) return;
     // A triangle between pixel centres (most of a dense mesh's) covers nothing: its varyings are never read.
     if (std::max<std::int64_t>(0, tri.x_min()) > std::min<std::int64_t>(width() - 1, tri.x_max()) ||
@@ -716,7 +717,7 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
             std::int64_t b = first_band(lo / band_size, t, count);
             if (b * band_size > hi) continue;
             const std::int64_t fx[3] = {tv[0]->fx, tv[1]->fx, tv[2]->fx}, fy[3] = {tv[0]->fy, tv[1]->fy, tv[2]->fy};
-            const halfspace_triangle tri(fx, fy, bits);
+            const halfspace_triangle tri(fx, fy, bits, setup.strict_ties);
             if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) continue;
             if (std::max<std::int64_t>(0, tri.x_min()) > std::min<std::int64_t>(width() - 1, tri.x_max())) continue;
             triangle_setup s = setup;

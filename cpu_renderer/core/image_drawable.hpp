@@ -30,6 +30,7 @@ struct triangle_setup {
     triangle_fill fill = triangle_fill::barycentric;
     int subpixel_bits = 8;
     bool cull_back_faces = false;
+    bool strict_ties = false;  // render_state::strict_ties
 };
 
 // A vertex through GL's clip test, viewport transform and snapping once per draw (the engine's indexed faces

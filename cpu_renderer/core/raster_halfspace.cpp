@@ -13,7 +13,8 @@ std::int64_t floor_shift(std::int64_t v, int bits) {
 }
 }  // namespace
 
-halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel_bits) : bits_(subpixel_bits) {
+halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel_bits, bool strict_ties)
+    : bits_(subpixel_bits) {
     if (subpixel_bits < 0 || subpixel_bits > 16)
         throw std::invalid_argument("subpixel_bits must be in 0..16, got " + std::to_string(subpixel_bits));
     for (int k = 0; k < 3; ++k) {
@@ -23,16 +24,17 @@ halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel
         fx_[k] = snap(t.x[k], bits_);
         fy_[k] = snap(t.y[k], bits_);
     }
-    set_up();
+    set_up(strict_ties);
 }
 
-halfspace_triangle::halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], int subpixel_bits)
+halfspace_triangle::halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], int subpixel_bits,
+                                       bool strict_ties)
     : bits_(subpixel_bits) {
     for (int k = 0; k < 3; ++k) fx_[k] = fx[k], fy_[k] = fy[k];
-    set_up();
+    set_up(strict_ties);
 }
 
-void halfspace_triangle::set_up() {
+void halfspace_triangle::set_up(bool strict_ties) {
     for (int k = 0; k < 3; ++k) order_[k] = k;
     const std::int64_t lo_x = std::min({fx_[0], fx_[1], fx_[2]}), hi_x = std::max({fx_[0], fx_[1], fx_[2]});
     const std::int64_t lo_y = std::min({fy_[0], fy_[1], fy_[2]}), hi_y = std::max({fy_[0], fy_[1], fy_[2]});
@@ -66,7 +68,7 @@ void halfspace_triangle::set_up() {
             c_[i] = dcdx_[i] * fx_[i] - dcdy_[i] * fy_[i];
         else
             c_[i] = static_cast<int128>(dcdx_[i]) * fx_[i] - static_cast<int128>(dcdy_[i]) * fy_[i];
-        if (dcdx_[i] < 0 || (dcdx_[i] == 0 && dcdy_[i] > 0)) c_[i] += 1;
+        if (!strict_ties && (dcdx_[i] < 0 || (dcdx_[i] == 0 && dcdy_[i] > 0))) c_[i] += 1;
     }
     // Pixel centres are at multiples of 2^bits: every centre inside lies in these ranges.
     x_min_ = -floor_shift(-lo_x, bits_);

@@ -24,10 +24,11 @@ struct gl_window_triangle {
 // pixel centre p (in fixed point) is covered when every E_i(p) > 0.
 class halfspace_triangle {
 public:
-    // Snaps and orients; empty() when the snapped triangle has zero area (GL draws nothing then).
-    halfspace_triangle(const gl_window_triangle& t, int subpixel_bits);
+    // Snaps and orients; empty() when the snapped triangle has zero area (GL draws nothing then). `strict_ties`:
+    // no fill rule, a centre exactly on an edge is never covered (render_state::strict_ties, a diagnostic).
+    halfspace_triangle(const gl_window_triangle& t, int subpixel_bits, bool strict_ties = false);
     // From vertices already snapped (snap() of window coordinates checked by snappable()): the same set-up.
-    halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], int subpixel_bits);
+    halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], int subpixel_bits, bool strict_ties = false);
 
     // Whether window coordinates are ones the constructor accepts (finite, within 1e9 pixels), and their snapped
     // fixed point (llvmpipe's: (v - 1/2) * 2^bits rounded to nearest even, in float32).
@@ -57,7 +58,7 @@ public:
     void rasterize(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment&& fragment) const;
 
 private:
-    void set_up();
+    void set_up(bool strict_ties);
     template <typename Integer, typename Fragment>
     void walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment& fragment) const;
 

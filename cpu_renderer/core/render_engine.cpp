@@ -155,7 +155,7 @@ bool render_engine::draw_gl_faces_in_bands(image_drawable_zbuffer& im, const tri
         if (v.mask != 0 || !v.snappable) return false;
     for (std::size_t k = 0; k < 3 * arrays.face_count; ++k)
         if (arrays.faces[k] < 0 || static_cast<std::size_t>(arrays.faces[k]) >= arrays.vertex_count) return false;
-    const triangle_setup setup{state_.fill, state_.subpixel_bits, state_.cull_back_faces};
+    const triangle_setup setup{state_.fill, state_.subpixel_bits, state_.cull_back_faces, state_.strict_ties};
     im.raster_faces_in_bands(gl_vertices_.data(), arrays.faces, arrays.face_count, vertex_flag_.data(), setup, threads);
     return true;
 }
@@ -184,7 +184,7 @@ void render_engine::draw_gl_faces(image_drawable_zbuffer& im, const triangle_arr
         const clip_space_vertex* const c[3] = {&clip_vertices_[i0], &clip_vertices_[i1], &clip_vertices_[i2]};
         const bool behind_eye = vertex_flag_[i0] || vertex_flag_[i1] || vertex_flag_[i2];
         const triangle_setup setup{behind_eye ? triangle_fill::perspective : state_.fill, state_.subpixel_bits,
-                                   state_.cull_back_faces};
+                                   state_.cull_back_faces, state_.strict_ties};
         im.raster_face(v, c, setup, id, window);
         if (!record_outlines_) continue;
         outline_.clear();
@@ -361,7 +361,7 @@ void render_engine::draw_halfspace(image_drawable_zbuffer& im, const std::vector
         behind_eye = behind_eye || !(pos[3] > static_cast<float>(clipper_.eye_margin()));
     }
     const triangle_setup setup{behind_eye ? triangle_fill::perspective : state_.fill, state_.subpixel_bits,
-                               state_.cull_back_faces};
+                               state_.cull_back_faces, state_.strict_ties};
     im.raster_triangle_clip(v, setup, id, record_outlines_ ? &window_ : nullptr);
     if (!record_outlines_) return;
     outline_.clear();

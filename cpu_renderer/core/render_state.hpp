@@ -45,6 +45,9 @@ struct render_state {
     shading_mode shading = shading_mode::per_vertex;  // the engine's lighting, per vertex or per fragment
     bool cull_back_faces = false;                     // off by default, as in the lab; front faces wind CCW
     cpu_renderer::texture_arithmetic texture_arithmetic = cpu_renderer::texture_arithmetic::exact;
+    // The classic crack, for the diagnoses' pictures only (never in a mode): the half-space rasterizer leaves a
+    // centre exactly on any edge uncovered, so that a centre on a shared edge belongs to neither triangle.
+    bool strict_ties = false;
     program_settings program{};  // the programmable interpolation (lab part 6)
 
     // Throws std::invalid_argument naming the first knob out of range.

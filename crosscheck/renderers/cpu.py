@@ -211,6 +211,7 @@ def render_scene_3d(
     normals: npt.NDArray[np.float64] | None = None,
     unit_normals: bool = True,
     saturate: bool = True,
+    strict_ties: bool = False,
     outlines: bool = True,
     threads: int = 1,
 ) -> Drawing3D:
@@ -218,7 +219,7 @@ def render_scene_3d(
     `outlines`: record each primitive's clipped outline (the comparison's; a picture alone does not need them)."""
     started = time.perf_counter()
     # resolve_mesh, flip_texture_rows, normals (one per vertex of the resolved geometry, instead of its own),
-    # unit_normals and saturate draw a changed scene: the diagnoses' hypotheses (crosscheck.hypotheses).
+    # unit_normals, saturate and strict_ties draw a changed scene: the diagnoses' hypotheses (crosscheck.hypotheses).
     geometry = scene_geometry(scene, resolve_mesh or cpu_mesh)
     if normals is not None:
         geometry = dataclasses.replace(geometry, normals=np.ascontiguousarray(normals, np.float64))
@@ -235,6 +236,7 @@ def render_scene_3d(
     state = image.state
     for name, value in render_state_fields(scene, knobs).items():
         setattr(state, name, value)
+    state.strict_ties = strict_ties
     image.set_state(state)
     engine = RenderEngine(make_camera(scene.camera), state)
     engine.record_outlines = outlines
