@@ -16,6 +16,7 @@ from crosscheck.frame import Frame
 from crosscheck.knobs import RenderKnobs
 from crosscheck.renderers.cpu import cpu_mesh, render_scene, render_scene_3d
 from crosscheck.renderers.cpu_drawer import Drawer, primitive_fragments
+from scenes.geometry import scene_geometry
 from scenes.model import MeshInstance, Scene
 
 
@@ -48,15 +49,40 @@ def _draw(scene: Scene, knobs: RenderKnobs, change: str) -> Frame | None:
     if change in ("no-depth-test", "reversed-depth-test") and scene.is_3d:
         return _composite(scene, knobs, reverse=change == "reversed-depth-test")
     if change == "unnormalized-normals" and scene.is_3d and scene.lighting is not None:
-        return render_scene_3d(scene, knobs, resolve_mesh=_raw_normal_mesh, normals=_given_normals(scene),
-                               unit_normals=False, outlines=False).frame  # fmt: skip
+        raw = dataclasses.replace(scene_geometry(scene, _raw_normal_mesh), normals=_given_normals(scene))
+        return render_scene_3d(scene, knobs, geometry=raw, unit_normals=False, outlines=False).frame
     if change == "shading-not-clamped" and scene.is_3d and scene.lighting is not None:
         return render_scene_3d(scene, knobs, saturate=False, outlines=False).frame
+    if change == "half-pixel-shift" and scene.is_3d:
+        geometry = scene_geometry(scene, cpu_mesh)
+        lines = geometry.line_positions.reshape(-1, 3)
+        shifted = dataclasses.replace(
+            geometry,
+            positions=_shifted_half_a_pixel(scene, geometry.positions),
+            line_positions=_shifted_half_a_pixel(scene, lines).reshape(geometry.line_positions.shape),
+        )
+        return render_scene_3d(scene, knobs, geometry=shifted, outlines=False).frame
     if change == "crack" and scene.is_3d:
         # The tie rule is the half-space rasterizer's (the lab's scanline has none): drawn in that raster.
         halfspace = dataclasses.replace(knobs, raster="halfspace")
         return render_scene_3d(scene, halfspace, strict_ties=True, outlines=False).frame
     return None
+
+
+def _shifted_half_a_pixel(scene: Scene, positions: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """World points moved within their planes of constant view depth by half a pixel right and down on screen: a
+    renderer that samples pixel (i, j) at its top-left corner shows there what lies half a pixel up and left of
+    the centre, so that its picture is the scene shifted this way."""
+    from reports.geometry_oracle import camera_frame, focal_pixels, to_view
+
+    eye, rows = camera_frame(scene.camera)
+    view = to_view(np.asarray(positions, np.float64), scene.camera)
+    step = 0.5 / focal_pixels(scene.camera, scene.height)  # half a pixel, in view units at depth 1
+    scale = view[:, 2] if scene.camera.projection == "perspective" else np.ones(len(view))
+    view[:, 0] += step * scale
+    view[:, 1] += step * scale
+    frame = np.asarray(rows, np.float64)  # rows: the camera's right, down and forward in world coordinates
+    return np.ascontiguousarray(np.asarray(eye, np.float64) + view @ frame, np.float64)
 
 
 def _raw_normal_mesh(
@@ -75,8 +101,6 @@ def _raw_normal_mesh(
 def _given_normals(scene: Scene) -> npt.NDArray[np.float64]:
     """Every vertex's normal unnormalised: a triangle's as the scene gives it (else its face's cross product), then
     the meshes' raw sums (_raw_normal_mesh)."""
-    from scenes.geometry import scene_geometry
-
     normals = np.array(scene_geometry(scene, _raw_normal_mesh).normals, np.float64)
     for i, triangle in enumerate(scene.triangles_3d):  # explicit triangles come first, three vertices each
         v = np.array(triangle.vertices, np.float64)
@@ -96,8 +120,6 @@ def _composite(scene: Scene, knobs: RenderKnobs, *, reverse: bool) -> Frame:
     """The scene's primitives (faces, then lines) each drawn alone by the lab's renderer from its own geometry,
     composited in drawing order: the last wins (no depth test), or the farthest (GREATER, the buffer cleared to
     0 so that anything draws)."""
-    from scenes.geometry import scene_geometry
-
     color = np.empty((scene.height, scene.width, 3), np.uint8)
     color[:] = scene.background
     depth = np.zeros((scene.height, scene.width), np.float64)

@@ -78,6 +78,7 @@ def diagnose(evidence: Evidence) -> list[Diagnosis]:
     for detector in (
         _geometry,
         _crack_behind,
+        _shift_pictured,
         _lines,
         _channels,
         _flipped,
@@ -119,6 +120,24 @@ def _crack_behind(e: Evidence) -> list[Diagnosis]:
             "cracks along the edges triangles share: centres exactly on a shared edge are drawn by neither triangle "
             "(what lies behind shows through): the fill rule must give each such centre to exactly one of them "
             "(GL's top-left rule)",
+            fit[1],
+        )
+    ]
+
+
+def _shift_pictured(e: Evidence) -> list[Diagnosis]:
+    """A half-pixel shift in 3D where the geometry cannot judge the coverage (a clipped scene) or reads it as
+    another mistake: the picture of the scene drawn half a pixel right and down."""
+    if not e.scene.is_3d:
+        return []
+    fit = _hypothesis_fits(e, "half-pixel-shift")
+    if fit is None:
+        return []
+    return [
+        Diagnosis(
+            "half-pixel-shift",
+            "the image is shifted half a pixel right and down: pixels are sampled at their top-left corners; "
+            "sample each pixel at its centre (x + 1/2, y + 1/2)",
             fit[1],
         )
     ]

@@ -146,3 +146,26 @@ def test_diagnose_near_clipping_names_a_clipped_triangle_drawn_wrong_and_nothing
     both = candidate.copy()
     both[reference.primitive_id == 1] = background  # the triangle in front of the near plane too: no
     assert diagnose._near_clipping(_near_evidence(both, reference)) == []
+
+
+def test_the_shift_picture_moves_every_vertex_half_a_pixel_right_and_down() -> None:
+    """The half-pixel shift's picture (crosscheck.hypotheses) draws the scene's points half a pixel right and
+    down on screen, at their own depth, for every kind of camera of the library."""
+    from crosscheck.hypotheses import _shifted_half_a_pixel
+    from reports.geometry_oracle import to_view, window_positions
+
+    cameras = {
+        "perspective": "projection/far_plane_clipping",
+        "orthographic": "projection/orthographic_cube",
+        "look-at": "projection/look_at_torus",
+    }
+    points = np.random.default_rng(6).uniform(-1, 1, (50, 3)) + np.array([0.0, 0.0, 4.0])
+    for kind, name in cameras.items():
+        scene = load_scene(next(p for p in library_paths() if p.as_posix().endswith(f"{name}.toml")))
+        if kind == "look-at":
+            points = points - np.array([0.0, 0.0, 4.0]) + np.array(scene.camera.target)
+        before = window_positions(to_view(points, scene.camera), scene.camera, scene.width, scene.height)
+        moved = _shifted_half_a_pixel(scene, points)
+        after = window_positions(to_view(moved, scene.camera), scene.camera, scene.width, scene.height)
+        np.testing.assert_allclose(after - before, 0.5, atol=1e-9, err_msg=kind)
+        np.testing.assert_allclose(to_view(moved, scene.camera)[:, 2], to_view(points, scene.camera)[:, 2], atol=1e-12)

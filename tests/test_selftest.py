@@ -19,7 +19,7 @@ CASES = {
     "missing-line-endpoint": ("lines", "zbuffer"),  # a 3D segment: GL's diamond-exit rule drops the end too
     # In 3D the lab's snapped vertices fit a shift with few cracks; on a banded surface the background beyond the
     # silhouette is no band border (its neighbours inside, left undrawn, show the shift).
-    "half-pixel-shift": ("triangles", "shading", "programmable"),
+    "half-pixel-shift": ("triangles", "shading", "programmable", "projection"),
     "rows-flipped": ("interpolation",),
     "no-depth-test": ("zbuffer", "shading"),  # on a mesh: its faces drawn one at a time, composited
     "reversed-depth-test": ("projection",),

@@ -78,8 +78,10 @@ def test_lighting_uses_the_normals_as_given_only_when_asked(per: str) -> None:
     knobs = dataclasses.replace(MODES["gl-exact"], shading=per)
     normals = scene_geometry(scene, cpu_mesh).normals
 
-    def draw(**changes: object) -> np.ndarray:
-        return np.asarray(render_scene_3d(scene, knobs, outlines=False, **changes).frame.color, np.int16)  # type: ignore[arg-type]
+    def draw(normals: np.ndarray | None = None, unit_normals: bool = True) -> np.ndarray:
+        geometry = None if normals is None else dataclasses.replace(scene_geometry(scene, cpu_mesh), normals=normals)
+        frame = render_scene_3d(scene, knobs, geometry=geometry, unit_normals=unit_normals, outlines=False).frame
+        return np.asarray(frame.color, np.int16)
 
     lit = draw()
     drawn = np.any(lit != np.array(scene.background), axis=2)

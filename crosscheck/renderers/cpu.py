@@ -3,7 +3,6 @@ lab classes (`cpu_renderer` itself knows nothing of scenes), and the renderer ob
 
 from __future__ import annotations
 
-import dataclasses
 import time
 from dataclasses import dataclass
 from typing import Any
@@ -31,7 +30,7 @@ from cpu_renderer._core import (
 from crosscheck.frame import Frame
 from crosscheck.knobs import DEFAULT_KNOBS, RenderKnobs, cpp_value
 from crosscheck.renderers import Support
-from scenes.geometry import MeshResolver, procedural_mesh, scene_geometry
+from scenes.geometry import MeshResolver, SceneGeometry, procedural_mesh, scene_geometry
 from scenes.model import CameraSpec, MeshInstance, Scene
 
 
@@ -208,7 +207,7 @@ def render_scene_3d(
     *,
     resolve_mesh: MeshResolver | None = None,
     flip_texture_rows: bool = False,
-    normals: npt.NDArray[np.float64] | None = None,
+    geometry: SceneGeometry | None = None,
     unit_normals: bool = True,
     saturate: bool = True,
     strict_ties: bool = False,
@@ -218,11 +217,9 @@ def render_scene_3d(
     """Draw a 3D scene: triangles and mesh faces (ids 0..F-1 in that order), then lines, through the z-buffer.
     `outlines`: record each primitive's clipped outline (the comparison's; a picture alone does not need them)."""
     started = time.perf_counter()
-    # resolve_mesh, flip_texture_rows, normals (one per vertex of the resolved geometry, instead of its own),
-    # unit_normals, saturate and strict_ties draw a changed scene: the diagnoses' hypotheses (crosscheck.hypotheses).
-    geometry = scene_geometry(scene, resolve_mesh or cpu_mesh)
-    if normals is not None:
-        geometry = dataclasses.replace(geometry, normals=np.ascontiguousarray(normals, np.float64))
+    # resolve_mesh, flip_texture_rows, geometry (drawn instead of the scene's own), unit_normals, saturate and
+    # strict_ties draw a changed scene: the diagnoses' hypotheses (crosscheck.hypotheses).
+    geometry = geometry if geometry is not None else scene_geometry(scene, resolve_mesh or cpu_mesh)
     resolved = time.perf_counter()
     image = ImageDrawableZBuffer(scene.width, scene.height)
     image.fill(scene.background)
