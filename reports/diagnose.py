@@ -109,38 +109,32 @@ def _geometry(e: Evidence) -> list[Diagnosis]:
 def _crack_behind(e: Evidence) -> list[Diagnosis]:
     """Cracks in 3D, where what lies behind a crack shows through it (so no pixel is left undrawn for the
     geometry to see): the picture of a fill rule that leaves every centre on an edge uncovered."""
-    if not e.scene.is_3d:
-        return []
-    fit = _hypothesis_fits(e, "crack")
-    if fit is None:
-        return []
-    return [
-        Diagnosis(
-            "crack",
-            "cracks along the edges triangles share: centres exactly on a shared edge are drawn by neither triangle "
-            "(what lies behind shows through): the fill rule must give each such centre to exactly one of them "
-            "(GL's top-left rule)",
-            fit[1],
-        )
-    ]
+    return _pictured(
+        e,
+        e.scene.is_3d,
+        "crack",
+        "cracks along the edges triangles share: centres exactly on a shared edge are drawn by neither triangle "
+        "(what lies behind shows through): the fill rule must give each such centre to exactly one of them "
+        "(GL's top-left rule)",
+    )
+
+
+def _pictured(e: Evidence, applies: bool, change: str, sentence: str) -> list[Diagnosis]:
+    """The mistake `change` named by its picture alone (where the scene can show it), with the fit's confidence."""
+    fit = _hypothesis_fits(e, change) if applies else None
+    return [] if fit is None else [Diagnosis(change, sentence, fit[1])]
 
 
 def _shift_pictured(e: Evidence) -> list[Diagnosis]:
     """A half-pixel shift in 3D where the geometry cannot judge the coverage (a clipped scene) or reads it as
     another mistake: the picture of the scene drawn half a pixel right and down."""
-    if not e.scene.is_3d:
-        return []
-    fit = _hypothesis_fits(e, "half-pixel-shift")
-    if fit is None:
-        return []
-    return [
-        Diagnosis(
-            "half-pixel-shift",
-            "the image is shifted half a pixel right and down: pixels are sampled at their top-left corners; "
-            "sample each pixel at its centre (x + 1/2, y + 1/2)",
-            fit[1],
-        )
-    ]
+    return _pictured(
+        e,
+        e.scene.is_3d,
+        "half-pixel-shift",
+        "the image is shifted half a pixel right and down: pixels are sampled at their top-left corners; "
+        "sample each pixel at its centre (x + 1/2, y + 1/2)",
+    )
 
 
 def _crack_sentence(e: Evidence, problem: Problem) -> str:
@@ -293,20 +287,13 @@ def _hypothesis_fits(e: Evidence, change: str) -> tuple[float, str] | None:
 
 
 def _texture_v(e: Evidence) -> list[Diagnosis]:
-    if e.scene.texture is None:
-        return []
-    fit = _hypothesis_fits(e, "texture-v-not-flipped")
-    if fit is None:
-        return []
-    _, confidence = fit
-    return [
-        Diagnosis(
-            "texture-v-not-flipped",
-            "the texture is sampled upside down: v = 0 is the image's bottom "
-            "row in GL (flip the rows when loading, or use 1 - v)",
-            confidence,
-        )
-    ]
+    return _pictured(
+        e,
+        e.scene.texture is not None,
+        "texture-v-not-flipped",
+        "the texture is sampled upside down: v = 0 is the image's bottom "
+        "row in GL (flip the rows when loading, or use 1 - v)",
+    )
 
 
 def _depth_test(e: Evidence) -> list[Diagnosis]:
@@ -330,20 +317,13 @@ def _depth_test(e: Evidence) -> list[Diagnosis]:
 
 def _culling(e: Evidence) -> list[Diagnosis]:
     """Back-face culling with the wrong winding: the candidate draws the culled faces and not the front ones."""
-    if not e.scene.cull_back_faces:
-        return []
-    fit = _hypothesis_fits(e, "back-face-culling-wrong-winding")
-    if fit is None:
-        return []
-    _, confidence = fit
-    return [
-        Diagnosis(
-            "back-face-culling-wrong-winding",
-            "back-face culling keeps the wrong side: front faces "
-            "wind counter-clockwise on screen (GL's default); cull the clockwise ones",
-            confidence,
-        )
-    ]
+    return _pictured(
+        e,
+        e.scene.cull_back_faces,
+        "back-face-culling-wrong-winding",
+        "back-face culling keeps the wrong side: front faces "
+        "wind counter-clockwise on screen (GL's default); cull the clockwise ones",
+    )
 
 
 def _near_clipping(e: Evidence) -> list[Diagnosis]:
