@@ -347,3 +347,20 @@ def test_zoo_correct_gl_reads_json_as_the_loader(tmp_path: Path) -> None:
     np.testing.assert_array_equal(
         ZOO["correct-gl"].draw(load_candidate_scene(path)), correct("texture/floor_perspective")
     )
+
+
+def test_zoo_d3d_rule_keeps_a_subpixel_mesh_whole() -> None:
+    """extremes/subpixel_mesh snaps a row of latitude edges onto pixel centres; under the D3D rule the triangles
+    below them take those centres, though they draw no pixel alone (the zoo once painted them background: a
+    crack the judge rightly failed). The correct D3D renderer draws every pixel GL draws, within the stage's
+    LSB of GL's colour there (the same surface across the shared edge)."""
+    scene = load_scene(next(p for p in library_paths(["extremes"]) if p.stem == "subpixel_mesh"))
+    gl = np.asarray(render_scene(scene, MODES["gl-exact"]).color, np.int16)
+    d3d = np.asarray(ZOO["correct-d3d"].draw(scene), np.int16)
+    background = np.array(scene.background)
+    drawn_gl, drawn_d3d = (np.any(image != background, axis=2) for image in (gl, d3d))
+    assert np.array_equal(drawn_gl, drawn_d3d)
+    from crosscheck.zoo.ties import changed_pixels
+
+    changed, _ = changed_pixels(scene, "d3d")
+    assert len(changed) >= 20  # the rule does change the owners of a row of centres here

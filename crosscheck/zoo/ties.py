@@ -293,7 +293,9 @@ def retie(scene: Scene, rule: str) -> Pixels:
             new = candidates[int(np.argmin(depths))]  # LESS: the first drawn of equal depths
         else:
             new = candidates[-1]  # no depth test: the last drawn
-        if new != owner:
+        # A new owner that draws no pixel alone (a subpixel triangle) has no colour of its own to lend: the centre
+        # lies on the edge it shares with the old owner, whose colour there is the same surface's.
+        if new != owner and alone.draws_any(new):
             image[row, col] = alone.color(new, row, col)
     return image
 
@@ -326,6 +328,9 @@ class _Alone:
     def _at(self, k: int, row: int, col: int) -> tuple[int, int] | None:
         _, _, drawn = self._frame(k)
         return (row, col) if drawn[row, col] else _nearest_in_column(drawn, row, col)
+
+    def draws_any(self, k: int) -> bool:
+        return bool(self._frame(k)[2].any())
 
     def color(self, k: int, row: int, col: int) -> Pixels:
         at = self._at(k, row, col)
