@@ -55,7 +55,7 @@ KNOBS: tuple[Knob, ...] = (
         "interpolation", (None, "incremental", "barycentric", "perspective"), None,
         "override the scenes' colour and depth interpolation",
         ("TriangleFill", {"incremental": "INCREMENTAL", "barycentric": "BARYCENTRIC", "perspective": "PERSPECTIVE"}),
-        label=lambda v: str(v), phrase=_unless(None, lambda v: f"{v} interpolation"),
+        label=_unless(None, str), phrase=_unless(None, lambda v: f"{v} interpolation"),
     ),
     Knob(
         "depth", ("view_z", "window_z"), "view_z", "view_z (the lab) or window_z (GL)",
@@ -143,7 +143,8 @@ class RenderKnobs:
         """The bench's short label: raster (with bits for the half-space one), interpolation, then what differs."""
         labels = {knob.name: knob.label(getattr(self, knob.name)) for knob in KNOBS}
         text = str(labels["raster"]) + (f"/{labels['subpixel_bits']}" if self.raster == "halfspace" else "")
-        text += f" {labels['interpolation']}"
+        if labels["interpolation"]:  # None: the scenes' own
+            text += f" {labels['interpolation']}"
         if labels["depth"] or labels["depth_format"]:
             text += f" {self.depth}/{self.depth_format}"
         for name in ("scalar", "shading"):

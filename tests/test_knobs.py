@@ -121,7 +121,7 @@ def test_knobs_table_is_the_one_source_of_fields_options_and_enums() -> None:
     options = {a.option_strings[0]: a for a in parser._actions if a.option_strings}
     for knob in KNOBS:
         assert tuple(options[knob.option].choices) == tuple(v for v in knob.values if v is not None)
-    assert MODES["gl-exact"].label() == "halfspace/8 None"
+    assert MODES["gl-exact"].label() == "halfspace/8"  # the scenes' own interpolation: nothing to say
     assert RenderKnobs(scalar="float", interpolation="barycentric").label() == "lab barycentric float"
     assert MODES["fast"].describe() == (
         "half-space raster, 8 subpixel bits, barycentric interpolation, float arithmetic"
