@@ -16,7 +16,7 @@ from crosscheck.frame import Frame
 from crosscheck.knobs import RenderKnobs
 from crosscheck.renderers.cpu import cpu_mesh, render_scene, render_scene_3d
 from crosscheck.renderers.cpu_drawer import Drawer, primitive_fragments
-from scenes.geometry import scene_geometry
+from scenes.geometry import scene_geometry, vertex_normal_sums
 from scenes.model import MeshInstance, Scene
 
 
@@ -91,11 +91,7 @@ def _raw_normal_mesh(
     """A mesh with the normals a renderer that never normalises has: at each vertex the sum of its faces' cross
     products (twice their area-weighted normals), as they come."""
     vertices, faces, _ = cpu_mesh(instance)
-    cross = np.cross(vertices[faces[:, 1]] - vertices[faces[:, 0]], vertices[faces[:, 2]] - vertices[faces[:, 0]])
-    raw = np.zeros_like(vertices)
-    for k in range(3):
-        np.add.at(raw, faces[:, k], cross)
-    return vertices, faces, raw
+    return vertices, faces, vertex_normal_sums(vertices, faces)
 
 
 def _given_normals(scene: Scene) -> npt.NDArray[np.float64]:

@@ -319,14 +319,21 @@ def read_off(path: Path) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.int32]
     return _trimesh_off(text, name) or _parse_off(text, name)
 
 
-def vertex_normals(vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int32]) -> npt.NDArray[np.float64]:
-    """The lab's compute_normal: per vertex, the sum of the (unnormalised, so area-weighted) cross products
-    (v1 - v0) x (v2 - v0) of its faces, normalised; zero where that sum is zero."""
+def vertex_normal_sums(vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int32]) -> npt.NDArray[np.float64]:
+    """Per vertex, the sum of the (unnormalised, so area-weighted) cross products (v1 - v0) x (v2 - v0) of its
+    faces: the lab's compute_normal before it normalises."""
     corners = vertices[faces]  # [F, 3, 3]
     face_normal = np.cross(corners[:, 1] - corners[:, 0], corners[:, 2] - corners[:, 0])
     sums = np.zeros_like(vertices)
     # Face by face, corner by corner: the C++ loop's order of addition, so the sums round as its sums do.
     np.add.at(sums, faces.reshape(-1), np.repeat(face_normal, 3, axis=0))
+    return sums
+
+
+def vertex_normals(vertices: npt.NDArray[np.float64], faces: npt.NDArray[np.int32]) -> npt.NDArray[np.float64]:
+    """The lab's compute_normal: per vertex, the sum of the (unnormalised, so area-weighted) cross products
+    (v1 - v0) x (v2 - v0) of its faces, normalised; zero where that sum is zero."""
+    sums = vertex_normal_sums(vertices, faces)
     length = np.sqrt(sums[:, 0] * sums[:, 0] + sums[:, 1] * sums[:, 1] + sums[:, 2] * sums[:, 2])
     safe = np.where(length > 0, length, 1.0)
     return np.asarray(np.where((length > 0)[:, None], sums / safe[:, None], 0.0), np.float64)
