@@ -3,12 +3,14 @@
 // by the kernel (std::invalid_argument becomes ValueError); the GIL is released while it runs.
 #include <nanobind/nanobind.h>
 #include <nanobind/ndarray.h>
+#include <nanobind/stl/optional.h>
 #include <nanobind/stl/tuple.h>
 
 #include <cmath>
 #include <cstdint>
 #include <initializer_list>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -129,16 +131,17 @@ NB_MODULE(_oracle_kernel, m) {
         "accumulate",
         [](const ids_in& flat,
            const nb::ndarray<const std::int32_t, nb::shape<-1>, nb::c_contig, nb::device::cpu>& values, pixel_out count,
-           pixel_out least, pixel_out greatest) {
+           std::optional<pixel_out> least, pixel_out greatest) {
             if (values.shape(0) != flat.shape(0)) throw std::invalid_argument("flat and values differ in length");
-            if (least.shape(0) != count.shape(0) || greatest.shape(0) != count.shape(0))
+            if ((least && least->shape(0) != count.shape(0)) || greatest.shape(0) != count.shape(0))
                 throw std::invalid_argument("count, least and greatest differ in length");
             nb::gil_scoped_release released;
             geometry_oracle::accumulate(flat.data(), values.data(), flat.shape(0), count.shape(0), count.data(),
-                                        least.data(), greatest.data());
+                                        least ? least->data() : nullptr, greatest.data());
         },
-        "flat"_a, "values"_a, "count"_a, "least"_a, "greatest"_a,
-        "In place, per pixel over the (flat, value) pairs: count += 1, least = min, greatest = max.");
+        "flat"_a, "values"_a, "count"_a, "least"_a.none(), "greatest"_a,
+        "In place, per pixel over the (flat, value) pairs: count += 1, least = min (None: not wanted),\n"
+        "greatest = max.");
 
     m.def(
         "depth_order",

@@ -30,9 +30,10 @@ def shared_edges(corners: Annotated[NDArray[numpy.float64], dict(shape=(None, 3,
     the order of its first row 3 t + k).
     """
 
-def accumulate(flat: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], values: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], count: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu')], least: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu')], greatest: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu')]) -> None:
+def accumulate(flat: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], values: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], count: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu')], least: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu')] | None, greatest: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu')]) -> None:
     """
-    In place, per pixel over the (flat, value) pairs: count += 1, least = min, greatest = max.
+    In place, per pixel over the (flat, value) pairs: count += 1, least = min (None: not wanted),
+    greatest = max.
     """
 
 def depth_order(flat: Annotated[NDArray[numpy.int64], dict(shape=(None,), order='C', device='cpu', writable=False)], ids: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], z: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu', writable=False)], inside_count: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu', writable=False)], front: Annotated[NDArray[numpy.int32], dict(shape=(None,), order='C', device='cpu')], gap: Annotated[NDArray[numpy.float64], dict(shape=(None,), order='C', device='cpu')]) -> None:

@@ -589,8 +589,7 @@ def _evaluate(scene: Scene, snap: Snap, projected: _Projected, radius: float) ->
         taken[rule] = ~((on[0] & refused[:, 0]) | (on[1] & refused[:, 1]) | (on[2] & refused[:, 2]))
         covered[rule] = inside_count.copy()
         last[rule] = last_inside.copy()
-        unused_least = np.zeros(pixels, np.int32)
-        _accumulate(tie_flat[taken[rule]], cover.tie_primitive[taken[rule]], covered[rule], unused_least, last[rule])
+        _accumulate(tie_flat[taken[rule]], cover.tie_primitive[taken[rule]], covered[rule], None, last[rule])
     through = shared[cover.tie_primitive]
     on_shared = (on[0] & through[:, 0]) | (on[1] & through[:, 1]) | (on[2] & through[:, 2])
     ties = TieEdges(
@@ -725,10 +724,10 @@ def _count(counter: IntArray, flat: npt.NDArray[np.int64]) -> None:
 
 
 def _accumulate(
-    flat: npt.NDArray[np.int64], values: IntArray, count: IntArray, least: IntArray, greatest: IntArray
+    flat: npt.NDArray[np.int64], values: IntArray, count: IntArray, least: IntArray | None, greatest: IntArray
 ) -> None:
-    """In place, per pixel over the (flat, value) pairs: count += 1, least = min, greatest = max (in C++: numpy's
-    bincount, minimum.at and maximum.at, tests/oracle_reference.accumulate)."""
+    """In place, per pixel over the (flat, value) pairs: count += 1, least = min (None: not wanted), greatest = max
+    (in C++: numpy's bincount, minimum.at and maximum.at, tests/oracle_reference.accumulate)."""
     _oracle_kernel.accumulate(
         np.ascontiguousarray(flat, np.int64), np.ascontiguousarray(values, np.int32), count, least, greatest
     )

@@ -125,6 +125,10 @@ def _assert_bookkeeping_agrees(
     reference.accumulate(cover.flat, cover.primitive, *slow_arrays)
     for fast, slow in zip(fast_arrays, slow_arrays, strict=True):
         np.testing.assert_array_equal(fast, slow)
+    count, greatest = np.zeros(pixels, np.int32), np.full(pixels, -1, np.int32)
+    oracle._accumulate(cover.flat, cover.primitive, count, None, greatest)  # no least wanted: the rest the same
+    np.testing.assert_array_equal(count, slow_arrays[0])
+    np.testing.assert_array_equal(greatest, slow_arrays[2])
 
     inside_count, last_inside = fast_arrays[0], fast_arrays[2]
     rng = np.random.default_rng(len(triangles))

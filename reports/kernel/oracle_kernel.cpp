@@ -335,7 +335,7 @@ void accumulate(const std::int64_t* flat, const std::int32_t* values, std::size_
     for (std::size_t i = 0; i < n; ++i) {
         const auto p = static_cast<std::size_t>(flat[i]);
         count[p] += 1;
-        least[p] = std::min(least[p], values[i]);
+        if (least != nullptr) least[p] = std::min(least[p], values[i]);
         greatest[p] = std::max(greatest[p], values[i]);
     }
 }

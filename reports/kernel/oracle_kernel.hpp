@@ -59,7 +59,8 @@ struct shared_edge_rows {
 shared_edge_rows shared_edges(const double* corners, std::size_t count, const std::uint8_t* usable);
 
 // Per pixel over (flat, value) pairs: count[p] += pairs at p, least[p] = min(least[p], values), greatest[p] =
-// max(greatest[p], values) (numpy's bincount and minimum.at / maximum.at). Flat indices must lie below `pixels`.
+// max(greatest[p], values) (numpy's bincount and minimum.at / maximum.at); `least` may be null (not wanted).
+// Flat indices must lie below `pixels`.
 void accumulate(const std::int64_t* flat, const std::int32_t* values, std::size_t n, std::size_t pixels,
                 std::int32_t* count, std::int32_t* least, std::int32_t* greatest);
 
