@@ -11,6 +11,7 @@ is reported when it explains the differences (`HIGH`: at least 95 % of the pixel
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -67,8 +68,8 @@ class Evidence:
     def close(self, a: npt.NDArray[np.uint8], b: npt.NDArray[np.uint8]) -> npt.NDArray[np.bool_]:
         return np.asarray(channel_max(np.abs(a.astype(np.int16) - b.astype(np.int16))) <= max(self.lsb, 2))
 
-    @property
-    def differs(self) -> npt.NDArray[np.bool_]:
+    @functools.cached_property
+    def differs(self) -> npt.NDArray[np.bool_]:  # asked by every picture: computed once
         return ~self.close(self.candidate.color, self.reference.color)
 
 

@@ -17,8 +17,8 @@ shaded_color shading(const v3& p, const v3& n, const v3& to_camera, const color&
         const double value = sha.ambient * material + sha.diffuse * diffuse * material +
                              sha.specular * specular * (light_channel / 255.0);
         if (std::isnan(value)) return 0.0;
-        const double rounded = std::rint(value);
-        return !sha.saturate && rounded > 255.0 ? std::fmod(rounded, 256.0) : std::clamp(value, 0.0, 255.0);
+        if (!sha.saturate && std::rint(value) > 255.0) return std::fmod(std::rint(value), 256.0);
+        return std::clamp(value, 0.0, 255.0);
     };
     return {channel(c.r, light.light_color.r), channel(c.g, light.light_color.g), channel(c.b, light.light_color.b)};
 }
