@@ -75,3 +75,25 @@ def test_thread_count_is_checked() -> None:
         engine.threads = -1
     with pytest.raises(ValueError, match="threads must be 0"):
         CpuRenderer(threads=-2)
+
+
+@pytest.mark.parametrize("raster", [RasterMode.LAB, RasterMode.HALFSPACE])
+def test_the_vertex_stage_on_threads_names_the_first_bad_vertex(raster: RasterMode) -> None:
+    # The vertices are shaded in contiguous runs, one per thread (runs of 4096 or more): a non-finite vertex in
+    # each run fails the draw, naming the first, as one thread does, and nothing is drawn.
+    count = 3 * 4096
+    rng = np.random.default_rng(5)
+    positions = np.column_stack([rng.uniform(-1, 1, count), rng.uniform(-1, 1, count), np.full(count, 4.0)])
+    positions[[700, 5000, 9000], 2] = np.nan
+    colors = np.full((count, 3), 200, np.uint8)
+    faces = np.arange(count, dtype=np.int32).reshape(-1, 3)
+    for threads in (1, 2, 3):
+        state = RenderState()
+        state.raster = raster
+        image = ImageDrawableZBuffer(64, 64)
+        image.set_state(state)
+        engine = RenderEngine(Camera(fov_y=90.0), state)
+        engine.threads = threads
+        with pytest.raises(ValueError, match=r"^vertex 700: coordinates must be finite"):
+            engine.render_triangles(image, positions, colors, faces)
+        assert (image.primitive_ids == -1).all()

@@ -1,7 +1,11 @@
 #include "render_engine.hpp"
 
+#include <algorithm>
 #include <array>
+#include <chrono>
 #include <cmath>
+#include <cstdio>
+#include <exception>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -31,6 +35,33 @@ template <typename Vertex>
         const char* p = reinterpret_cast<const char*>(vertices + i);
         for (std::size_t line = 0; line < sizeof(Vertex); line += 64) __builtin_prefetch(p + line);
     }
+}
+
+// body(first, last) over [0, n) in contiguous runs, one per thread (the calling one takes the first), runs of at
+// least min_run items; an exception is rethrown once all have finished, the first run's that threw: the one a serial
+// loop would have thrown.
+template <typename Body>
+void parallel_runs(std::size_t n, int threads, Body&& body, std::size_t min_run = 4096) {
+    const std::size_t runs =
+        std::max<std::size_t>(1, std::min<std::size_t>(static_cast<std::size_t>(threads), n / min_run));
+    if (runs == 1) {
+        body(std::size_t{0}, n);
+        return;
+    }
+    std::vector<std::exception_ptr> failures(runs);
+    const auto run = [&](std::size_t r) {
+        try {
+            body(n * r / runs, n * (r + 1) / runs);
+        } catch (...) {
+            failures[r] = std::current_exception();
+        }
+    };
+    std::vector<std::thread> pool;
+    for (std::size_t r = 1; r < runs; ++r) pool.emplace_back(run, r);
+    run(0);
+    for (std::thread& thread : pool) thread.join();
+    for (const std::exception_ptr& failure : failures)
+        if (failure) std::rethrow_exception(failure);
 }
 
 void set_color(fragment_attributes& a, double r, double g, double b) {
@@ -120,28 +151,55 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
                                          bool per_fragment) {
     const std::size_t n = arrays.vertex_count;
     gl_vertices_.resize(n);
-    clip_vertices_.resize(n);
     vertex_flag_.resize(n);
-    const float margin = static_cast<float>(clipper_.eye_margin());
-    for (std::size_t i = 0; i < n; ++i) {
-        const view_vertex c = shade_vertex(arrays, i, lit, per_fragment);
-        const std::array<float, 4> pos = camera::clip(c.view, projection_);
-        clip_space_vertex& v = clip_vertices_[i];
-        v = {{pos[0], pos[1], pos[2], pos[3]}, {}};
-        for (int k = 0; k < varying::count; ++k) v.attr[k] = static_cast<float>(c.attributes[k]);
-        im.prepare_gl_vertex(v, state_.subpixel_bits, gl_vertices_[i]);
-        vertex_flag_[i] = !(pos[3] > margin);
+    clip_vertices_.resize(n);
+    // The varyings beyond colour and depth only where a fragment reads them (a face to clip reads its vertices'
+    // clip-space records, but only for what its fragments read).
+    auto T0 = std::chrono::steady_clock::now();
+    gl_vertex_stage(im, arrays, lit, per_fragment, im.reads_extra_varyings());
+    auto T1 = std::chrono::steady_clock::now();
+    if (draw_gl_faces_in_bands(im, arrays)) {
+        auto T2 = std::chrono::steady_clock::now();
+        if (getenv("CR_TIME"))
+            fprintf(stderr, "vertex %.2f bands %.2f\n", std::chrono::duration<double, std::milli>(T1 - T0).count(),
+                    std::chrono::duration<double, std::milli>(T2 - T1).count());
+        return;
     }
-    if (draw_gl_faces_in_bands(im, arrays)) return;
     std::vector<float>* window = record_outlines_ ? &window_ : nullptr;
     im.begin_deferred(thread_count(), arrays.face_count);
     try {
         draw_gl_faces(im, arrays, window);
+        auto T2 = std::chrono::steady_clock::now();
+        if (getenv("CR_TIME"))
+            fprintf(stderr, "vertex %.2f faces %.2f\n", std::chrono::duration<double, std::milli>(T1 - T0).count(),
+                    std::chrono::duration<double, std::milli>(T2 - T1).count());
     } catch (...) {
         im.end_deferred();  // the faces before the failing one are drawn, as without threads
         throw;
     }
     im.end_deferred();
+}
+
+// Every vertex shaded, in clip space and through the viewport (gl_vertices_, vertex_flag_, clip_vertices_ with
+// colour and depth, and every varying when `extra`), in contiguous runs on the engine's threads: each vertex's
+// values are its own, so the records are the same for any number of threads. A non-finite vertex throws, naming
+// the first, as a serial loop would.
+void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const triangle_arrays& arrays,
+                                    const lighting& lit, bool per_fragment, bool extra) {
+    const float margin = static_cast<float>(clipper_.eye_margin());
+    parallel_runs(arrays.vertex_count, thread_count(), [&](std::size_t first, std::size_t last) {
+        for (std::size_t i = first; i < last; ++i) {
+            const view_vertex c = shade_vertex(arrays, i, lit, per_fragment, extra);
+            const std::array<float, 4> pos = camera::clip(c.view, projection_);
+            clip_space_vertex& v = clip_vertices_[i];
+            for (int k = 0; k < 4; ++k) v.pos[k] = pos[static_cast<std::size_t>(k)];
+            const int attributes = extra ? int{varying::count} : varying::depth + 1;
+            for (int k = 0; k < attributes; ++k) v.attr[k] = static_cast<float>(c.attributes[k]);
+            v.original = true;
+            im.prepare_gl_vertex(v, state_.subpixel_bits, gl_vertices_[i]);
+            vertex_flag_[i] = !(pos[3] > margin);
+        }
+    });
 }
 
 // Threads without a record: where no face needs clipping, outlines or varyings beyond colour and depth, each
@@ -248,11 +306,13 @@ void render_engine::draw_lab_faces_deferred(image_drawable_zbuffer& im, const tr
 // The vertex stage (lab question 8, GL spec 11.1): each vertex moved into the camera's frame and shaded once.
 void render_engine::vertex_stage(const triangle_arrays& arrays, const lighting& lit, bool per_fragment) {
     vertices_.resize(arrays.vertex_count);
-    for (std::size_t i = 0; i < arrays.vertex_count; ++i) vertices_[i] = shade_vertex(arrays, i, lit, per_fragment);
+    parallel_runs(arrays.vertex_count, thread_count(), [&](std::size_t first, std::size_t last) {
+        for (std::size_t i = first; i < last; ++i) vertices_[i] = shade_vertex(arrays, i, lit, per_fragment);
+    });
 }
 
 view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
-                                        bool per_fragment) const {
+                                        bool per_fragment, bool silhouette) const {
     const v3 world = read_v3(arrays.positions + 3 * i);
     if (!finite(world)) throw std::invalid_argument("vertex " + std::to_string(i) + ": coordinates must be finite");
     const v3 view = camera_.to_view(world);
@@ -270,14 +330,15 @@ view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size
         const v3 given = camera_.direction_to_view(read_v3(arrays.normals + 3 * i));
         const v3 unit = given.normalized();
         const v3 n = lit.sha->unit_normals ? unit : given;  // the lighting's normal
+        const v3 to_camera = camera_.to_camera(view);
         // The cartoon's silhouette term: how far the surface turns away from the camera.
-        a[varying::rim] = 1.0 - unit.dot(camera_.to_camera(view));
+        if (silhouette) a[varying::rim] = 1.0 - unit.dot(to_camera);
         if (per_fragment) {
             // The material colour stays; the normal and position go to the fragments.
             const double np[6] = {n.x, n.y, n.z, view.x, view.y, view.z};
             for (int k = 0; k < 6; ++k) a[varying::normal_x + k] = np[k];
         } else {
-            const shaded_color s = shading(view, n, camera_.to_camera(view), {c[0], c[1], c[2]}, *lit.sha, lit.light);
+            const shaded_color s = shading(view, n, to_camera, {c[0], c[1], c[2]}, *lit.sha, lit.light);
             set_color(a, s.r, s.g, s.b);
         }
     }

@@ -90,8 +90,12 @@ private:
     void draw_gl_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays, std::vector<float>* window);
     bool draw_gl_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     int thread_count() const;
-    view_vertex shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
-                             bool per_fragment) const;
+    // Vertex i in the camera's frame with its varyings; `silhouette`: with the cartoon's rim term (read only by a
+    // program of the facing term).
+    view_vertex shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit, bool per_fragment,
+                             bool silhouette = true) const;
+    void gl_vertex_stage(const image_drawable_zbuffer& im, const triangle_arrays& arrays, const lighting& lit,
+                         bool per_fragment, bool extra);
     void assemble_face(const triangle_arrays& arrays, const std::vector<view_vertex>& vertices, std::size_t f,
                        const lighting& lit, bool per_fragment, std::vector<view_vertex>& polygon) const;
     bool back_facing(const v3& p0, const v3& p1, const v3& p2) const;
