@@ -357,12 +357,11 @@ void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_v
     const gl_vertex* const t[3] = {v[1], v[2], v[0]};
     const clip_space_vertex* const tc[3] = {c[1], c[2], c[0]};
     const std::int64_t fx[3] = {t[0]->fx, t[1]->fx, t[2]->fx}, fy[3] = {t[0]->fy, t[1]->fy, t[2]->fy};
+    // A triangle between pixel centres (most of a dense mesh's) covers nothing: it is neither set up nor are its
+    // varyings read.
+    if (halfspace_triangle::misses_every_centre(fx, fy, setup.subpixel_bits, width(), height())) return;
     const halfspace_triangle tri(fx, fy, setup.subpixel_bits, setup.strict_ties);
     if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) return;
-    // A triangle between pixel centres (most of a dense mesh's) covers nothing: its varyings are never read.
-    if (std::max<std::int64_t>(0, tri.x_min()) > std::min<std::int64_t>(width() - 1, tri.x_max()) ||
-        std::max<std::int64_t>(0, tri.y_min()) > std::min<std::int64_t>(height() - 1, tri.y_max()))
-        return;
     const bool extra = reads_extra_varyings();
     if (!extra && !deferring_) {
         fill_face_rows(tri, t, setup, id, 0, height() - 1, columns_);
@@ -698,8 +697,13 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
     threads_ = threads;
     const int bits = setup.subpixel_bits;
     const std::int64_t rows = height();
-    run_threads((rows + band_size - 1) / band_size, [&](std::int64_t t, std::int64_t count) {
+    const std::int64_t bands = (rows + band_size - 1) / band_size;
+    run_threads(bands, [&](std::int64_t t, std::int64_t count) {
         std::vector<column_ends> columns;
+        // The first band of this thread at or after each band (first_band by table: two 64-bit divisions per
+        // face were an eighth of a dense mesh's draw).
+        std::vector<std::int64_t> own(static_cast<std::size_t>(bands));
+        for (std::int64_t b = 0; b < bands; ++b) own[static_cast<std::size_t>(b)] = first_band(b, t, count);
         for (std::size_t f = 0; f < face_count; ++f) {
             const std::int32_t* face = faces + 3 * f;
             // Mesa's fan of a lone triangle: (v1, v2, v0), as raster_face.
@@ -714,12 +718,12 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
             const std::int64_t hi =
                 std::min<std::int64_t>(rows - 1, hi_y >= 0 ? hi_y >> bits : -((-hi_y + one - 1) >> bits));
             if (lo > hi) continue;
-            std::int64_t b = first_band(lo / band_size, t, count);
+            std::int64_t b = own[static_cast<std::size_t>(lo / band_size)];
             if (b * band_size > hi) continue;
             const std::int64_t fx[3] = {tv[0]->fx, tv[1]->fx, tv[2]->fx}, fy[3] = {tv[0]->fy, tv[1]->fy, tv[2]->fy};
+            if (halfspace_triangle::misses_every_centre(fx, fy, bits, width(), rows)) continue;
             const halfspace_triangle tri(fx, fy, bits, setup.strict_ties);
             if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) continue;
-            if (std::max<std::int64_t>(0, tri.x_min()) > std::min<std::int64_t>(width() - 1, tri.x_max())) continue;
             triangle_setup s = setup;
             if (behind_eye[face[0]] || behind_eye[face[1]] || behind_eye[face[2]]) s.fill = triangle_fill::perspective;
             const std::int32_t id = first_id + static_cast<std::int32_t>(f);

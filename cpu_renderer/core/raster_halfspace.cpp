@@ -7,12 +7,6 @@
 
 namespace cpu_renderer {
 
-namespace {
-std::int64_t floor_shift(std::int64_t v, int bits) {
-    return v >= 0 ? v >> bits : -((-v + (std::int64_t{1} << bits) - 1) >> bits);
-}
-}  // namespace
-
 halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel_bits, bool strict_ties)
     : bits_(subpixel_bits) {
     if (subpixel_bits < 0 || subpixel_bits > 16)
@@ -71,9 +65,9 @@ void halfspace_triangle::set_up(bool strict_ties) {
         if (!strict_ties && (dcdx_[i] < 0 || (dcdx_[i] == 0 && dcdy_[i] > 0))) c_[i] += 1;
     }
     // Pixel centres are at multiples of 2^bits: every centre inside lies in these ranges.
-    x_min_ = -floor_shift(-lo_x, bits_);
+    x_min_ = ceil_shift(lo_x, bits_);
     x_max_ = floor_shift(hi_x, bits_);
-    y_min_ = -floor_shift(-lo_y, bits_);
+    y_min_ = ceil_shift(lo_y, bits_);
     y_max_ = floor_shift(hi_y, bits_);
 }
 

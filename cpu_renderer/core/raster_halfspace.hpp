@@ -40,6 +40,20 @@ public:
         return static_cast<std::int64_t>(std::nearbyint(static_cast<double>(scaled)));
     }
 
+    // Whether snapped vertices span no pixel centre of a W x H image (their box holds none): the triangle then
+    // covers nothing there whatever its set-up, which is left undone (most faces of a dense mesh lie between centres).
+    static bool misses_every_centre(const std::int64_t fx[3], const std::int64_t fy[3], int bits, std::int64_t width,
+                                    std::int64_t height) {
+        const std::int64_t lo_x = std::min({fx[0], fx[1], fx[2]}), hi_x = std::max({fx[0], fx[1], fx[2]});
+        const std::int64_t lo_y = std::min({fy[0], fy[1], fy[2]}), hi_y = std::max({fy[0], fy[1], fy[2]});
+        // Centre i lies at i << bits: the box holds one where ceil(lo / 2^bits) <= floor(hi / 2^bits), within the
+        // image.
+        const std::int64_t x0 = std::max<std::int64_t>(0, ceil_shift(lo_x, bits));
+        const std::int64_t x1 = std::min<std::int64_t>(width - 1, floor_shift(hi_x, bits));
+        const std::int64_t y0 = std::max<std::int64_t>(0, ceil_shift(lo_y, bits));
+        const std::int64_t y1 = std::min<std::int64_t>(height - 1, floor_shift(hi_y, bits));
+        return x0 > x1 || y0 > y1;
+    }
     bool empty() const { return area_ == 0; }
     // Whether the snapped triangle winds clockwise in GL's window frame (y up): a back face under GL's default
     // glFrontFace(GL_CCW).
@@ -58,6 +72,10 @@ public:
     void rasterize(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment&& fragment) const;
 
 private:
+    // floor(v / 2^bits) and ceil(v / 2^bits): GCC and Clang shift signed values arithmetically (C++20's rule), so a
+    // negative value's shift is its floor too.
+    static std::int64_t floor_shift(std::int64_t v, int bits) { return v >> bits; }
+    static std::int64_t ceil_shift(std::int64_t v, int bits) { return -((-v) >> bits); }
     void set_up(bool strict_ties);
     template <typename Integer, typename Fragment>
     void walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment& fragment) const;
