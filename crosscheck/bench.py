@@ -1,8 +1,8 @@
 """`crosscheck bench`: the speed/accuracy trade, measured. For every combination of the CPU renderer's knobs, its
 time per frame and its distance to GL (compared with the GL equivalent of the same choice) on the same scenes,
 moderngl's own time per frame in the same run; on the mesh scenes the anchor, each mode's time as a user calls the
-renderer against llvmpipe drawing the same mesh from resident buffers (reference.resident) at one and all threads;
-and the cost of meshes of growing size."""
+renderer on one and on all threads against llvmpipe drawing the same mesh from resident buffers (reference.resident)
+at one and all threads; and the cost of meshes of growing size."""
 
 from __future__ import annotations
 
@@ -199,7 +199,7 @@ class ApiFrames:
     renderer's own mesh stage), the render state and the engine made once; per frame a new z-buffered image,
     filled, the triangles drawn, the colour copied out. No primitive ids, depths or outlines are read."""
 
-    def __init__(self, scene: Scene, knobs: RenderKnobs) -> None:
+    def __init__(self, scene: Scene, knobs: RenderKnobs, threads: int = 1) -> None:
         from crosscheck.renderers.cpu import cpu_mesh, make_camera, render_state
         from reference.resident import unsupported
         from scenes.geometry import scene_geometry
@@ -213,6 +213,7 @@ class ApiFrames:
         self.normals = geometry.normals
         self.state = render_state(scene, knobs)
         self.engine = core.RenderEngine(make_camera(scene.camera), self.state)
+        self.engine.threads = threads
         lighting = scene.lighting
         self.lighting = None
         if lighting is not None:
@@ -246,7 +247,14 @@ def anchor_cpu(scenes: list[Scene], reference: Renderer, repeats: int) -> list[d
     any GL one, as in bench_scene."""
     from scenes.geometry import scene_geometry
 
-    cpu = [{m: time_frames(ApiFrames(s, knobs), repeats)[0].as_dict() for m, knobs in MODES.items()} for s in scenes]
+    cpu = [
+        {
+            cpu_key(m, n): time_frames(ApiFrames(s, knobs, threads=n), repeats)[0].as_dict()
+            for n in anchor_threads()
+            for m, knobs in MODES.items()
+        }
+        for s in scenes
+    ]
     gl_path = [time_frames(partial(reference.render, s, knobs=MODES["lab"]), repeats)[0].as_dict() for s in scenes]
     return [
         {
@@ -264,8 +272,14 @@ def anchor_cpu(scenes: list[Scene], reference: Renderer, repeats: int) -> list[d
 
 
 def anchor_threads() -> tuple[int, ...]:
-    """llvmpipe's thread counts the anchor is measured at: one, and all the machine's (its default)."""
+    """The thread counts the anchor is measured at, llvmpipe's and the CPU renderer's alike: one, and all the
+    machine's (llvmpipe's default, and `--threads`')."""
     return tuple(dict.fromkeys((1, os.cpu_count() or 1)))
+
+
+def cpu_key(mode: str, threads: int) -> str:
+    """A CPU timing's name in the anchor: the mode, with its thread count beyond one ("fast 2T")."""
+    return mode if threads == 1 else f"{mode} {threads}T"
 
 
 def with_resident(rows: list[dict[str, Any]], resident: dict[int, list[dict[str, Any]]]) -> list[dict[str, Any]]:

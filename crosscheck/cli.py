@@ -123,13 +123,16 @@ def _parser() -> argparse.ArgumentParser:
 
 def _add_threads(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--threads", type=int, default=1,
-        help="threads of the CPU renderer per draw (default 1, 0: every core; the same pictures for any number; "
-        "on small triangles one thread is fastest here)",
+        "--threads", type=int, default=None,
+        help="threads of the CPU renderer per draw (0: every core; the same pictures for any number); default: "
+        "every core, shared among the --jobs workers of a run",
     )  # fmt: skip
 
 
-def _checked_threads(threads: int) -> int:
+def _checked_threads(threads: int | None, jobs: int = 1) -> int:
+    """--threads as given, or by default the machine's cores shared among `jobs` workers (at least one each)."""
+    if threads is None:
+        return max(1, (os.cpu_count() or 1) // max(1, jobs))
     if threads < 0:
         raise UsageError(f"--threads must be 0 (every core) or positive, got {threads}")
     return threads
@@ -217,7 +220,7 @@ def command_run(args: argparse.Namespace) -> int:
             deadline=None if args.time_limit is None else time.monotonic() + args.time_limit,
             knobs=_knobs(args),
             scene_ids=ids,
-            threads=_checked_threads(args.threads),
+            threads=_checked_threads(args.threads, min(args.jobs, len(paths))),
         )
         # The scenes' inputs are hashed (textures decoded) in this process while the workers draw: it idles.
         from crosscheck.provenance import collect, scenes_inputs

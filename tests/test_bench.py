@@ -18,7 +18,9 @@ from crosscheck.bench import (
     MODES,
     ApiFrames,
     TradePoint,
+    anchor_threads,
     cost_curve_cpu,
+    cpu_key,
     effective_knobs,
     pareto_front,
     sphere_scene,
@@ -139,16 +141,19 @@ def test_bench_cost_curve_honours_its_repeats_at_every_size(monkeypatch: pytest.
     reference = CountingRenderer()
     rows = cost_curve_cpu(reference, tuple(COST_SIZES), repeats=3)
     assert reference.frames == len(COST_SIZES) * (2 + 3)  # warm-up and timed runs of the GL path at each size
+    assert cpu_key("fast", 1) == "fast" and cpu_key("fast", 2) == "fast 2T"
     for row in rows:
-        assert [t["runs"] for t in (*row["cpu"].values(), row["gl_path"])] == [3, 3, 3, 3]
-        assert list(row["cpu"]) == ["lab", "gl-exact", "fast"]
+        assert [t["runs"] for t in (*row["cpu"].values(), row["gl_path"])] == [3] * (3 * len(anchor_threads()) + 1)
+        assert list(row["cpu"]) == [cpu_key(m, n) for n in anchor_threads() for m in ("lab", "gl-exact", "fast")]
 
 
 def test_bench_times_the_same_image_as_the_harness_draws() -> None:
     # The anchor times the renderer as a user calls it (ApiFrames): the picture must be the harness's own.
     for scene in (load_scene(TORUS_CUBE), sphere_scene(1_000)):
         for mode, knobs in MODES.items():
-            assert np.array_equal(ApiFrames(scene, knobs)().color, render_scene(scene, knobs).color), mode
+            for threads in (1, 2):
+                frame = ApiFrames(scene, knobs, threads=threads)()
+                assert np.array_equal(frame.color, render_scene(scene, knobs).color), (mode, threads)
         harness = render_scene(scene, MODES["lab"])
         assert harness.depth is not None and harness.primitive_id is not None
         covered = ApiFrames(scene, MODES["lab"]).covered_pixels()
@@ -237,7 +242,8 @@ def test_bench_writes_bench_json_and_the_trade_page(tmp_path: Path) -> None:
     anchor = bench["anchor"]
     assert anchor["threads"] == threads and anchor["renderer"].startswith("llvmpipe")
     (row,) = anchor["scenes"]
-    assert row["id"] == "mesh/procedural_torus_cube" and list(row["cpu"]) == ["lab", "gl-exact", "fast"]
+    modes = [cpu_key(m, n) for n in threads for m in ("lab", "gl-exact", "fast")]
+    assert row["id"] == "mesh/procedural_torus_cube" and list(row["cpu"]) == modes
     for mode, timing in row["cpu"].items():
         assert timing["runs"] == anchor["repeats"] == 3
         for n in threads:
@@ -246,7 +252,7 @@ def test_bench_writes_bench_json_and_the_trade_page(tmp_path: Path) -> None:
         assert row["ratios"][mode]["gl_path"] == pytest.approx(timing["median_s"] / row["gl_path"]["median_s"])
     assert all(m["within_tolerance"] for m in row["gl_path_match"].values())
     # The cost curve: every mode, the GL path and both llvmpipe draws, per triangle and per pixel.
-    renderers = ["cpu lab", "cpu gl-exact", "cpu fast", "moderngl GL path"]
+    renderers = [f"cpu {m}" for m in modes] + ["moderngl GL path"]
     renderers += [f"llvmpipe resident, {n} thread{'s' if n > 1 else ''}" for n in threads]
     assert [p["renderer"] for p in bench["cost_curve"]] == renderers
     for p in bench["cost_curve"]:

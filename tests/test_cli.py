@@ -9,7 +9,7 @@ from pathlib import Path
 
 import pytest
 
-from crosscheck.cli import main
+from crosscheck.cli import _checked_threads, main
 from tests.conftest import PLATFORM
 
 pytestmark = pytest.mark.gl
@@ -204,3 +204,11 @@ def test_cli_threads_give_the_same_picture_and_bad_counts_are_refused(tmp_path: 
     assert main(["render", str(scene), "-o", str(tmp_path / "x.png"), "--platform", PLATFORM, "--threads", "-1"]) == 2
     assert main(["run", "--scene", str(scene), "--out", str(tmp_path / "r"), "--platform", PLATFORM,
                  "--threads", "-2"]) == 2  # fmt: skip
+
+
+def test_cli_threads_default_to_the_cores_shared_among_the_jobs(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr("os.cpu_count", lambda: 8)
+    assert [_checked_threads(None, jobs) for jobs in (1, 2, 3, 8, 16)] == [8, 4, 2, 1, 1]
+    assert _checked_threads(3, 4) == 3 and _checked_threads(0) == 0  # as given: 0 is every core
+    monkeypatch.setattr("os.cpu_count", lambda: None)
+    assert _checked_threads(None) == 1
