@@ -156,7 +156,6 @@ void image_drawable::scanline_triangle_columns(const P& program, const p2d u[3],
     const int x_first = std::max({col0, std::min({u[0].x, u[1].x, u[2].x})});
     const int x_last = std::min({col1, std::max({u[0].x, u[1].x, u[2].x})});
     if (x_first > x_last) return;
-    algorithm::triangle_scanline(u[0], u[1], u[2], x_first, x_last, buffer);
     // The set-up in the `scalar` knob's type; a zero-area triangle has no barycentric coordinates.
     const lab_setup<double> setup_d(u);
     const lab_setup<float> setup_f(u);
@@ -169,6 +168,8 @@ void image_drawable::scanline_triangle_columns(const P& program, const p2d u[3],
     // A flat triangle still needs its depth interpolated: barycentrically, or incrementally when degenerate.
     const bool flat = fill == triangle_fill::flat;
     if (flat) fill = degenerate ? triangle_fill::incremental : triangle_fill::barycentric;
+    // Only the incremental fill reads the edges' alphas (a hypot each).
+    algorithm::triangle_scanline(u[0], u[1], u[2], x_first, x_last, buffer, fill == triangle_fill::incremental);
     const color flat_color = flat ? rounded(*a[0]) : color{};
     const color* flat_fill = flat ? &flat_color : nullptr;
     const fragment_attributes* const* pa = a;

@@ -26,11 +26,7 @@ bool before(const p2d& a, const p2d& b) {
 }  // namespace
 
 bresenham_segment::bresenham_segment(const p2d& u0, const p2d& u1)
-    : u0_(u0),
-      u1_(u1),
-      length_(std::hypot(double(u1.x) - u0.x, double(u1.y) - u0.y)),
-      start_(before(u1, u0) ? u1 : u0),
-      end_(before(u1, u0) ? u0 : u1) {
+    : u0_(u0), u1_(u1), start_(before(u1, u0) ? u1 : u0), end_(before(u1, u0) ? u0 : u1) {
     const std::int64_t dx = std::int64_t(end_.x) - start_.x;  // >= 0 by the canonical order
     const std::int64_t dy = std::int64_t(end_.y) - start_.y;
     x_major_ = dx >= std::llabs(dy);
@@ -63,6 +59,7 @@ p2d bresenham_segment::pixel(std::int64_t step) const {
 }
 
 double bresenham_segment::alpha(const p2d& u) const {
+    if (length_ < 0.0) length_ = std::hypot(double(u1_.x) - u0_.x, double(u1_.y) - u0_.y);
     if (length_ == 0.0) return 0.0;
     const double a = std::hypot(double(u.x) - u0_.x, double(u.y) - u0_.y) / length_;
     return std::min(1.0, a);
@@ -160,20 +157,20 @@ std::vector<scanline_column> triangle_scanline(const p2d& u0, const p2d& u1, con
 }
 
 namespace {
-// widen() with the pixel's alpha computed only where it is kept (a hypot each).
-void widen(scanline_column& column, const bresenham_segment& seg, const p2d& u, int line_index) {
+// widen() with the pixel's alpha computed only where it is kept (a hypot each), and only when asked.
+void widen(scanline_column& column, const bresenham_segment& seg, const p2d& u, int line_index, bool alphas) {
     scanline_data& low = column.first;
     scanline_data& high = column.second;
     const bool to_low = low.line_index < 0 || u.y < low.u.y, to_high = high.line_index < 0 || u.y > high.u.y;
     if (!to_low && !to_high) return;
-    const double alpha = seg.alpha(u);
+    const double alpha = alphas ? seg.alpha(u) : 0.0;
     if (to_low) low = {u, alpha, line_index};
     if (to_high) high = {u, alpha, line_index};
 }
 }  // namespace
 
 void triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first, int x_last,
-                       std::vector<scanline_column>& buffer) {
+                       std::vector<scanline_column>& buffer, bool alphas) {
     buffer.assign(x_last >= x_first ? static_cast<std::size_t>(x_last - x_first + 1) : 0, scanline_column{});
     const p2d vertices[3] = {u0, u1, u2};
     for (int edge = 0; edge < 3; ++edge) {
@@ -186,8 +183,8 @@ void triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first,
             // Within one column an edge's pixels are a vertical run: its two ends are its extremes, and they
             // never tie with each other, so only ties between edges remain (the first edge keeps them).
             const p2d a = seg.pixel(lo), b = seg.pixel(hi);
-            widen(column, seg, a, edge);
-            if (hi != lo) widen(column, seg, b, edge);  // the same pixel would change nothing
+            widen(column, seg, a, edge, alphas);
+            if (hi != lo) widen(column, seg, b, edge, alphas);  // the same pixel would change nothing
         }
     }
 }

@@ -56,10 +56,10 @@ public:
 private:
     std::int64_t minor_offset(std::int64_t step) const;
 
-    p2d u0_, u1_;      // as given: alpha is measured from u0
-    double length_;    // ||u1 - u0||, alpha's denominator
-    p2d start_, end_;  // canonical order: start_ <= end_ in (x, y) order
-    bool x_major_;     // |dx| >= |dy|
+    p2d u0_, u1_;                   // as given: alpha is measured from u0
+    mutable double length_ = -1.0;  // ||u1 - u0||, alpha's denominator, computed by the first alpha (a hypot)
+    p2d start_, end_;               // canonical order: start_ <= end_ in (x, y) order
+    bool x_major_;                  // |dx| >= |dy|
     std::int64_t major_length_, minor_length_;
     int major_sign_, minor_sign_;  // the major sign is +1 for x-major segments (start is leftmost)
 };
@@ -82,9 +82,10 @@ void scanline_buffer(const std::vector<pixel_interp>& vec, const int& line_numbe
 // x_first..x_last only, computed per column from the closed form of each edge: equal to three bresenham calls
 // plus scanline_buffer, but its cost grows with the visible columns, not with the triangle's size.
 std::vector<scanline_column> triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first, int x_last);
-// The same into `buffer` (its storage reused from one triangle to the next).
+// The same into `buffer` (its storage reused from one triangle to the next); without `alphas` every alpha is left 0
+// (a fill of barycentric weights reads none).
 void triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first, int x_last,
-                       std::vector<scanline_column>& buffer);
+                       std::vector<scanline_column>& buffer, bool alphas = true);
 
 }  // namespace algorithm
 }  // namespace cpu_renderer
