@@ -64,6 +64,25 @@ def test_triangles_closed_form_scanline_equals_the_labs(v: tuple[tuple[int, int]
             assert (tuple(a.u), a.alpha, a.line_index) == (tuple(b.u), b.alpha, b.line_index)
 
 
+# Edges either side of 2^15 pixels, where the closed form changes from 32-bit to 64-bit division.
+long_coordinate = st.integers(-20_000, 20_000) | st.sampled_from([-(2**14), 2**14, 2**15 - 1, 2**15, 2**15 + 1])
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.tuples(*(st.tuples(long_coordinate, long_coordinate),) * 3), st.integers(0, 63))
+def test_triangles_closed_form_scanline_equals_the_labs_on_long_edges(
+    v: tuple[tuple[int, int], ...], offset: int
+) -> None:
+    x_min, lab = cr.scanline_buffer(*v)
+    first = x_min + min(offset * 97, len(lab) - 1)
+    last = min(first + 200, x_min + len(lab) - 1)
+    fast = cr.triangle_scanline(*v, first, last)
+    assert len(fast) == last - first + 1
+    for (lab_low, lab_high), (low, high) in zip(lab[first - x_min : last - x_min + 1], fast, strict=True):
+        for a, b in ((lab_low, low), (lab_high, high)):
+            assert (tuple(a.u), a.alpha, a.line_index) == (tuple(b.u), b.alpha, b.line_index)
+
+
 def test_triangles_scanline_buffer_fields() -> None:
     x_min, buffer = cr.scanline_buffer((0, 0), (4, 0), (0, 4))
     assert x_min == 0 and len(buffer) == 5

@@ -19,6 +19,12 @@ std::int64_t ceil_div64(std::int64_t n, std::int64_t d) {
 
 // Below this major length (2^30) every product of the closed form stays below 2^62: 64 bits are exact.
 constexpr std::int64_t narrow_length = std::int64_t{1} << 30;
+// Below 2^15 pixels (any segment within an image) the numerators stay below 2^32: unsigned 32-bit division, several
+// times quicker than 64-bit division on x86 (the lab's scanline divides for every column of every edge).
+constexpr std::int64_t short_length = std::int64_t{1} << 15;
+std::int64_t div32(std::int64_t n, std::int64_t d) {
+    return static_cast<std::uint32_t>(n) / static_cast<std::uint32_t>(d);
+}
 
 bool before(const p2d& a, const p2d& b) {
     return a.x < b.x || (a.x == b.x && a.y < b.y);
@@ -47,6 +53,7 @@ std::int64_t bresenham_segment::minor_offset(std::int64_t step) const {
     if (major_length_ == 0) return 0;
     // Nearest integer to step * minor / major, ties towards the start (as the lab's loop breaks them). Exact in
     // 64 bits for a segment shorter than 2^30 pixels (every one within reach of an image); 128 bits otherwise.
+    if (major_length_ < short_length) return div32(2 * step * minor_length_ + major_length_ - 1, 2 * major_length_);
     if (major_length_ < narrow_length) return (2 * step * minor_length_ + major_length_ - 1) / (2 * major_length_);
     const wide num = 2 * wide(step) * minor_length_ + major_length_ - 1;
     return static_cast<std::int64_t>(num / (2 * wide(major_length_)));
@@ -74,6 +81,13 @@ std::pair<std::int64_t, std::int64_t> bresenham_segment::steps_in_column(int x) 
     if (k < 0 || k > minor_length_) return {1, 0};
     if (minor_length_ == 0) return {0, major_length_};
     // Steps j with minor_offset(j) == k: 2Mk - M + 1 <= 2jm  and  2jm < 2Mk + M + 1.
+    if (major_length_ < short_length) {
+        // ceil(n / d) of a positive n as (n + d - 1) / d; a numerator <= 0 gives a ceiling <= 0, hence step 0.
+        const std::int64_t M = major_length_, m = minor_length_, low = 2 * M * k - M + 1;
+        const std::int64_t lo = low <= 0 ? 0 : div32(low + 2 * m - 1, 2 * m);
+        const std::int64_t hi = std::min<std::int64_t>(M, div32(2 * M * k + M + 1 + 2 * m - 1, 2 * m) - 1);
+        return {lo, hi};
+    }
     if (major_length_ < narrow_length) {
         const std::int64_t M = major_length_, m = minor_length_;
         const std::int64_t lo = std::max<std::int64_t>(0, ceil_div64(2 * M * k - M + 1, 2 * m));
