@@ -19,9 +19,8 @@ std::int64_t ceil_div64(std::int64_t n, std::int64_t d) {
 
 // Below this major length (2^30) every product of the closed form stays below 2^62: 64 bits are exact.
 constexpr std::int64_t narrow_length = std::int64_t{1} << 30;
-// Below 2^15 pixels (any segment within an image) the numerators stay below 2^32: unsigned 32-bit division, several
-// times quicker than 64-bit division on x86 (the lab's scanline divides for every column of every edge).
-constexpr std::int64_t short_length = std::int64_t{1} << 15;
+// Below short_length (2^15 pixels: any segment within an image) the numerators stay below 2^32: unsigned 32-bit
+// division, several times quicker than 64-bit division on x86.
 std::int64_t div32(std::int64_t n, std::int64_t d) {
     return static_cast<std::uint32_t>(n) / static_cast<std::uint32_t>(d);
 }
@@ -190,16 +189,14 @@ void triangle_scanline(const p2d& u0, const p2d& u1, const p2d& u2, int x_first,
     for (int edge = 0; edge < 3; ++edge) {
         const bresenham_segment seg(vertices[edge], vertices[(edge + 1) % 3]);
         const int from = std::max(x_first, seg.x_min()), to = std::min(x_last, seg.x_max());
-        for (int x = from; x <= to; ++x) {
-            const auto [lo, hi] = seg.steps_in_column(x);
-            if (lo > hi) continue;
+        if (from > to) continue;
+        seg.for_each_column(from, to, [&](int x, const p2d& a, const p2d& b) {
             scanline_column& column = buffer[static_cast<std::size_t>(x - x_first)];
             // Within one column an edge's pixels are a vertical run: its two ends are its extremes, and they
             // never tie with each other, so only ties between edges remain (the first edge keeps them).
-            const p2d a = seg.pixel(lo), b = seg.pixel(hi);
             widen(column, seg, a, edge, alphas);
-            if (hi != lo) widen(column, seg, b, edge, alphas);  // the same pixel would change nothing
-        }
+            if (b != a) widen(column, seg, b, edge, alphas);  // the same pixel would change nothing
+        });
     }
 }
 

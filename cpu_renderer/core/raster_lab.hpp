@@ -1,6 +1,7 @@
 // The lab's rasterizer (parts I and II): Bresenham segments and the column scanline buffer.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <utility>
 #include <vector>
@@ -53,7 +54,15 @@ public:
     int x_min() const { return start_.x; }
     int x_max() const { return end_.x; }
 
+    // column(x, a, b) for each column x in [from, to] within x_min()..x_max() (from <= to), left to right, with a
+    // and b the segment's pixels there at its lowest and highest step (pixel(steps_in_column(x).first) and
+    // .second): the same pixels, found incrementally from one column to the next (Bresenham's error term) instead
+    // of by divisions in every column, for segments under 2^15 pixels.
+    template <typename Column>
+    void for_each_column(int from, int to, Column&& column) const;
+
 private:
+    static constexpr std::int64_t short_length = std::int64_t{1} << 15;
     std::int64_t minor_offset(std::int64_t step) const;
 
     p2d u0_, u1_;                   // as given: alpha is measured from u0
@@ -63,6 +72,62 @@ private:
     std::int64_t major_length_, minor_length_;
     int major_sign_, minor_sign_;  // the major sign is +1 for x-major segments (start is leftmost)
 };
+
+namespace detail {
+// floor(n / d) and its remainder in [0, d), for d > 0 and any sign of n.
+inline void floor_div_mod(std::int64_t n, std::int64_t d, std::int64_t* q, std::int64_t* r) {
+    *q = n / d;
+    *r = n % d;
+    if (*r < 0) *r += d, *q -= 1;
+}
+// A quotient floor(n / d) kept while n grows by a fixed step (step = step_q d + step_r): exact integers.
+struct running_quotient {
+    std::int64_t q, r, d, step_q, step_r;
+    running_quotient(std::int64_t n, std::int64_t d_, std::int64_t step) : d(d_) {
+        floor_div_mod(n, d, &q, &r);
+        floor_div_mod(step, d, &step_q, &step_r);
+    }
+    void advance() {
+        q += step_q;
+        r += step_r;
+        if (r >= d) r -= d, q += 1;
+    }
+};
+}  // namespace detail
+
+template <typename Column>
+void bresenham_segment::for_each_column(int from, int to, Column&& column) const {
+    if (major_length_ >= short_length || major_length_ == 0) {
+        for (int x = from; x <= to; ++x) {
+            const auto [lo, hi] = steps_in_column(x);
+            if (lo <= hi) column(x, pixel(lo), pixel(hi));
+        }
+        return;
+    }
+    const std::int64_t M = major_length_, m = minor_length_, k0 = std::int64_t(from) - start_.x;
+    if (x_major_) {
+        // One step per column: minor offset floor((2 k m + M - 1) / 2M) at step k.
+        detail::running_quotient minor(2 * k0 * m + M - 1, 2 * M, 2 * m);
+        for (int x = from; x <= to; ++x, minor.advance())
+            column(x, p2d{x, static_cast<int>(start_.y + minor_sign_ * minor.q)},
+                   p2d{x, static_cast<int>(start_.y + minor_sign_ * minor.q)});
+        return;
+    }
+    if (m == 0) {  // vertical: one column, every step
+        const p2d a = pixel(0), b = pixel(M);
+        for (int x = from; x <= to; ++x) column(x, a, b);
+        return;
+    }
+    // Column k holds steps ceil((2Mk - M + 1) / 2m) .. ceil((2Mk + M + 1) / 2m) - 1 (steps_in_column), clamped to
+    // 0..M; ceil(n / d) = floor((n + d - 1) / d).
+    detail::running_quotient lo(2 * M * k0 - M + 1 + 2 * m - 1, 2 * m, 2 * M);
+    detail::running_quotient hi(2 * M * k0 + M + 1 + 2 * m - 1, 2 * m, 2 * M);
+    const auto at = [&](int x, std::int64_t step) { return p2d{x, static_cast<int>(start_.y + major_sign_ * step)}; };
+    for (int x = from; x <= to; ++x, lo.advance(), hi.advance()) {
+        const std::int64_t first = std::max<std::int64_t>(0, lo.q), last = std::min<std::int64_t>(M, hi.q - 1);
+        if (first <= last) column(x, at(x, first), at(x, last));
+    }
+}
 
 namespace algorithm {
 
