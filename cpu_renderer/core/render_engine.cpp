@@ -2,9 +2,7 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
-#include <cstdio>
 #include <exception>
 #include <limits>
 #include <stdexcept>
@@ -155,24 +153,12 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
     clip_vertices_.resize(n);
     // The varyings beyond colour and depth only where a fragment reads them (a face to clip reads its vertices'
     // clip-space records, but only for what its fragments read).
-    auto T0 = std::chrono::steady_clock::now();
     gl_vertex_stage(im, arrays, lit, per_fragment, im.reads_extra_varyings());
-    auto T1 = std::chrono::steady_clock::now();
-    if (draw_gl_faces_in_bands(im, arrays)) {
-        auto T2 = std::chrono::steady_clock::now();
-        if (getenv("CR_TIME"))
-            fprintf(stderr, "vertex %.2f bands %.2f\n", std::chrono::duration<double, std::milli>(T1 - T0).count(),
-                    std::chrono::duration<double, std::milli>(T2 - T1).count());
-        return;
-    }
+    if (draw_gl_faces_in_bands(im, arrays)) return;
     std::vector<float>* window = record_outlines_ ? &window_ : nullptr;
     im.begin_deferred(thread_count(), arrays.face_count);
     try {
         draw_gl_faces(im, arrays, window);
-        auto T2 = std::chrono::steady_clock::now();
-        if (getenv("CR_TIME"))
-            fprintf(stderr, "vertex %.2f faces %.2f\n", std::chrono::duration<double, std::milli>(T1 - T0).count(),
-                    std::chrono::duration<double, std::milli>(T2 - T1).count());
     } catch (...) {
         im.end_deferred();  // the faces before the failing one are drawn, as without threads
         throw;
