@@ -60,3 +60,50 @@ def test_picture_without_outlines_is_the_comparisons_picture(mode: str) -> None:
     assert np.array_equal(full.frame.primitive_id, picture.primitive_id)  # type: ignore[arg-type]
     assert full.frame.depth is not None and picture.depth is not None
     assert full.frame.depth.tobytes() == picture.depth.tobytes()
+
+
+def _lit_sphere(count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    from scenes.meshes import sphere
+
+    vertices, faces, _ = sphere((count, count // 2))
+    normals = vertices * np.linspace(0.5, 2.0, len(vertices))[:, None]  # of every length: normalised or not
+    normals[::17] = 0.0  # and some zero (ambient only)
+    positions = vertices * 1.3 + np.array([0.4, -0.2, 2.2])  # partly outside the view and the near plane
+    return positions, normals, faces, np.full((len(vertices), 3), (200, 90, 30), np.uint8)
+
+
+@pytest.mark.parametrize("projection", ["perspective", "orthographic"])
+@pytest.mark.parametrize(
+    ("depth", "shading", "unit_normals", "saturate", "threads"),
+    [("view_z", "vertex", True, True, 1), ("window_z", "vertex", False, False, 2), ("window_z", "fragment", True, True, 1),
+     ("view_z", "fragment", False, True, 2)],
+)  # fmt: skip
+def test_shared_vertices_draw_as_each_face_drawn_on_its_own(
+    projection: str, depth: str, shading: str, unit_normals: bool, saturate: bool, threads: int
+) -> None:
+    # GL's path shades a mesh's shared vertices once and keeps only what its faces read (the clip-space records of a
+    # draw without extra varyings hold colour and depth alone); a mesh with face colours has each face's corners
+    # shaded and clipped on their own instead. With every face coloured as its vertices, the two must draw the same
+    # picture bit for bit: lit or not, either depth, per vertex or fragment, on 1 or 2 threads, clipped or not.
+    from cpu_renderer._core import DepthMode, LightParameters, Projection, ShadingMode, ShadingParameters
+
+    positions, normals, faces, colors = _lit_sphere(40)
+    light = LightParameters((-2.0, -3.0, -1.0), (255, 230, 200))
+    for sha in (ShadingParameters(0.2, 0.7, 150.0, 9.0, unit_normals=unit_normals, saturate=saturate), None):
+        pictures = []
+        for face_colors in (None, np.full((len(faces), 3), (200, 90, 30), np.uint8)):
+            state = RenderState()
+            state.raster = RasterMode.HALFSPACE
+            state.depth_mode = DepthMode.WINDOW_Z if depth == "window_z" else DepthMode.VIEW_Z
+            state.shading = ShadingMode.PER_FRAGMENT if shading == "fragment" else ShadingMode.PER_VERTEX
+            kind = Projection.ORTHOGRAPHIC if projection == "orthographic" else Projection.PERSPECTIVE
+            engine = RenderEngine(Camera(projection=kind, fov_y=70.0, height=3.0, near=1.5), state)
+            engine.threads = threads
+            image = ImageDrawableZBuffer(96, 80)
+            image.set_state(state)
+            lit = {"normals": normals, "shading": sha, "light": light} if sha is not None else {}
+            engine.render_triangles(image, positions, colors, faces, face_colors=face_colors, **lit)
+            pictures.append((image.pixels.copy(), image.depth.copy(), image.primitive_ids.copy()))
+        (a, b) = pictures
+        assert (a[2] >= 0).sum() > 2000 and (sha is None or len(np.unique(a[0].reshape(-1, 3), axis=0)) > 50)
+        assert all(np.array_equal(x, y) for x, y in zip(a, b, strict=True))

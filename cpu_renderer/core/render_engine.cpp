@@ -150,10 +150,14 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
     const std::size_t n = arrays.vertex_count;
     gl_vertices_.resize(n);
     vertex_flag_.resize(n);
-    clip_vertices_.resize(n);
+    const bool extra = im.reads_extra_varyings();
+    if (extra)
+        clip_vertices_.resize(n);
+    else
+        clip_positions_.resize(n);
     // The varyings beyond colour and depth only where a fragment reads them (a face to clip reads its vertices'
     // clip-space records, but only for what its fragments read).
-    gl_vertex_stage(im, arrays, lit, per_fragment, im.reads_extra_varyings());
+    gl_vertex_stage(im, arrays, lit, per_fragment, extra);
     if (draw_gl_faces_in_bands(im, arrays)) return;
     std::vector<float>* window = record_outlines_ ? &window_ : nullptr;
     im.begin_deferred(thread_count(), arrays.face_count);
@@ -166,10 +170,11 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
     im.end_deferred();
 }
 
-// Every vertex shaded, in clip space and through the viewport (gl_vertices_, vertex_flag_, clip_vertices_ with
-// colour and depth, and every varying when `extra`), in contiguous runs on the engine's threads: each vertex's
-// values are its own, so the records are the same for any number of threads. A non-finite vertex throws, naming
-// the first, as a serial loop would.
+// Every vertex shaded, in clip space and through the viewport (gl_vertices_, vertex_flag_), in contiguous runs on
+// the engine's threads: each vertex's values are its own, so the records are the same for any number of threads. A
+// non-finite vertex throws, naming the first, as a serial loop would. A face to clip reads its vertices' clip-space
+// records: clip_vertices_ with every varying where a fragment reads varyings beyond colour and depth (`extra`), else
+// clip_positions_, a third of their size (the records were a third of the stage's memory traffic).
 void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const triangle_arrays& arrays,
                                     const lighting& lit, bool per_fragment, bool extra) {
     const float margin = static_cast<float>(clipper_.eye_margin());
@@ -177,13 +182,18 @@ void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const tria
         for (std::size_t i = first; i < last; ++i) {
             const view_vertex c = shade_vertex(arrays, i, lit, per_fragment, extra);
             const std::array<float, 4> pos = camera::clip(c.view, projection_);
-            clip_space_vertex& v = clip_vertices_[i];
-            for (int k = 0; k < 4; ++k) v.pos[k] = pos[static_cast<std::size_t>(k)];
+            clip_space_vertex v{{pos[0], pos[1], pos[2], pos[3]}, {}};
             const int attributes = extra ? int{varying::count} : varying::depth + 1;
             for (int k = 0; k < attributes; ++k) v.attr[k] = static_cast<float>(c.attributes[k]);
-            v.original = true;
             im.prepare_gl_vertex(v, state_.subpixel_bits, gl_vertices_[i]);
             vertex_flag_[i] = !(pos[3] > margin);
+            if (extra) {
+                clip_vertices_[i] = v;
+            } else {
+                clip_position& p = clip_positions_[i];
+                std::copy(v.pos, v.pos + 4, p.pos);
+                std::copy(v.attr, v.attr + 4, p.attr);
+            }
         }
     });
 }
@@ -216,6 +226,7 @@ void render_engine::draw_gl_faces(image_drawable_zbuffer& im, const triangle_arr
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
         prefetch_face(arrays, f + prefetch_distance, gl_vertices_.data());
         if (extra) prefetch_face(arrays, f + prefetch_distance, clip_vertices_.data());
+        // (Without extra varyings, a face reads its clip-space records only to be clipped: rarely, unprefetched.)
         if (f + pixel_prefetch_distance < arrays.face_count) {
             const std::size_t i = static_cast<std::size_t>(arrays.faces[3 * (f + pixel_prefetch_distance)]);
             if (i < arrays.vertex_count) im.prefetch_pixel(gl_vertices_[i].window[0], gl_vertices_[i].window[1]);
@@ -225,7 +236,21 @@ void render_engine::draw_gl_faces(image_drawable_zbuffer& im, const triangle_arr
         const std::size_t i0 = static_cast<std::size_t>(face[0]), i1 = static_cast<std::size_t>(face[1]),
                           i2 = static_cast<std::size_t>(face[2]);
         const gl_vertex* const v[3] = {&gl_vertices_[i0], &gl_vertices_[i1], &gl_vertices_[i2]};
-        const clip_space_vertex* const c[3] = {&clip_vertices_[i0], &clip_vertices_[i1], &clip_vertices_[i2]};
+        clip_space_vertex expanded[3];
+        const clip_space_vertex* c[3] = {&expanded[0], &expanded[1], &expanded[2]};
+        if (extra) {
+            c[0] = &clip_vertices_[i0], c[1] = &clip_vertices_[i1], c[2] = &clip_vertices_[i2];
+        } else if ((v[0]->mask | v[1]->mask | v[2]->mask) != 0 ||
+                   !(v[0]->snappable && v[1]->snappable && v[2]->snappable)) {
+            // Colour and depth are the varyings a face of such a draw reads.
+            const std::size_t k[3] = {i0, i1, i2};
+            for (int j = 0; j < 3; ++j) {
+                const clip_position& p = clip_positions_[k[j]];
+                expanded[j] = clip_space_vertex{};
+                std::copy(p.pos, p.pos + 4, expanded[j].pos);
+                std::copy(p.attr, p.attr + 4, expanded[j].attr);
+            }
+        }
         const bool behind_eye = vertex_flag_[i0] || vertex_flag_[i1] || vertex_flag_[i2];
         const triangle_setup setup{behind_eye ? triangle_fill::perspective : state_.fill, state_.subpixel_bits,
                                    state_.cull_back_faces, state_.strict_ties};

@@ -122,6 +122,13 @@ private:
     std::vector<view_vertex> vertices_;
     std::vector<gl_vertex> gl_vertices_;
     std::vector<clip_space_vertex> clip_vertices_;
+    // A vertex's clip position with its colour and depth: what a face of a draw reading no other varying needs to be
+    // clipped.
+    struct clip_position {
+        float pos[4];
+        float attr[4];
+    };
+    std::vector<clip_position> clip_positions_;
     std::vector<unsigned char> vertex_flag_;  // half-space: behind the eye margin; lab: inside the view volume
     std::vector<screen_point> pixels_;
 };
