@@ -13,11 +13,6 @@ shaded_color shading(const v3& p, const v3& n, const v3& to_camera, const color&
     const v3 s = n * (2.0 * n.dot(u_light)) - u_light;  // uL mirrored about the normal
     const double diffuse = std::max(0.0, n.dot(u_light));
     const double specular = std::pow(std::max(0.0, s.dot(to_camera)), sha.specular_exponent);
-    return shaded_channels(c, diffuse, specular, sha, light);
-}
-
-shaded_color shaded_channels(const color& c, double diffuse, double specular, const shading_parameters& sha,
-                             const light_parameters& light) {
     const auto channel = [&](double material, double light_channel) {
         const double value = sha.ambient * material + sha.diffuse * diffuse * material +
                              sha.specular * specular * (light_channel / 255.0);

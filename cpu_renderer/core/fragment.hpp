@@ -44,10 +44,6 @@ struct shaded_color {
 // only; pow(0, 0) is 1.
 shaded_color shading(const v3& p, const v3& n, const v3& to_camera, const color& c, const shading_parameters& sha,
                      const light_parameters& light);
-// Its last step: the channels of material c for the diffuse factor max(0, <n, uL>) and the specular term
-// max(0, <s, t>)^ns, clamped (shading's own arithmetic, for a caller that computes the factors in batches).
-shaded_color shaded_channels(const color& c, double diffuse, double specular, const shading_parameters& sha,
-                             const light_parameters& light);
 
 // The fragment stage's colour of a fragment (GL spec 15.2, the fragment shader's output): its interpolated colour,
 // or with per-fragment lighting the lab's model evaluated at its interpolated normal and position; then modulated
