@@ -75,8 +75,8 @@ def _lit_sphere(count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndar
 @pytest.mark.parametrize("projection", ["perspective", "orthographic"])
 @pytest.mark.parametrize(
     ("depth", "shading", "unit_normals", "saturate", "threads"),
-    [("view_z", "vertex", True, True, 1), ("window_z", "vertex", False, False, 2), ("window_z", "fragment", True, True, 1),
-     ("view_z", "fragment", False, True, 2)],
+    [("view_z", "vertex", True, True, 1), ("window_z", "vertex", False, False, 2),
+     ("window_z", "fragment", True, True, 1), ("view_z", "fragment", False, True, 2)],
 )  # fmt: skip
 def test_shared_vertices_draw_as_each_face_drawn_on_its_own(
     projection: str, depth: str, shading: str, unit_normals: bool, saturate: bool, threads: int
