@@ -736,6 +736,47 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
     threads_ = saved_threads;
 }
 
+void image_drawable::raster_lab_faces_in_bands(const screen_point* pixels, const view_vertex* vertices,
+                                               const std::int32_t* faces, std::size_t face_count, const lab_face* kind,
+                                               triangle_fill fill, int threads) {
+    const std::int32_t first_id = next_id_;
+    next_id_ += static_cast<std::int32_t>(face_count);
+    const int saved_threads = threads_;
+    threads_ = threads;
+    const std::int64_t bands = (width() + band_size - 1) / band_size;
+    run_threads(bands, [&](std::int64_t t, std::int64_t count) {
+        std::vector<scanline_column> buffer;
+        std::vector<std::int64_t> own(static_cast<std::size_t>(bands));  // as in raster_faces_in_bands
+        for (std::int64_t b = 0; b < bands; ++b) own[static_cast<std::size_t>(b)] = first_band(b, t, count);
+        with_program(program_, [&](const auto& program) {
+            using P = std::decay_t<decltype(program)>;
+            for (std::size_t f = 0; f < face_count; ++f) {
+                if (kind[f] == lab_face::culled) continue;
+                const std::int32_t* face = faces + 3 * f;
+                const p2d u[3] = {{int(pixels[face[0]].x), int(pixels[face[0]].y)},
+                                  {int(pixels[face[1]].x), int(pixels[face[1]].y)},
+                                  {int(pixels[face[2]].x), int(pixels[face[2]].y)}};
+                const std::int64_t lo = std::max({0, std::min({u[0].x, u[1].x, u[2].x})});
+                const std::int64_t hi = std::min({width() - 1, std::max({u[0].x, u[1].x, u[2].x})});
+                if (lo > hi) continue;
+                std::int64_t b = own[static_cast<std::size_t>(lo / band_size)];
+                if (b * band_size > hi) continue;
+                const fragment_attributes* const pa[3] = {&vertices[face[0]].attributes, &vertices[face[1]].attributes,
+                                                          &vertices[face[2]].attributes};
+                // raster_triangle's choices: the engine's fill, then the program's.
+                const triangle_fill face_fill = program_fill(
+                    kind[f] == lab_face::perspective ? triangle_fill::perspective : fill, P::successive_only);
+                const std::int32_t id = first_id + static_cast<std::int32_t>(f);
+                for (; b * band_size <= hi; b += count)
+                    scanline_triangle_columns(program, u, pa, face_fill, id,
+                                              static_cast<int>(std::max(lo, b * band_size)),
+                                              static_cast<int>(std::min(hi, b * band_size + band_size - 1)), buffer);
+            }
+        });
+    });
+    threads_ = saved_threads;
+}
+
 void image_drawable::fill_deferred_rows() {
     if (deferred_.empty()) return;
     run_threads((height() + band_size - 1) / band_size, [&](std::int64_t t, std::int64_t threads) {

@@ -110,6 +110,13 @@ public:
     // face is then interpolated perspective-correctly).
     void raster_faces_in_bands(const gl_vertex* vertices, const std::int32_t* faces, std::size_t face_count,
                                const unsigned char* behind_eye, const triangle_setup& setup, int threads);
+    // The same for the lab's scanline (issue 13, point 4): faces of vertices all inside the view volume, at their
+    // lab pixels (pixels[i], integers at pixel centres) with their varyings (vertices[i].attributes), drawn under
+    // ids next_primitive_id() + f with `fill`, perspective-correctly, or not at all as kind[f] says. Each thread
+    // walks every face in draw order and fills those that reach its bands of columns.
+    enum class lab_face : unsigned char { as_state, perspective, culled };
+    void raster_lab_faces_in_bands(const screen_point* pixels, const view_vertex* vertices, const std::int32_t* faces,
+                                   std::size_t face_count, const lab_face* kind, triangle_fill fill, int threads);
     // Fetches into the cache the pixel at GL window position (x, y_gl) of the buffers a fragment there tests and
     // writes (depth, primitive id, colour): a face's first vertex, some faces before it is drawn (the faces of a
     // dense mesh land anywhere on the image). Nothing for a position off the image.

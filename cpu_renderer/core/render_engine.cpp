@@ -266,6 +266,16 @@ void render_engine::draw_gl_faces(image_drawable_zbuffer& im, const triangle_arr
 // The lab's path for faces of shared vertices: each vertex's lab pixel once; a face inside the view volume goes
 // to the rasterizer without a copy of its vertices, the others through draw_lab.
 void render_engine::draw_lab_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
+    const std::size_t n = arrays.vertex_count;
+    vertex_flag_.resize(n);
+    pixels_.resize(n);
+    parallel_runs(n, thread_count(), [&](std::size_t first, std::size_t last) {
+        for (std::size_t i = first; i < last; ++i) {
+            vertex_flag_[i] = clipper_.inside(vertices_[i].view);
+            if (vertex_flag_[i]) pixels_[i] = clipper_.raster_position(vertices_[i].view);
+        }
+    });
+    if (draw_lab_faces_in_bands(im, arrays)) return;
     im.begin_deferred(thread_count(), arrays.face_count);
     try {
         draw_lab_faces_deferred(im, arrays);
@@ -276,14 +286,40 @@ void render_engine::draw_lab_faces(image_drawable_zbuffer& im, const triangle_ar
     im.end_deferred();
 }
 
+// Threads without a record for the lab's scanline (as draw_gl_faces_in_bands): where no face needs clipping or
+// outlines, each face's fill (or its culling) is found once, then each thread fills the faces that reach its bands
+// of columns. False where it does not apply (one thread; a face to clip, or of an index out of range: the other path
+// draws the faces before it and names it).
+bool render_engine::draw_lab_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
+    const int threads = thread_count();
+    if (threads < 2 || record_outlines_) return false;
+    for (std::size_t k = 0; k < 3 * arrays.face_count; ++k)
+        if (arrays.faces[k] < 0 || static_cast<std::size_t>(arrays.faces[k]) >= arrays.vertex_count) return false;
+    for (std::size_t k = 0; k < 3 * arrays.face_count; ++k)
+        if (!vertex_flag_[static_cast<std::size_t>(arrays.faces[k])]) return false;
+    const bool perspective = camera_.projection == projection_kind::perspective;
+    face_kind_.resize(arrays.face_count);
+    parallel_runs(arrays.face_count, threads, [&](std::size_t first, std::size_t last) {
+        for (std::size_t f = first; f < last; ++f) {
+            const std::int32_t* face = arrays.faces + 3 * f;
+            const view_vertex* t[3] = {&vertices_[static_cast<std::size_t>(face[0])],
+                                       &vertices_[static_cast<std::size_t>(face[1])],
+                                       &vertices_[static_cast<std::size_t>(face[2])]};
+            bool behind_eye = false;
+            for (const view_vertex* v : t)
+                behind_eye = behind_eye || (perspective && !(v->view.z > clipper_.eye_margin()));
+            face_kind_[f] = state_.cull_back_faces && back_facing(t[0]->view, t[1]->view, t[2]->view)
+                                ? image_drawable::lab_face::culled
+                            : behind_eye ? image_drawable::lab_face::perspective
+                                         : image_drawable::lab_face::as_state;
+        }
+    });
+    im.raster_lab_faces_in_bands(pixels_.data(), vertices_.data(), arrays.faces, arrays.face_count, face_kind_.data(),
+                                 state_.fill, threads);
+    return true;
+}
+
 void render_engine::draw_lab_faces_deferred(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
-    const std::size_t n = arrays.vertex_count;
-    vertex_flag_.resize(n);
-    pixels_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        vertex_flag_[i] = clipper_.inside(vertices_[i].view);
-        if (vertex_flag_[i]) pixels_[i] = clipper_.raster_position(vertices_[i].view);
-    }
     const bool perspective = camera_.projection == projection_kind::perspective;
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
         prefetch_face(arrays, f + prefetch_distance, vertices_.data());

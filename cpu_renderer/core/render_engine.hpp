@@ -87,6 +87,7 @@ private:
                               bool per_fragment);
     void draw_lab_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     void draw_lab_faces_deferred(image_drawable_zbuffer& im, const triangle_arrays& arrays);
+    bool draw_lab_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     void draw_gl_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays, std::vector<float>* window);
     bool draw_gl_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     int thread_count() const;
@@ -131,6 +132,7 @@ private:
     std::vector<clip_position> clip_positions_;
     std::vector<unsigned char> vertex_flag_;  // half-space: behind the eye margin; lab: inside the view volume
     std::vector<screen_point> pixels_;
+    std::vector<image_drawable::lab_face> face_kind_;  // the lab's banded path: each face's fill, or culled
 };
 
 }  // namespace cpu_renderer
