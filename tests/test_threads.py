@@ -37,6 +37,19 @@ def test_library_scene_is_the_same_on_1_2_and_3_threads(path: Path, mode: str) -
     assert one == planes(CpuRenderer(threads=3).render(scene, knobs=MODES[mode]))
 
 
+def engine_and_image(
+    raster: RasterMode, threads: int, width: int, height: int
+) -> tuple[RenderEngine, ImageDrawableZBuffer]:
+    """An engine on `threads` threads with the default knobs but `raster`, and an image to draw into."""
+    state = RenderState()
+    state.raster = raster
+    image = ImageDrawableZBuffer(width, height)
+    image.set_state(state)
+    engine = RenderEngine(Camera(fov_y=90.0), state)
+    engine.threads = threads
+    return engine, image
+
+
 @pytest.mark.parametrize("raster", [RasterMode.LAB, RasterMode.HALFSPACE])
 def test_bands_meet_inside_triangles(raster: RasterMode) -> None:
     # One large triangle and a nearer one overlapping it, both crossing many 16-pixel bands of rows and columns:
@@ -48,12 +61,7 @@ def test_bands_meet_inside_triangles(raster: RasterMode) -> None:
     faces = np.array([[0, 1, 2], [3, 4, 5]], np.int32)
     pictures = []
     for threads in (1, 2, 3, 7):
-        state = RenderState()
-        state.raster = raster
-        image = ImageDrawableZBuffer(97, 61)
-        image.set_state(state)
-        engine = RenderEngine(Camera(fov_y=90.0), state)
-        engine.threads = threads
+        engine, image = engine_and_image(raster, threads, 97, 61)
         engine.render_triangles(image, positions, colors, faces)
         pictures.append((image.pixels.copy(), image.primitive_ids.copy(), image.depth.copy()))
     first = pictures[0]
@@ -88,12 +96,7 @@ def test_the_vertex_stage_on_threads_names_the_first_bad_vertex(raster: RasterMo
     colors = np.full((count, 3), 200, np.uint8)
     faces = np.arange(count, dtype=np.int32).reshape(-1, 3)
     for threads in (1, 2, 3):
-        state = RenderState()
-        state.raster = raster
-        image = ImageDrawableZBuffer(64, 64)
-        image.set_state(state)
-        engine = RenderEngine(Camera(fov_y=90.0), state)
-        engine.threads = threads
+        engine, image = engine_and_image(raster, threads, 64, 64)
         with pytest.raises(ValueError, match=r"^vertex 700: coordinates must be finite"):
             engine.render_triangles(image, positions, colors, faces)
         assert (image.primitive_ids == -1).all()

@@ -2,11 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <string>
-#include <thread>
 #include <type_traits>
+
+#include "fork_join.hpp"
 
 namespace cpu_renderer {
 
@@ -664,20 +664,7 @@ void image_drawable::end_deferred() {
 template <typename Work>
 void image_drawable::run_threads(std::int64_t bands, Work&& work) {
     const std::int64_t threads = std::max<std::int64_t>(1, std::min<std::int64_t>(threads_, bands));
-    std::vector<std::exception_ptr> failures(static_cast<std::size_t>(threads));
-    const auto guarded = [&](std::int64_t t) {
-        try {
-            work(t, threads);
-        } catch (...) {
-            failures[static_cast<std::size_t>(t)] = std::current_exception();
-        }
-    };
-    std::vector<std::thread> pool;
-    for (std::int64_t t = 1; t < threads; ++t) pool.emplace_back(guarded, t);
-    guarded(0);
-    for (std::thread& thread : pool) thread.join();
-    for (const std::exception_ptr& failure : failures)
-        if (failure) std::rethrow_exception(failure);
+    fork_join(static_cast<std::size_t>(threads), [&](std::size_t t) { work(static_cast<std::int64_t>(t), threads); });
 }
 
 namespace {

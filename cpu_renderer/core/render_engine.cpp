@@ -3,11 +3,12 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <stdexcept>
 #include <string>
 #include <thread>
+
+#include "fork_join.hpp"
 
 namespace cpu_renderer {
 
@@ -46,20 +47,7 @@ void parallel_runs(std::size_t n, int threads, Body&& body, std::size_t min_run 
         body(std::size_t{0}, n);
         return;
     }
-    std::vector<std::exception_ptr> failures(runs);
-    const auto run = [&](std::size_t r) {
-        try {
-            body(n * r / runs, n * (r + 1) / runs);
-        } catch (...) {
-            failures[r] = std::current_exception();
-        }
-    };
-    std::vector<std::thread> pool;
-    for (std::size_t r = 1; r < runs; ++r) pool.emplace_back(run, r);
-    run(0);
-    for (std::thread& thread : pool) thread.join();
-    for (const std::exception_ptr& failure : failures)
-        if (failure) std::rethrow_exception(failure);
+    fork_join(runs, [&](std::size_t r) { body(n * r / runs, n * (r + 1) / runs); });
 }
 
 void set_color(fragment_attributes& a, double r, double g, double b) {
