@@ -669,12 +669,20 @@ void image_drawable::run_threads(std::int64_t bands, Work&& work) {
 
 namespace {
 // Bands of rows (columns for the lab's scanline) dealt out in turn, so that a mesh covering part of the image
-// still keeps every thread busy: band b goes to thread b mod threads. The first band at or after `first` that
-// thread t owns.
+// still keeps every thread busy: band b goes to thread b mod threads. first(b): the first band at or after b that
+// thread t owns, by table (two 64-bit divisions per primitive were an eighth of a dense mesh's banded draw).
 constexpr std::int64_t band_size = 16;
-std::int64_t first_band(std::int64_t first, std::int64_t t, std::int64_t threads) {
-    return first + ((t - first % threads) + threads) % threads;
-}
+class thread_bands {
+public:
+    thread_bands(std::int64_t bands, std::int64_t t, std::int64_t threads) : first_(static_cast<std::size_t>(bands)) {
+        for (std::int64_t b = 0; b < bands; ++b)
+            first_[static_cast<std::size_t>(b)] = b + ((t - b % threads) + threads) % threads;
+    }
+    std::int64_t first(std::int64_t band) const { return first_[static_cast<std::size_t>(band)]; }
+
+private:
+    std::vector<std::int64_t> first_;
+};
 }  // namespace
 
 void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std::int32_t* faces, std::size_t face_count,
@@ -688,10 +696,7 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
     const std::int64_t bands = (rows + band_size - 1) / band_size;
     run_threads(bands, [&](std::int64_t t, std::int64_t count) {
         std::vector<column_ends> columns;
-        // The first band of this thread at or after each band (first_band by table: two 64-bit divisions per
-        // face were an eighth of a dense mesh's draw).
-        std::vector<std::int64_t> own(static_cast<std::size_t>(bands));
-        for (std::int64_t b = 0; b < bands; ++b) own[static_cast<std::size_t>(b)] = first_band(b, t, count);
+        const thread_bands own(bands, t, count);
         for (std::size_t f = 0; f < face_count; ++f) {
             const std::int32_t* face = faces + 3 * f;
             // Mesa's fan of a lone triangle: (v1, v2, v0), as raster_face.
@@ -706,7 +711,7 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
             const std::int64_t hi =
                 std::min<std::int64_t>(rows - 1, hi_y >= 0 ? hi_y >> bits : -((-hi_y + one - 1) >> bits));
             if (lo > hi) continue;
-            std::int64_t b = own[static_cast<std::size_t>(lo / band_size)];
+            std::int64_t b = own.first(lo / band_size);
             if (b * band_size > hi) continue;
             const std::int64_t fx[3] = {tv[0]->fx, tv[1]->fx, tv[2]->fx}, fy[3] = {tv[0]->fy, tv[1]->fy, tv[2]->fy};
             if (halfspace_triangle::misses_every_centre(fx, fy, bits, width(), rows)) continue;
@@ -733,8 +738,7 @@ void image_drawable::raster_lab_faces_in_bands(const screen_point* pixels, const
     const std::int64_t bands = (width() + band_size - 1) / band_size;
     run_threads(bands, [&](std::int64_t t, std::int64_t count) {
         std::vector<scanline_column> buffer;
-        std::vector<std::int64_t> own(static_cast<std::size_t>(bands));  // as in raster_faces_in_bands
-        for (std::int64_t b = 0; b < bands; ++b) own[static_cast<std::size_t>(b)] = first_band(b, t, count);
+        const thread_bands own(bands, t, count);
         with_program(program_, [&](const auto& program) {
             using P = std::decay_t<decltype(program)>;
             for (std::size_t f = 0; f < face_count; ++f) {
@@ -746,7 +750,7 @@ void image_drawable::raster_lab_faces_in_bands(const screen_point* pixels, const
                 const std::int64_t lo = std::max({0, std::min({u[0].x, u[1].x, u[2].x})});
                 const std::int64_t hi = std::min({width() - 1, std::max({u[0].x, u[1].x, u[2].x})});
                 if (lo > hi) continue;
-                std::int64_t b = own[static_cast<std::size_t>(lo / band_size)];
+                std::int64_t b = own.first(lo / band_size);
                 if (b * band_size > hi) continue;
                 const fragment_attributes* const pa[3] = {&vertices[face[0]].attributes, &vertices[face[1]].attributes,
                                                           &vertices[face[2]].attributes};
@@ -766,14 +770,17 @@ void image_drawable::raster_lab_faces_in_bands(const screen_point* pixels, const
 
 void image_drawable::fill_deferred_rows() {
     if (deferred_.empty()) return;
-    run_threads((height() + band_size - 1) / band_size, [&](std::int64_t t, std::int64_t threads) {
+    const std::int64_t bands = (height() + band_size - 1) / band_size;
+    run_threads(bands, [&](std::int64_t t, std::int64_t threads) {
         std::vector<column_ends> columns;
+        const thread_bands own(bands, t, threads);
         with_program(program_, [&](const auto& program) {
             for (const deferred_triangle& d : deferred_) {
                 const std::int64_t lo = std::max<std::int64_t>(0, d.tri.y_min());
                 const std::int64_t hi = std::min<std::int64_t>(height() - 1, d.tri.y_max());
-                std::int64_t b = first_band(lo / band_size, t, threads);
-                if (lo > hi || b * band_size > hi) continue;
+                if (lo > hi) continue;
+                std::int64_t b = own.first(lo / band_size);
+                if (b * band_size > hi) continue;
                 fragment_attributes a[3];
                 for (int k = 0; k < 3; ++k) {
                     for (int i = 0; i < varying::count; ++i) a[k][i] = d.a[k][i];
@@ -792,15 +799,17 @@ void image_drawable::fill_deferred_rows() {
 
 void image_drawable::fill_deferred_columns() {
     if (deferred_scanlines_.empty()) return;
-    run_threads((width() + band_size - 1) / band_size, [&](std::int64_t t, std::int64_t threads) {
+    const std::int64_t bands = (width() + band_size - 1) / band_size;
+    run_threads(bands, [&](std::int64_t t, std::int64_t threads) {
         std::vector<scanline_column> buffer;
+        const thread_bands own(bands, t, threads);
         with_program(program_, [&](const auto& program) {
             for (const deferred_scanline& d : deferred_scanlines_) {
                 const std::int64_t lo = std::max({0, std::min({d.u[0].x, d.u[1].x, d.u[2].x})});
                 const std::int64_t hi = std::min({width() - 1, std::max({d.u[0].x, d.u[1].x, d.u[2].x})});
                 if (lo > hi) continue;
                 const fragment_attributes* const pa[3] = {&d.a[0], &d.a[1], &d.a[2]};
-                for (std::int64_t b = first_band(lo / band_size, t, threads); b * band_size <= hi; b += threads)
+                for (std::int64_t b = own.first(lo / band_size); b * band_size <= hi; b += threads)
                     scanline_triangle_columns(program, d.u, pa, d.fill, d.id,
                                               static_cast<int>(std::max(lo, b * band_size)),
                                               static_cast<int>(std::min(hi, b * band_size + band_size - 1)), buffer);
