@@ -38,6 +38,7 @@ add_library(cpu_renderer_core STATIC
   cpu_renderer/core/raster_lab.cpp
   cpu_renderer/core/render_engine.cpp
   cpu_renderer/core/render_state.cpp
+  cpu_renderer/core/span_fill.cpp
   cpu_renderer/core/texture.cpp
   cpu_renderer/core/vertex.cpp)
 target_include_directories(cpu_renderer_core PUBLIC cpu_renderer)

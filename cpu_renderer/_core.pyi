@@ -463,6 +463,29 @@ def shading(position: Sequence[float], normal: Sequence[float], to_camera: Seque
     The lab's Gouraud colour of one vertex (question 8), channels in 0..255, not rounded.
     """
 
+class SimdLevel(enum.Enum):
+    """
+    The instructions the Gouraud fill runs on; every level draws the same pixels bit for bit.
+    """
+
+    scalar = 0
+    """One fragment at a time (the reference)."""
+
+    sse2 = 1
+    """Eight fragments per step in SSE2 (every x86-64 CPU)."""
+
+    avx2 = 2
+    """Eight fragments per step in AVX2, where the CPU has it."""
+
+def best_simd_level() -> SimdLevel:
+    """The widest SimdLevel this CPU runs."""
+
+def default_simd_level() -> SimdLevel:
+    """
+    A new image's SimdLevel: the environment's CPU_RENDERER_SIMD (scalar, sse2 or avx2), else the best;
+    ValueError for another value or a level this CPU lacks.
+    """
+
 class ImageDrawable(Image):
     """An image the lab's lines and triangles are drawn into (lab 2.2.6)."""
 
@@ -556,6 +579,16 @@ class ImageDrawable(Image):
 
     @property
     def single_precision(self) -> bool: ...
+
+    @property
+    def simd(self) -> SimdLevel:
+        """
+        The SimdLevel of the Gouraud fill (default_simd_level() when made; ValueError for one this CPU
+        lacks). No picture depends on it.
+        """
+
+    @simd.setter
+    def simd(self, arg: SimdLevel, /) -> None: ...
 
     @property
     def raster(self) -> RasterMode: ...

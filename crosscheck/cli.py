@@ -491,6 +491,10 @@ def main(argv: list[str] | None = None) -> int:
     }  # fmt: skip
     with interrupts.handled():
         try:
+            # A bad CPU_RENDERER_SIMD is the environment's error, named once (every image would refuse it).
+            from cpu_renderer._core import default_simd_level
+
+            default_simd_level()
             return commands[args.command](args)
         except Interrupted as error:
             return _interrupted(error)

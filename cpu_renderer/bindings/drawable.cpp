@@ -3,6 +3,16 @@
 namespace cpu_renderer::bindings {
 
 void bind_drawable(nb::module_& m) {
+    nb::enum_<simd_level>(m, "SimdLevel",
+                          "The instructions the Gouraud fill runs on; every level draws the same pixels bit for bit.")
+        .value("scalar", simd_level::scalar, "One fragment at a time (the reference).")
+        .value("sse2", simd_level::sse2, "Eight fragments per step in SSE2 (every x86-64 CPU).")
+        .value("avx2", simd_level::avx2, "Eight fragments per step in AVX2, where the CPU has it.");
+    m.def("best_simd_level", &best_simd_level, "The widest SimdLevel this CPU runs.");
+    m.def("default_simd_level", &default_simd_level,
+          "A new image's SimdLevel: the environment's CPU_RENDERER_SIMD (scalar, sse2 or avx2), else the best;\n"
+          "ValueError for another value or a level this CPU lacks.");
+
     nb::class_<image_drawable, image>(m, "ImageDrawable",
                                       "An image the lab's lines and triangles are drawn into (lab 2.2.6).")
         .def(nb::init<int, int>(), "width"_a, "height"_a)
@@ -156,6 +166,9 @@ void bind_drawable(nb::module_& m) {
         .def("set_single_precision", locked_setter<image_drawable>(&image_drawable::set_single_precision), "single"_a,
              "The scalar knob: triangle set-up and interpolation in float (True) or double (False, the default).")
         .def_prop_ro("single_precision", &image_drawable::single_precision)
+        .def_prop_rw("simd", &image_drawable::simd, locked_setter<image_drawable>(&image_drawable::set_simd),
+                     "The SimdLevel of the Gouraud fill (default_simd_level() when made; ValueError for one this CPU\n"
+                     "lacks). No picture depends on it.")
         .def_prop_ro("raster", &image_drawable::raster)
         .def_prop_ro("subpixel_bits", &image_drawable::subpixel_bits)
         .def_prop_rw(

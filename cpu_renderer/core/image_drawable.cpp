@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 #include <string>
 #include <type_traits>
 
@@ -386,6 +387,11 @@ void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_v
     });
 }
 
+void image_drawable::set_simd(simd_level level) {
+    if (!simd_supported(level)) throw std::invalid_argument("simd: this CPU has no AVX2");
+    simd_ = level;
+}
+
 bool image_drawable::reads_extra_varyings() const {
     if (shader_.per_fragment_lighting || shader_.tex != nullptr) return true;
     bool facing = false;
@@ -596,18 +602,46 @@ void image_drawable::fill_gouraud(const P& program, K kind, const halfspace_tria
     const plane_setup<S> plane(x, y_gl);
     // The values vertex_scalars reads from the fragment_attributes raster_face would build (floats widened to
     // double, then to S): the same numbers.
-    S lab[3][4], w[3];
+    gouraud_face<S> face;
+    std::copy(plane.v, plane.v + 6, face.v);
+    face.area = plane.area;
     for (int k = 0; k < 3; ++k) {
-        for (int i = varying::red; i <= varying::depth; ++i) lab[k][i] = static_cast<S>(t[k]->lab[i]);
-        w[k] = static_cast<S>(t[k]->w);
+        for (int i = varying::red; i <= varying::depth; ++i) face.lab[k][i] = static_cast<S>(t[k]->lab[i]);
+        face.w[k] = static_cast<S>(t[k]->w);
     }
     const int h = height();
     const fragment_attributes* const none[3] = {nullptr, nullptr, nullptr};  // no extra varyings are read
-    tri.rasterize(0, width() - 1, row0, row1, [&](std::int64_t px, std::int64_t py_gl) {
+    const auto one_fragment = [&](std::int64_t px, std::int64_t py_gl) {
         S b[3];
         plane_weights(static_cast<S>(px) + static_cast<S>(0.5), static_cast<S>(py_gl) + static_cast<S>(0.5), plane.v,
                       plane.area, b);
-        barycentric_fragment(program, kind, b, lab, w, none, static_cast<int>(px), h - 1 - static_cast<int>(py_gl), id);
+        barycentric_fragment(program, kind, b, face.lab, face.w, none, static_cast<int>(px),
+                             h - 1 - static_cast<int>(py_gl), id);
+    };
+    if (simd_ == simd_level::scalar) {
+        tri.rasterize(0, width() - 1, row0, row1, one_fragment);
+        return;
+    }
+    // Runs shorter than this cost less a fragment at a time (the armadillo's, mostly 1 to 3 pixels, draw as fast
+    // either way from 2 to 4; a step computes all its lanes).
+    constexpr std::int64_t min_simd_run = 4;
+    tri.rasterize_runs(0, width() - 1, row0, row1, [&](std::int64_t py_gl, std::int64_t first, std::int64_t end) {
+        if (end - first < min_simd_run) {
+            for (std::int64_t px = first; px < end; ++px) one_fragment(px, py_gl);
+            return;
+        }
+        const int row = h - 1 - static_cast<int>(py_gl);
+        span_fragments<S> out;
+        for (std::int64_t px = first; px < end; px += span_lanes<S>) {
+            gouraud_span<S, K::perspective, K::affine_z>(simd_, face, px, py_gl, out);
+            const int lanes = static_cast<int>(std::min<std::int64_t>(span_lanes<S>, end - px));
+            for (int k = 0; k < lanes; ++k) {
+                const color c{static_cast<std::uint8_t>(out.channel[0][k]),
+                              static_cast<std::uint8_t>(out.channel[1][k]),
+                              static_cast<std::uint8_t>(out.channel[2][k])};
+                write(static_cast<int>(px) + k, row, program.fragment(c, 1.0), id, static_cast<double>(out.depth[k]));
+            }
+        }
     });
 }
 

@@ -19,6 +19,7 @@
 #include "raster_halfspace.hpp"
 #include "raster_lab.hpp"
 #include "render_state.hpp"
+#include "span_fill.hpp"
 #include "texture.hpp"
 #include "varyings.hpp"
 
@@ -163,6 +164,11 @@ public:
     // The `scalar` knob: triangle set-up and interpolation in float (true) or double (the default).
     void set_single_precision(bool single) { state_.single_precision = single; }
     bool single_precision() const { return state_.single_precision; }
+    // The instructions the Gouraud fill runs on (default_simd_level(): the widest the CPU has unless the
+    // environment says; scalar is the one-fragment reference the SIMD levels equal bit for bit). Not a knob: no
+    // picture changes with it. Checked: a level the CPU lacks is refused.
+    void set_simd(simd_level level);
+    simd_level simd() const { return simd_; }
 
     // The `shading` knob as the engine applies it: with parameters set, every fragment is shaded from its
     // interpolated normal and position (Phong's interpolation with the lab's model); null returns to colours
@@ -275,6 +281,7 @@ private:
     }
 
     render_state state_;
+    simd_level simd_ = default_simd_level();
     fragment_program program_;  // state_.program, with its pointer wrappers made once
     fragment_shader shader_;
     std::vector<double> texcoords_;

@@ -70,6 +70,10 @@ public:
     // left to right in each row.
     template <typename Fragment>
     void rasterize(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment&& fragment) const;
+    // The same pixels a row's run at a time: run(y_gl, first, end) for the covered columns [first, end) of each
+    // row that has any (a row crosses a triangle in one run), rows upwards.
+    template <typename Run>
+    void rasterize_runs(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Run&& run) const;
 
 private:
     // floor(v / 2^bits) and ceil(v / 2^bits): GCC and Clang shift signed values arithmetically (C++20's rule), so a
@@ -77,8 +81,8 @@ private:
     static std::int64_t floor_shift(std::int64_t v, int bits) { return v >> bits; }
     static std::int64_t ceil_shift(std::int64_t v, int bits) { return -((-v) >> bits); }
     void set_up(bool strict_ties);
-    template <typename Integer, typename Fragment>
-    void walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Fragment& fragment) const;
+    template <typename Integer, typename Run>
+    void walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Run& run) const;
 
     int bits_;
     bool fits_64_ = false;
@@ -94,6 +98,14 @@ private:
 template <typename Fragment>
 void halfspace_triangle::rasterize(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1,
                                    Fragment&& fragment) const {
+    rasterize_runs(x0, x1, y0, y1, [&](std::int64_t y, std::int64_t first, std::int64_t end) {
+        for (std::int64_t x = first; x < end; ++x) fragment(x, y);
+    });
+}
+
+template <typename Run>
+void halfspace_triangle::rasterize_runs(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1,
+                                        Run&& run) const {
     if (empty()) return;
     if (x0 < x_min_) x0 = x_min_;
     if (x1 > x_max_) x1 = x_max_;
@@ -104,9 +116,9 @@ void halfspace_triangle::rasterize(std::int64_t x0, std::int64_t x1, std::int64_
     // triangles are evaluated in 128 bits. The usual ones (every coordinate and step below 2^30 in fixed point)
     // fit 64 bits exactly, which is markedly faster.
     if (fits_64_) {
-        walk<std::int64_t>(x0, x1, y0, y1, fragment);
+        walk<std::int64_t>(x0, x1, y0, y1, run);
     } else {
-        walk<int128>(x0, x1, y0, y1, fragment);
+        walk<int128>(x0, x1, y0, y1, run);
     }
 }
 
@@ -135,9 +147,8 @@ inline void covered_steps(const std::int64_t e[3], const std::int64_t step[3], s
 }
 }  // namespace detail
 
-template <typename Integer, typename Fragment>
-void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1,
-                              Fragment& fragment) const {
+template <typename Integer, typename Run>
+void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Run& run) const {
     Integer step[3], row[3], e[3];
     for (int i = 0; i < 3; ++i) {
         // Multiplications by 2^bits, not shifts: the values may be negative.
@@ -148,29 +159,30 @@ void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0,
                                     static_cast<int128>(dcdy_[i]) * (y0 * one));
     }
     // A wide row's covered run is found by division; a narrow one's by testing its few pixels, stopping where
-    // the run ends (a row crosses a triangle in one run).
+    // the run ends.
     constexpr std::int64_t narrow = 8;
     for (std::int64_t y = y0; y <= y1; ++y) {
         if constexpr (std::is_same_v<Integer, std::int64_t>) {
             if (x1 - x0 >= narrow) {
                 std::int64_t first, end;
                 detail::covered_steps(e, step, x1 - x0, &first, &end);
-                for (std::int64_t k = first; k < end; ++k) fragment(x0 + k, y);
+                if (first < end) run(y, x0 + first, x0 + end);
                 for (int i = 0; i < 3; ++i) e[i] += row[i];
                 continue;
             }
         }
         Integer ex[3] = {e[0], e[1], e[2]};
-        bool inside = false;
+        std::int64_t first = x1 + 1, end = x1 + 1;
         for (std::int64_t x = x0; x <= x1; ++x) {
             if (ex[0] > 0 && ex[1] > 0 && ex[2] > 0) {
-                inside = true;
-                fragment(x, y);
-            } else if (inside) {
+                if (first > x1) first = x;
+            } else if (first <= x1) {
+                end = x;
                 break;
             }
             for (int i = 0; i < 3; ++i) ex[i] -= step[i];
         }
+        if (first <= x1) run(y, first, end);
         for (int i = 0; i < 3; ++i) e[i] += row[i];
     }
 }
