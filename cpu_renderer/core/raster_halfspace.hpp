@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "exact_division.hpp"
+
 namespace cpu_renderer {
 
 __extension__ typedef __int128 int128;  // exact edge functions whatever the coordinates (GCC and Clang)
@@ -123,12 +125,6 @@ void halfspace_triangle::rasterize_runs(std::int64_t x0, std::int64_t x1, std::i
 }
 
 namespace detail {
-// floor(a / d) for d > 0.
-inline std::int64_t floor_div(std::int64_t a, std::int64_t d) {
-    const std::int64_t q = a / d;
-    return (a % d != 0 && a < 0) ? q - 1 : q;
-}
-
 // The steps k in [0, last] of a row where every edge function e_i - step_i k is positive, as [*first, *end): each
 // edge bounds k on one side (exactly, by integer division), so the row's covered pixels need no test each.
 inline void covered_steps(const std::int64_t e[3], const std::int64_t step[3], std::int64_t last, std::int64_t* first,

@@ -6,6 +6,7 @@
 #include <utility>
 #include <vector>
 
+#include "exact_division.hpp"
 #include "math.hpp"
 
 namespace cpu_renderer {
@@ -72,28 +73,6 @@ private:
     std::int64_t major_length_, minor_length_;
     int major_sign_, minor_sign_;  // the major sign is +1 for x-major segments (start is leftmost)
 };
-
-namespace detail {
-// floor(n / d) and its remainder in [0, d), for d > 0 and any sign of n.
-inline void floor_div_mod(std::int64_t n, std::int64_t d, std::int64_t* q, std::int64_t* r) {
-    *q = n / d;
-    *r = n % d;
-    if (*r < 0) *r += d, *q -= 1;
-}
-// A quotient floor(n / d) kept while n grows by a fixed step (step = step_q d + step_r): exact integers.
-struct running_quotient {
-    std::int64_t q, r, d, step_q, step_r;
-    running_quotient(std::int64_t n, std::int64_t d_, std::int64_t step) : d(d_) {
-        floor_div_mod(n, d, &q, &r);
-        floor_div_mod(step, d, &step_q, &step_r);
-    }
-    void advance() {
-        q += step_q;
-        r += step_r;
-        if (r >= d) r -= d, q += 1;
-    }
-};
-}  // namespace detail
 
 template <typename Column>
 void bresenham_segment::for_each_column(int from, int to, Column&& column) const {
