@@ -125,21 +125,35 @@ void halfspace_triangle::rasterize_runs(std::int64_t x0, std::int64_t x1, std::i
 }
 
 namespace detail {
-// The steps k in [0, last] of a row where every edge function e_i - step_i k is positive, as [*first, *end): each
-// edge bounds k on one side (exactly, by integer division), so the row's covered pixels need no test each.
-inline void covered_steps(const std::int64_t e[3], const std::int64_t step[3], std::int64_t last, std::int64_t* first,
-                          std::int64_t* end) {
-    std::int64_t lo = 0, hi = last;
-    for (int i = 0; i < 3; ++i) {
-        if (step[i] > 0)
-            hi = std::min(hi, floor_div(e[i] - 1, step[i]));  // e - s k > 0  <=>  k <= floor((e - 1) / s)
-        else if (step[i] < 0)
-            lo = std::max(lo, floor_div(-e[i], -step[i]) + 1);  // e + |s| k > 0  <=>  k >= floor(-e / |s|) + 1
-        else if (e[i] <= 0)
-            hi = -1;
+// The covered runs of rows y0..y1 of a wide box (x1 - x0 columns and more), as run(y, first, end): where every edge
+// function e_i - step_i k of row y's steps k in [0, x1 - x0] is positive. Each edge bounds k on one side, exactly:
+// e - s k > 0 <=> k <= floor((e - 1) / s) for s > 0, and k >= floor(-e / |s|) + 1 for s < 0; the quotients are kept
+// from row to row (the edge functions grow by row_i), with no division per row (a 64-bit division costs tens of
+// cycles). So the covered pixels need no test each.
+template <typename Run>
+void covered_runs(const std::int64_t e[3], const std::int64_t step[3], const std::int64_t row[3], std::int64_t x0,
+                  std::int64_t x1, std::int64_t y0, std::int64_t y1, Run& run) {
+    const auto bound = [&](int i) {
+        if (step[i] > 0) return running_quotient(e[i] - 1, step[i], row[i]);
+        if (step[i] < 0) return running_quotient(-e[i], -step[i], -row[i]);
+        return running_quotient(0, 1, 0);  // unused: the edge's sign is the same along the row
+    };
+    running_quotient bounds[3] = {bound(0), bound(1), bound(2)};
+    std::int64_t level[3] = {e[0], e[1], e[2]};  // the edge functions, read where step_i is 0
+    for (std::int64_t y = y0; y <= y1; ++y) {
+        std::int64_t lo = 0, hi = x1 - x0;
+        for (int i = 0; i < 3; ++i) {
+            if (step[i] > 0)
+                hi = std::min(hi, bounds[i].q);
+            else if (step[i] < 0)
+                lo = std::max(lo, bounds[i].q + 1);
+            else if (level[i] <= 0)
+                hi = -1;
+            bounds[i].advance();
+            level[i] += row[i];
+        }
+        if (lo <= hi) run(y, x0 + lo, x0 + hi + 1);
     }
-    *first = lo;
-    *end = hi + 1;
 }
 }  // namespace detail
 
@@ -154,19 +168,16 @@ void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0,
         e[i] = static_cast<Integer>(c_[i] - static_cast<int128>(dcdx_[i]) * (x0 * one) +
                                     static_cast<int128>(dcdy_[i]) * (y0 * one));
     }
-    // A wide row's covered run is found by division; a narrow one's by testing its few pixels, stopping where
-    // the run ends.
+    // A wide row's covered run is found from its edges' bounds; a narrow one's by testing its few pixels, stopping
+    // where the run ends.
     constexpr std::int64_t narrow = 8;
-    for (std::int64_t y = y0; y <= y1; ++y) {
-        if constexpr (std::is_same_v<Integer, std::int64_t>) {
-            if (x1 - x0 >= narrow) {
-                std::int64_t first, end;
-                detail::covered_steps(e, step, x1 - x0, &first, &end);
-                if (first < end) run(y, x0 + first, x0 + end);
-                for (int i = 0; i < 3; ++i) e[i] += row[i];
-                continue;
-            }
+    if constexpr (std::is_same_v<Integer, std::int64_t>) {
+        if (x1 - x0 >= narrow) {
+            detail::covered_runs(e, step, row, x0, x1, y0, y1, run);
+            return;
         }
+    }
+    for (std::int64_t y = y0; y <= y1; ++y) {
         Integer ex[3] = {e[0], e[1], e[2]};
         std::int64_t first = x1 + 1, end = x1 + 1;
         for (std::int64_t x = x0; x <= x1; ++x) {
