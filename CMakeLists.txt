@@ -62,7 +62,7 @@ if(CPU_RENDERER_SANITIZE)
 endif()
 
 # The binding layer: the module, and one file per room of the core.
-nanobind_add_module(_core NB_STATIC
+nanobind_add_module(_core NB_STATIC NOMINSIZE
   cpu_renderer/_core.cpp
   cpu_renderer/bindings/drawable.cpp
   cpu_renderer/bindings/engine.cpp
