@@ -3,12 +3,14 @@ either way (issue 13, point 2)."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from cpu_renderer import Camera, ImageDrawableZBuffer, RasterMode, RenderEngine
 from cpu_renderer._core import RenderState
-from crosscheck.knobs import MODES
+from crosscheck.knobs import MODES, RenderKnobs
 from crosscheck.renderers.cpu import render_scene, render_scene_3d
 from scenes import library_paths, load_scene
 
@@ -60,6 +62,28 @@ def test_picture_without_outlines_is_the_comparisons_picture(mode: str) -> None:
     assert np.array_equal(full.frame.primitive_id, picture.primitive_id)  # type: ignore[arg-type]
     assert full.frame.depth is not None and picture.depth is not None
     assert full.frame.depth.tobytes() == picture.depth.tobytes()
+
+
+@pytest.mark.parametrize(
+    "knobs",
+    [MODES["fast"], MODES["gl-exact"], replace(MODES["fast"], interpolation="perspective", depth="window_z"),
+     replace(MODES["gl-exact"], interpolation="barycentric", depth="window_z")],
+    ids=["fast", "gl-exact", "fast-perspective-window-z", "gl-exact-barycentric-window-z"],
+)  # fmt: skip
+def test_the_users_picture_is_the_comparisons_on_the_library(knobs: RenderKnobs) -> None:
+    # A picture alone (no outlines) of faces that need no clipping is drawn without a record, its fill chosen once
+    # per draw; the comparison's (outlines recorded) face by face. The same pixels, depth and ids, on 1 and 2
+    # threads, on every 3D scene of the library.
+    scenes = [s for s in map(load_scene, library_paths()) if s.is_3d]
+    assert len(scenes) >= 20
+    for scene in scenes:
+        compared = render_scene_3d(scene, knobs).frame
+        for threads in (1, 2):
+            picture = render_scene(scene, knobs, threads=threads)
+            assert np.array_equal(compared.color, picture.color), (scene.id, threads)
+            assert np.array_equal(compared.primitive_id, picture.primitive_id), (scene.id, threads)  # type: ignore[arg-type]
+            assert compared.depth is not None and picture.depth is not None
+            assert compared.depth.tobytes() == picture.depth.tobytes(), (scene.id, threads)
 
 
 def _lit_sphere(count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -706,6 +706,7 @@ namespace {
 // still keeps every thread busy: band b goes to thread b mod threads. first(b): the first band at or after b that
 // thread t owns, by table (two 64-bit divisions per primitive were an eighth of a dense mesh's banded draw).
 constexpr std::int64_t band_size = 16;
+constexpr std::size_t face_prefetch_distance = 24;  // as the engine's serial face loop
 class thread_bands {
 public:
     thread_bands(std::int64_t bands, std::int64_t t, std::int64_t threads) : first_(static_cast<std::size_t>(bands)) {
@@ -731,35 +732,89 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
     run_threads(bands, [&](std::int64_t t, std::int64_t count) {
         std::vector<column_ends> columns;
         const thread_bands own(bands, t, count);
-        for (std::size_t f = 0; f < face_count; ++f) {
-            const std::int32_t* face = faces + 3 * f;
-            // Mesa's fan of a lone triangle: (v1, v2, v0), as raster_face.
-            const gl_vertex* const tv[3] = {&vertices[face[1]], &vertices[face[2]], &vertices[face[0]]};
-            // The rows the face can cover (halfspace_triangle's y range), before its set-up: most faces of a dense
-            // mesh reach one band, and the other threads leave them at once.
-            const std::int64_t lo_y = std::min({tv[0]->fy, tv[1]->fy, tv[2]->fy});
-            const std::int64_t hi_y = std::max({tv[0]->fy, tv[1]->fy, tv[2]->fy});
-            const std::int64_t one = std::int64_t{1} << bits;
-            const std::int64_t lo =
-                std::max<std::int64_t>(0, lo_y >= 0 ? (lo_y + one - 1) >> bits : -((-lo_y) >> bits));
-            const std::int64_t hi =
-                std::min<std::int64_t>(rows - 1, hi_y >= 0 ? hi_y >> bits : -((-hi_y + one - 1) >> bits));
-            if (lo > hi) continue;
-            std::int64_t b = own.first(lo / band_size);
-            if (b * band_size > hi) continue;
-            const std::int64_t fx[3] = {tv[0]->fx, tv[1]->fx, tv[2]->fx}, fy[3] = {tv[0]->fy, tv[1]->fy, tv[2]->fy};
-            if (halfspace_triangle::misses_every_centre(fx, fy, bits, width(), rows)) continue;
-            const halfspace_triangle tri(fx, fy, bits, setup.strict_ties);
-            if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) continue;
-            triangle_setup s = setup;
-            if (behind_eye[face[0]] || behind_eye[face[1]] || behind_eye[face[2]]) s.fill = triangle_fill::perspective;
-            const std::int32_t id = first_id + static_cast<std::int32_t>(f);
-            for (; b * band_size <= hi; b += count)
-                fill_face_rows(tri, tv, s, id, std::max(lo, b * band_size), std::min(hi, b * band_size + band_size - 1),
-                               columns);
-        }
+        with_face_fill(setup, [&](const auto& fill_rows) {
+            for (std::size_t f = 0; f < face_count; ++f) {
+                // The records of a face this far ahead are fetched while this one is drawn (faces index their
+                // vertices in any order: otherwise three cache misses on a large mesh).
+                if (f + face_prefetch_distance < face_count)
+                    for (int k = 0; k < 3; ++k)
+                        __builtin_prefetch(&vertices[faces[3 * (f + face_prefetch_distance) + k]]);
+                const std::int32_t* face = faces + 3 * f;
+                // Mesa's fan of a lone triangle: (v1, v2, v0), as raster_face.
+                const gl_vertex* const tv[3] = {&vertices[face[1]], &vertices[face[2]], &vertices[face[0]]};
+                // The rows the face can cover (halfspace_triangle's y range), before its set-up: most faces of a
+                // dense mesh reach one band, and the other threads leave them at once.
+                const std::int64_t lo_y = std::min({tv[0]->fy, tv[1]->fy, tv[2]->fy});
+                const std::int64_t hi_y = std::max({tv[0]->fy, tv[1]->fy, tv[2]->fy});
+                const std::int64_t one = std::int64_t{1} << bits;
+                const std::int64_t lo =
+                    std::max<std::int64_t>(0, lo_y >= 0 ? (lo_y + one - 1) >> bits : -((-lo_y) >> bits));
+                const std::int64_t hi =
+                    std::min<std::int64_t>(rows - 1, hi_y >= 0 ? hi_y >> bits : -((-hi_y + one - 1) >> bits));
+                if (lo > hi) continue;
+                std::int64_t b = own.first(lo / band_size);
+                if (b * band_size > hi) continue;
+                const std::int64_t fx[3] = {tv[0]->fx, tv[1]->fx, tv[2]->fx}, fy[3] = {tv[0]->fy, tv[1]->fy, tv[2]->fy};
+                if (halfspace_triangle::misses_every_centre(fx, fy, bits, width(), rows)) continue;
+                const halfspace_triangle tri(fx, fy, bits, setup.strict_ties);
+                if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) continue;
+                const bool behind = behind_eye[face[0]] || behind_eye[face[1]] || behind_eye[face[2]];
+                const std::int32_t id = first_id + static_cast<std::int32_t>(f);
+                for (; b * band_size <= hi; b += count)
+                    fill_rows(tri, tv, behind, id, std::max(lo, b * band_size),
+                              std::min(hi, b * band_size + band_size - 1), columns);
+            }
+        });
     });
     threads_ = saved_threads;
+}
+
+// The fill of raster_faces_in_bands' faces chosen once per draw, not per face: body(fill_rows), where
+// fill_rows(tri, t, behind_eye, id, row0, row1, columns) fills one face's rows as fill_face_rows does (a face
+// crossing the eye plane perspective-correctly). A Gouraud draw's specialisations are compiled into it.
+template <typename Body>
+void image_drawable::with_face_fill(const triangle_setup& setup, Body&& body) {
+    with_program(program_, [&](const auto& program) {
+        using P = std::decay_t<decltype(program)>;
+        const triangle_fill fill = program_fill(setup.fill, P::successive_only);
+        if constexpr (specialisable<P> && !P::uses_facing) {
+            const bool gouraud = has_depth() && !shader_.per_fragment_lighting && shader_.tex == nullptr;
+            if (gouraud && (fill == triangle_fill::barycentric || fill == triangle_fill::perspective)) {
+                // fill_face_rows' choice (with_specialisation) for the draw's fill, and for perspective.
+                const auto gouraud_fill = [&](auto single, auto perspective, auto affine) {
+                    using S = std::conditional_t<decltype(single)::value, float, double>;
+                    using K = specialisation<S, decltype(perspective)::value,
+                                             decltype(perspective)::value&& decltype(affine)::value, false, false>;
+                    using K_behind = specialisation<S, true, decltype(affine)::value, false, false>;
+                    body([&](const halfspace_triangle& tri, const gl_vertex* const t[3], bool behind, std::int32_t id,
+                             std::int64_t row0, std::int64_t row1, std::vector<column_ends>&) {
+                        if (behind)
+                            fill_gouraud(program, K_behind{}, tri, t, id, row0, row1);
+                        else
+                            fill_gouraud(program, K{}, tri, t, id, row0, row1);
+                    });
+                };
+                const auto choose = [](bool value, auto&& next) {
+                    if (value)
+                        next(std::true_type{});
+                    else
+                        next(std::false_type{});
+                };
+                choose(state_.single_precision, [&](auto single) {
+                    choose(fill == triangle_fill::perspective, [&](auto perspective) {
+                        choose(affine_depth(), [&](auto affine) { gouraud_fill(single, perspective, affine); });
+                    });
+                });
+                return;
+            }
+        }
+        body([&](const halfspace_triangle& tri, const gl_vertex* const t[3], bool behind, std::int32_t id,
+                 std::int64_t row0, std::int64_t row1, std::vector<column_ends>& columns) {
+            triangle_setup s = setup;
+            if (behind) s.fill = triangle_fill::perspective;
+            fill_face_rows(tri, t, s, id, row0, row1, columns);
+        });
+    });
 }
 
 void image_drawable::raster_lab_faces_in_bands(const screen_point* pixels, const view_vertex* vertices,

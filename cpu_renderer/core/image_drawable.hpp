@@ -164,9 +164,9 @@ public:
     // The `scalar` knob: triangle set-up and interpolation in float (true) or double (the default).
     void set_single_precision(bool single) { state_.single_precision = single; }
     bool single_precision() const { return state_.single_precision; }
-    // The instructions the Gouraud fill runs on (default_simd_level(): the widest the CPU has unless the
-    // environment says; scalar is the one-fragment reference the SIMD levels equal bit for bit). Not a knob: no
-    // picture changes with it. Checked: a level the CPU lacks is refused.
+    // The instructions the Gouraud fill runs on (default_simd_level(): SSE2 unless the environment says; scalar
+    // is the one-fragment reference the SIMD levels equal bit for bit). Not a knob: no picture changes with it.
+    // Checked: a level the CPU lacks is refused.
     void set_simd(simd_level level);
     simd_level simd() const { return simd_; }
 
@@ -263,6 +263,8 @@ private:
     template <typename P, typename K>
     void fill_gouraud(const P& program, K kind, const halfspace_triangle& tri, const gl_vertex* const t[3],
                       std::int32_t id, std::int64_t row0, std::int64_t row1);
+    template <typename Body>
+    void with_face_fill(const triangle_setup& setup, Body&& body);
     // One face of raster_faces_in_bands, rows row0..row1 (GL's) only.
     void fill_face_rows(const halfspace_triangle& tri, const gl_vertex* const t[3], const triangle_setup& setup,
                         std::int32_t id, std::int64_t row0, std::int64_t row1, std::vector<column_ends>& columns);
