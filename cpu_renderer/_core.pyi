@@ -475,15 +475,17 @@ class SimdLevel(enum.Enum):
     """Eight fragments per step in SSE2 (every x86-64 CPU)."""
 
     avx2 = 2
-    """Eight fragments per step in AVX2, where the CPU has it."""
+    """
+    Eight fragments per step in AVX2, where the CPU has it (not the default).
+    """
 
 def best_simd_level() -> SimdLevel:
     """The widest SimdLevel this CPU runs."""
 
 def default_simd_level() -> SimdLevel:
     """
-    A new image's SimdLevel: the environment's CPU_RENDERER_SIMD (scalar, sse2 or avx2), else the best;
-    ValueError for another value or a level this CPU lacks.
+    A new image's SimdLevel: the environment's CPU_RENDERER_SIMD (scalar, sse2 or avx2), else sse2 (avx2
+    slowed a mesh of small faces on a Xeon); ValueError for another value or a level this CPU lacks.
     """
 
 class ImageDrawable(Image):

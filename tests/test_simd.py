@@ -49,7 +49,8 @@ def render_at(monkeypatch: pytest.MonkeyPatch, level: str, scene_path: object, k
 def test_levels_run_here_and_the_environment_picks_one(monkeypatch: pytest.MonkeyPatch) -> None:
     assert SIMD_LEVELS and "sse2" in SIMD_LEVELS  # every x86-64 CPU has SSE2
     monkeypatch.delenv("CPU_RENDERER_SIMD", raising=False)
-    assert default_simd_level() == best_simd_level() == ImageDrawableZBuffer(4).simd
+    # SSE2 unless asked: AVX2 slowed a mesh of small faces on the Xeon this was measured on (span_fill.hpp).
+    assert default_simd_level() == SimdLevel.sse2 == ImageDrawableZBuffer(4).simd
     for name in LEVELS:
         monkeypatch.setenv("CPU_RENDERER_SIMD", name)
         assert ImageDrawableZBuffer(4).simd == SimdLevel[name]

@@ -7,11 +7,11 @@ void bind_drawable(nb::module_& m) {
                           "The instructions the Gouraud fill runs on; every level draws the same pixels bit for bit.")
         .value("scalar", simd_level::scalar, "One fragment at a time (the reference).")
         .value("sse2", simd_level::sse2, "Eight fragments per step in SSE2 (every x86-64 CPU).")
-        .value("avx2", simd_level::avx2, "Eight fragments per step in AVX2, where the CPU has it.");
+        .value("avx2", simd_level::avx2, "Eight fragments per step in AVX2, where the CPU has it (not the default).");
     m.def("best_simd_level", &best_simd_level, "The widest SimdLevel this CPU runs.");
     m.def("default_simd_level", &default_simd_level,
-          "A new image's SimdLevel: the environment's CPU_RENDERER_SIMD (scalar, sse2 or avx2), else the best;\n"
-          "ValueError for another value or a level this CPU lacks.");
+          "A new image's SimdLevel: the environment's CPU_RENDERER_SIMD (scalar, sse2 or avx2), else sse2 (avx2\n"
+          "slowed a mesh of small faces on a Xeon); ValueError for another value or a level this CPU lacks.");
 
     nb::class_<image_drawable, image>(m, "ImageDrawable",
                                       "An image the lab's lines and triangles are drawn into (lab 2.2.6).")

@@ -147,7 +147,7 @@ bool simd_supported(simd_level level) {
 
 simd_level default_simd_level() {
     const char* name = std::getenv("CPU_RENDERER_SIMD");
-    if (name == nullptr || *name == '\0') return best_simd_level();
+    if (name == nullptr || *name == '\0') return simd_level::sse2;
     const std::string value(name);
     simd_level level;
     if (value == "scalar")
@@ -157,7 +157,7 @@ simd_level default_simd_level() {
     else if (value == "avx2")
         level = simd_level::avx2;
     else
-        throw std::invalid_argument("CPU_RENDERER_SIMD must be scalar, sse2 or avx2 (or unset: the best), got '" +
+        throw std::invalid_argument("CPU_RENDERER_SIMD must be scalar, sse2 or avx2 (or unset: sse2), got '" +
                                     value.substr(0, 40) + "'");
     if (!simd_supported(level)) throw std::invalid_argument("CPU_RENDERER_SIMD=avx2, but this CPU has no AVX2");
     return level;

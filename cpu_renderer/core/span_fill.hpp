@@ -10,15 +10,17 @@
 namespace cpu_renderer {
 
 // The instructions the span fill runs on: one fragment at a time (scalar, the reference), SSE2 (every x86-64
-// CPU) or AVX2 (where the CPU has it: chosen at run time, the library itself is built for SSE2).
+// CPU) or AVX2 (where the CPU has it, checked at run time: the library itself is built for SSE2).
 enum class simd_level { scalar, sse2, avx2 };
 
 // The widest level this CPU runs.
 simd_level best_simd_level();
 bool simd_supported(simd_level level);
 // A new image's level: the environment's CPU_RENDERER_SIMD (scalar, sse2 or avx2: to compare or time them, as
-// numpy's NPY_DISABLE_CPU_FEATURES), else the best. Throws std::invalid_argument for another value, or avx2 on a
-// CPU without it.
+// numpy's NPY_DISABLE_CPU_FEATURES), else SSE2. Not AVX2 by default: on the Xeon this was measured on, a mesh of
+// small faces (the armadillo) drew 15-20% slower with it (24 against 20 ms a frame: sporadic 256-bit
+// multiplications lower the core's clock for the whole frame), and large faces drew no faster than in SSE2.
+// Throws std::invalid_argument for another value, or avx2 on a CPU without it.
 simd_level default_simd_level();
 
 // A face as the Gouraud fill reads it, in the scalar type S: plane_setup's vertices and area, each vertex's colour
