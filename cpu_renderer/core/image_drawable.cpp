@@ -476,15 +476,20 @@ struct specialisation {
     static constexpr bool perspective = Perspective, affine_z = AffineZ, lit = Lit, textured = Textured;
 };
 
+namespace {
+// next(std::true_type) or next(std::false_type) as value is: a run-time choice made a compile-time constant.
+template <typename Next>
+void choose(bool value, Next&& next) {
+    if (value)
+        next(std::true_type{});
+    else
+        next(std::false_type{});
+}
+}  // namespace
+
 template <typename F>
 bool image_drawable::with_specialisation(bool perspective, F&& f) const {
     if (!has_depth()) return false;  // the 2D stages keep the general loop
-    const auto choose = [](bool value, auto&& next) {
-        if (value)
-            next(std::true_type{});
-        else
-            next(std::false_type{});
-    };
     choose(state_.single_precision, [&](auto single) {
         choose(perspective, [&](auto persp) {
             choose(perspective && affine_depth(), [&](auto affine) {
@@ -783,9 +788,9 @@ void image_drawable::with_face_fill(const triangle_setup& setup, Body&& body) {
                 // fill_face_rows' choice (with_specialisation) for the draw's fill, and for perspective.
                 const auto gouraud_fill = [&](auto single, auto perspective, auto affine) {
                     using S = std::conditional_t<decltype(single)::value, float, double>;
-                    using K = specialisation<S, decltype(perspective)::value,
-                                             decltype(perspective)::value&& decltype(affine)::value, false, false>;
-                    using K_behind = specialisation<S, true, decltype(affine)::value, false, false>;
+                    constexpr bool persp = decltype(perspective)::value, window_z = decltype(affine)::value;
+                    using K = specialisation<S, persp, persp && window_z, false, false>;
+                    using K_behind = specialisation<S, true, window_z, false, false>;
                     body([&](const halfspace_triangle& tri, const gl_vertex* const t[3], bool behind, std::int32_t id,
                              std::int64_t row0, std::int64_t row1, std::vector<column_ends>&) {
                         if (behind)
@@ -793,12 +798,6 @@ void image_drawable::with_face_fill(const triangle_setup& setup, Body&& body) {
                         else
                             fill_gouraud(program, K{}, tri, t, id, row0, row1);
                     });
-                };
-                const auto choose = [](bool value, auto&& next) {
-                    if (value)
-                        next(std::true_type{});
-                    else
-                        next(std::false_type{});
                 };
                 choose(state_.single_precision, [&](auto single) {
                     choose(fill == triangle_fill::perspective, [&](auto perspective) {
