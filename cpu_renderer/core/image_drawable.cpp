@@ -8,6 +8,7 @@
 #include <type_traits>
 
 #include "fork_join.hpp"
+#include "prefetch.hpp"
 
 namespace cpu_renderer {
 
@@ -711,7 +712,6 @@ namespace {
 // still keeps every thread busy: band b goes to thread b mod threads. first(b): the first band at or after b that
 // thread t owns, by table (two 64-bit divisions per primitive were an eighth of a dense mesh's banded draw).
 constexpr std::int64_t band_size = 16;
-constexpr std::size_t face_prefetch_distance = 24;  // as the engine's serial face loop
 class thread_bands {
 public:
     thread_bands(std::int64_t bands, std::int64_t t, std::int64_t threads) : first_(static_cast<std::size_t>(bands)) {
@@ -739,11 +739,10 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
         const thread_bands own(bands, t, count);
         with_face_fill(setup, [&](const auto& fill_rows) {
             for (std::size_t f = 0; f < face_count; ++f) {
-                // The records of a face this far ahead are fetched while this one is drawn (faces index their
-                // vertices in any order: otherwise three cache misses on a large mesh).
                 if (f + face_prefetch_distance < face_count)
                     for (int k = 0; k < 3; ++k)
-                        __builtin_prefetch(&vertices[faces[3 * (f + face_prefetch_distance) + k]]);
+                        prefetch_record(vertices,
+                                        static_cast<std::size_t>(faces[3 * (f + face_prefetch_distance) + k]));
                 const std::int32_t* face = faces + 3 * f;
                 // Mesa's fan of a lone triangle: (v1, v2, v0), as raster_face.
                 const gl_vertex* const tv[3] = {&vertices[face[1]], &vertices[face[2]], &vertices[face[0]]};

@@ -9,6 +9,7 @@
 #include <thread>
 
 #include "fork_join.hpp"
+#include "prefetch.hpp"
 
 namespace cpu_renderer {
 
@@ -19,20 +20,15 @@ v3 read_v3(const double* p) {
 bool finite(const v3& v) {
     return std::isfinite(v.x) && std::isfinite(v.y) && std::isfinite(v.z);
 }
-// Faces index their vertices in any order: the vertex records of the face this far ahead are fetched into the cache
-// while the current one is drawn (a face's three records are otherwise cache misses on a large mesh); the image's
-// pixels under a face, fetched from its (then cached) first vertex's position, this far ahead.
-constexpr std::size_t prefetch_distance = 24;
+// The vertex records of face f (prefetch.hpp); the image's pixels under a face, fetched from its (then cached) first
+// vertex's position, this far ahead. Inlined by force, as prefetch_record.
 constexpr std::size_t pixel_prefetch_distance = 8;
-// Inlined by force: GCC 12 deems a function of prefetches alone free of effects and drops its calls.
 template <typename Vertex>
 [[gnu::always_inline]] inline void prefetch_face(const triangle_arrays& arrays, std::size_t f, const Vertex* vertices) {
     if (f >= arrays.face_count) return;
     for (int k = 0; k < 3; ++k) {
         const std::size_t i = static_cast<std::size_t>(arrays.faces[3 * f + k]);
-        if (i >= arrays.vertex_count) continue;  // checked when the face is drawn
-        const char* p = reinterpret_cast<const char*>(vertices + i);
-        for (std::size_t line = 0; line < sizeof(Vertex); line += 64) __builtin_prefetch(p + line);
+        if (i < arrays.vertex_count) prefetch_record(vertices, i);  // an index out of range is named when drawn
     }
 }
 
@@ -212,8 +208,8 @@ void render_engine::draw_gl_faces(image_drawable_zbuffer& im, const triangle_arr
                                   std::vector<float>* window) {
     const bool extra = im.reads_extra_varyings();
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
-        prefetch_face(arrays, f + prefetch_distance, gl_vertices_.data());
-        if (extra) prefetch_face(arrays, f + prefetch_distance, clip_vertices_.data());
+        prefetch_face(arrays, f + face_prefetch_distance, gl_vertices_.data());
+        if (extra) prefetch_face(arrays, f + face_prefetch_distance, clip_vertices_.data());
         // (Without extra varyings, a face reads its clip-space records only to be clipped: rarely, unprefetched.)
         if (f + pixel_prefetch_distance < arrays.face_count) {
             const std::size_t i = static_cast<std::size_t>(arrays.faces[3 * (f + pixel_prefetch_distance)]);
@@ -310,7 +306,7 @@ bool render_engine::draw_lab_faces_in_bands(image_drawable_zbuffer& im, const tr
 void render_engine::draw_lab_faces_deferred(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
     const bool perspective = camera_.projection == projection_kind::perspective;
     for (std::size_t f = 0; f < arrays.face_count; ++f) {
-        prefetch_face(arrays, f + prefetch_distance, vertices_.data());
+        prefetch_face(arrays, f + face_prefetch_distance, vertices_.data());
         const std::int32_t id = im.take_primitive_id();
         const std::int32_t* face = checked_face(arrays, f);
         const std::size_t k[3] = {static_cast<std::size_t>(face[0]), static_cast<std::size_t>(face[1]),
