@@ -12,7 +12,11 @@ shaded_color shading(const v3& p, const v3& n, const v3& to_camera, const color&
     const v3 u_light = (light.light_position - p).normalized();
     const v3 s = n * (2.0 * n.dot(u_light)) - u_light;  // uL mirrored about the normal
     const double diffuse = std::max(0.0, n.dot(u_light));
-    const double specular = std::pow(std::max(0.0, s.dot(to_camera)), sha.specular_exponent);
+    // pow(+0, y) is +0 for every y > 0 (C99 F.9.4.4): the part of a mesh that reflects the light away from the camera
+    // skips libm's pow, the vertex stage's costliest call (max returns +0, never -0, for a base of -0 or NaN).
+    const double reflected = std::max(0.0, s.dot(to_camera));
+    const double specular =
+        reflected == 0.0 && sha.specular_exponent > 0.0 ? 0.0 : std::pow(reflected, sha.specular_exponent);
     const auto channel = [&](double material, double light_channel) {
         const double value = sha.ambient * material + sha.diffuse * diffuse * material +
                              sha.specular * specular * (light_channel / 255.0);
