@@ -46,6 +46,18 @@ void parallel_runs(std::size_t n, int threads, Body&& body, std::size_t min_run 
     fork_join(runs, [&](std::size_t r) { body(n * r / runs, n * (r + 1) / runs); });
 }
 
+// Whether every face's indices name a vertex: their range in one pass without branches, which GCC vectorises (a test
+// per index took 24 instructions a face).
+bool indices_in_range(const triangle_arrays& arrays) {
+    if (arrays.face_count == 0) return true;
+    std::int32_t lowest = arrays.faces[0], highest = arrays.faces[0];
+    for (std::size_t k = 0; k < 3 * arrays.face_count; ++k) {
+        lowest = std::min(lowest, arrays.faces[k]);
+        highest = std::max(highest, arrays.faces[k]);
+    }
+    return lowest >= 0 && static_cast<std::size_t>(highest) < arrays.vertex_count;
+}
+
 void set_color(fragment_attributes& a, double r, double g, double b) {
     a[varying::red] = r;
     a[varying::green] = g;
@@ -191,8 +203,7 @@ bool render_engine::draw_gl_faces_in_bands(image_drawable_zbuffer& im, const tri
     if (record_outlines_ || im.reads_extra_varyings()) return false;
     for (const gl_vertex& v : gl_vertices_)
         if (v.mask != 0 || !v.snappable) return false;
-    for (std::size_t k = 0; k < 3 * arrays.face_count; ++k)
-        if (arrays.faces[k] < 0 || static_cast<std::size_t>(arrays.faces[k]) >= arrays.vertex_count) return false;
+    if (!indices_in_range(arrays)) return false;
     const triangle_setup setup{state_.fill, state_.subpixel_bits, state_.cull_back_faces, state_.strict_ties};
     im.raster_faces_in_bands(gl_vertices_.data(), arrays.faces, arrays.face_count, vertex_flag_.data(), setup, threads);
     return true;
@@ -277,8 +288,7 @@ void render_engine::draw_lab_faces(image_drawable_zbuffer& im, const triangle_ar
 bool render_engine::draw_lab_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
     const int threads = thread_count();
     if (threads < 2 || record_outlines_) return false;
-    for (std::size_t k = 0; k < 3 * arrays.face_count; ++k)
-        if (arrays.faces[k] < 0 || static_cast<std::size_t>(arrays.faces[k]) >= arrays.vertex_count) return false;
+    if (!indices_in_range(arrays)) return false;
     for (std::size_t k = 0; k < 3 * arrays.face_count; ++k)
         if (!vertex_flag_[static_cast<std::size_t>(arrays.faces[k])]) return false;
     const bool perspective = camera_.projection == projection_kind::perspective;
