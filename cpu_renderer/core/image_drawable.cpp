@@ -603,35 +603,44 @@ template <typename P, typename K>
 void image_drawable::fill_gouraud(const P& program, K kind, const halfspace_triangle& tri, const gl_vertex* const t[3],
                                   std::int32_t id, std::int64_t row0, std::int64_t row1) {
     using S = typename K::scalar;
-    const float x[3] = {t[0]->window[0], t[1]->window[0], t[2]->window[0]};
-    const float y_gl[3] = {t[0]->window[1], t[1]->window[1], t[2]->window[1]};
-    const plane_setup<S> plane(x, y_gl);
-    // The values vertex_scalars reads from the fragment_attributes raster_face would build (floats widened to
-    // double, then to S): the same numbers.
+    // The face's plane and vertex values, set up at its first covered run: most faces of a dense mesh that reach
+    // the fill cover no pixel centre at all. The values vertex_scalars reads from the fragment_attributes
+    // raster_face would build (floats widened to double, then to S): the same numbers.
     gouraud_face<S> face;
-    std::copy(plane.v, plane.v + 6, face.v);
-    face.area = plane.area;
-    for (int k = 0; k < 3; ++k) {
-        for (int i = varying::red; i <= varying::depth; ++i) face.lab[k][i] = static_cast<S>(t[k]->lab[i]);
-        face.w[k] = static_cast<S>(t[k]->w);
-    }
+    bool face_ready = false;
+    const auto set_up_face = [&] {
+        face_ready = true;
+        const float x[3] = {t[0]->window[0], t[1]->window[0], t[2]->window[0]};
+        const float y_gl[3] = {t[0]->window[1], t[1]->window[1], t[2]->window[1]};
+        const plane_setup<S> plane(x, y_gl);
+        std::copy(plane.v, plane.v + 6, face.v);
+        face.area = plane.area;
+        for (int k = 0; k < 3; ++k) {
+            for (int i = varying::red; i <= varying::depth; ++i) face.lab[k][i] = static_cast<S>(t[k]->lab[i]);
+            face.w[k] = static_cast<S>(t[k]->w);
+        }
+    };
     const int h = height();
     const fragment_attributes* const none[3] = {nullptr, nullptr, nullptr};  // no extra varyings are read
     const auto one_fragment = [&](std::int64_t px, std::int64_t py_gl) {
         S b[3];
-        plane_weights(static_cast<S>(px) + static_cast<S>(0.5), static_cast<S>(py_gl) + static_cast<S>(0.5), plane.v,
-                      plane.area, b);
+        plane_weights(static_cast<S>(px) + static_cast<S>(0.5), static_cast<S>(py_gl) + static_cast<S>(0.5), face.v,
+                      face.area, b);
         barycentric_fragment(program, kind, b, face.lab, face.w, none, static_cast<int>(px),
                              h - 1 - static_cast<int>(py_gl), id);
     };
     if (simd_ == simd_level::scalar) {
-        tri.rasterize(0, width() - 1, row0, row1, one_fragment);
+        tri.rasterize_runs(0, width() - 1, row0, row1, [&](std::int64_t py_gl, std::int64_t first, std::int64_t end) {
+            if (!face_ready) set_up_face();
+            for (std::int64_t px = first; px < end; ++px) one_fragment(px, py_gl);
+        });
         return;
     }
     // Runs shorter than this cost less a fragment at a time (the armadillo's, mostly 1 to 3 pixels, draw as fast
     // either way from 2 to 4; a step computes all its lanes).
     constexpr std::int64_t min_simd_run = 4;
     tri.rasterize_runs(0, width() - 1, row0, row1, [&](std::int64_t py_gl, std::int64_t first, std::int64_t end) {
+        if (!face_ready) set_up_face();
         if (end - first < min_simd_run) {
             for (std::int64_t px = first; px < end; ++px) one_fragment(px, py_gl);
             return;
