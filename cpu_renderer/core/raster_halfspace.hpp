@@ -155,6 +155,61 @@ void covered_runs(const std::int64_t e[3], const std::int64_t step[3], const std
         if (lo <= hi) run(y, x0 + lo, x0 + hi + 1);
     }
 }
+
+// Whether the edge functions e_i - step_i k + row_i r of a box's columns k in [0, 8) and rows r in [0, rows) all lie
+// within 32 bits (they are linear, so their extremes are at the box's corners): small_box_runs then evaluates them
+// exactly.
+inline bool fits_32_bits(const std::int64_t e[3], const std::int64_t step[3], const std::int64_t row[3],
+                         std::int64_t rows) {
+    constexpr std::int64_t limit = std::int64_t{1} << 31;
+    for (int i = 0; i < 3; ++i) {
+        const std::int64_t ae = e[i] < 0 ? -e[i] : e[i], as = step[i] < 0 ? -step[i] : step[i],
+                           ar = row[i] < 0 ? -row[i] : row[i];
+        if (ae >= limit || as >= limit / 8 || ar >= limit || rows >= limit)
+            return false;  // each term first: no overflow
+        if (ae + 7 * as + (rows - 1) * ar >= limit) return false;
+    }
+    return true;
+}
+
+// The covered runs of rows y0..y1 of a box at most 8 columns wide (x1 - x0 < 8) whose edge functions fit 32 bits
+// (fits_32_bits), as run(y, first, end): each row's columns tested at once, four to a vector of 32-bit lanes (as
+// llvmpipe evaluates its small triangles), with no branch per pixel; the run spans the covered lanes, since a row
+// crosses a triangle in one run. The tiny faces of a dense mesh, whose few pixels a test each made a mispredicted
+// branch each.
+template <typename Run>
+void small_box_runs(const std::int64_t e[3], const std::int64_t step[3], const std::int64_t row[3], std::int64_t x0,
+                    std::int64_t x1, std::int64_t y0, std::int64_t y1, Run& run) {
+    // Unsigned lanes wrap by definition; the values themselves fit 32 bits, so their signed reading is exact.
+    typedef std::uint32_t u32x4 __attribute__((vector_size(16)));
+    typedef std::int32_t i32x4 __attribute__((vector_size(16)));
+    const auto covered_bits = [](const u32x4(&lanes)[3]) {
+        const i32x4 in = (reinterpret_cast<const i32x4&>(lanes[0]) > 0) &
+                         (reinterpret_cast<const i32x4&>(lanes[1]) > 0) &
+                         (reinterpret_cast<const i32x4&>(lanes[2]) > 0);
+        return static_cast<unsigned>((in[0] & 1) | (in[1] & 2) | (in[2] & 4) | (in[3] & 8));
+    };
+    const u32x4 column = {0, 1, 2, 3};
+    u32x4 left[3], right[3], up[3];  // columns x0 + k and x0 + 4 + k; a row's growth
+    for (int i = 0; i < 3; ++i) {
+        const std::uint32_t s = static_cast<std::uint32_t>(step[i]);
+        left[i] = static_cast<std::uint32_t>(e[i]) - column * s;
+        right[i] = left[i] - 4 * s;
+        up[i] = u32x4{} + static_cast<std::uint32_t>(row[i]);
+    }
+    const unsigned inside = (1u << (x1 - x0 + 1)) - 1;  // the box's columns
+    const bool wide = x1 - x0 >= 4;
+    for (std::int64_t y = y0; y <= y1; ++y) {
+        unsigned bits = covered_bits(left);
+        if (wide) bits |= covered_bits(right) << 4;
+        bits &= inside;
+        if (bits != 0) run(y, x0 + __builtin_ctz(bits), x0 + 32 - __builtin_clz(bits));
+        for (int i = 0; i < 3; ++i) {
+            left[i] += up[i];
+            right[i] += up[i];
+        }
+    }
+}
 }  // namespace detail
 
 template <typename Integer, typename Run>
@@ -165,8 +220,10 @@ void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0,
         const std::int64_t one = std::int64_t{1} << bits_;
         step[i] = static_cast<Integer>(dcdx_[i]) * one;
         row[i] = static_cast<Integer>(dcdy_[i]) * one;
-        e[i] = static_cast<Integer>(c_[i] - static_cast<int128>(dcdx_[i]) * (x0 * one) +
-                                    static_cast<int128>(dcdy_[i]) * (y0 * one));
+        if constexpr (std::is_same_v<Integer, std::int64_t>)
+            e[i] = static_cast<std::int64_t>(c_[i]) - dcdx_[i] * (x0 * one) + dcdy_[i] * (y0 * one);  // fits_64_
+        else
+            e[i] = c_[i] - static_cast<int128>(dcdx_[i]) * (x0 * one) + static_cast<int128>(dcdy_[i]) * (y0 * one);
     }
     // A wide row's covered run is found from its edges' bounds; a narrow one's by testing its few pixels, stopping
     // where the run ends.
@@ -174,6 +231,10 @@ void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0,
     if constexpr (std::is_same_v<Integer, std::int64_t>) {
         if (x1 - x0 >= narrow) {
             detail::covered_runs(e, step, row, x0, x1, y0, y1, run);
+            return;
+        }
+        if (detail::fits_32_bits(e, step, row, y1 - y0 + 1)) {
+            detail::small_box_runs(e, step, row, x0, x1, y0, y1, run);
             return;
         }
     }
