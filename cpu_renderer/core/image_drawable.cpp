@@ -332,12 +332,13 @@ void image_drawable::raster_triangle_clip_with(const P& program, const clip_spac
     }
 }
 
-void image_drawable::prepare_gl_vertex(const clip_space_vertex& v, int subpixel_bits, gl_vertex& out) const {
-    out.mask = clip_mask(v.pos);
-    viewport_transform::for_size(width(), height()).apply(v.pos, out.window, v.original && host_has_fma());
-    for (int i = varying::red; i <= varying::depth; ++i) out.lab[i] = v.attr[i];
+void image_drawable::prepare_gl_vertex(const float pos[4], const float color_and_depth[4], int subpixel_bits,
+                                       gl_vertex& out) const {
+    out.mask = clip_mask(pos);
+    viewport_transform::for_size(width(), height()).apply(pos, out.window, host_has_fma());
+    for (int i = varying::red; i <= varying::depth; ++i) out.lab[i] = color_and_depth[i];
     if (affine_depth()) out.lab[varying::depth] = out.window[2];
-    out.w = v.pos[3];
+    out.w = pos[3];
     out.snappable = halfspace_triangle::snappable(out.window[0], out.window[1]);
     if (out.snappable) {
         out.fx = halfspace_triangle::snap(out.window[0], subpixel_bits);

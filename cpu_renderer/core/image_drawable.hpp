@@ -100,7 +100,9 @@ public:
     // The same for vertices prepared once per draw (prepare_gl_vertex, at this image's size and subpixel bits): a
     // face inside the view volume is snapped from its vertices' fixed point, culled, then filled; the others go
     // through raster_triangle_clip. Identical results.
-    void prepare_gl_vertex(const clip_space_vertex& v, int subpixel_bits, gl_vertex& out) const;
+    // A vertex of the draw (not one the clipper made) from its clip position and its colour and depth (varying::red
+    // to varying::depth).
+    void prepare_gl_vertex(const float pos[4], const float color_and_depth[4], int subpixel_bits, gl_vertex& out) const;
     void raster_face(const gl_vertex* const v[3], const clip_space_vertex* const c[3], const triangle_setup& setup,
                      std::int32_t id, std::vector<float>* clipped = nullptr);
     // Threads without a record (issue 13, point 4): faces of vertices all inside the view volume (no clipping) and

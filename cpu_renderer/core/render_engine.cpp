@@ -176,19 +176,30 @@ void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const tria
     const float margin = static_cast<float>(clipper_.eye_margin());
     parallel_runs(arrays.vertex_count, thread_count(), [&](std::size_t first, std::size_t last) {
         for (std::size_t i = first; i < last; ++i) {
-            const view_vertex c = shade_vertex(arrays, i, lit, per_fragment, extra);
-            const std::array<float, 4> pos = camera::clip(c.view, projection_);
-            clip_space_vertex v{{pos[0], pos[1], pos[2], pos[3]}, {}};
-            const int attributes = extra ? int{varying::count} : varying::depth + 1;
-            for (int k = 0; k < attributes; ++k) v.attr[k] = static_cast<float>(c.attributes[k]);
-            im.prepare_gl_vertex(v, state_.subpixel_bits, gl_vertices_[i]);
+            float attr[clip_space_vertex::attribute_count];
+            v3 view;
+            if (extra) {
+                const view_vertex c = shade_vertex(arrays, i, lit, per_fragment);
+                view = c.view;
+                for (int k = 0; k < varying::count; ++k) attr[k] = static_cast<float>(c.attributes[k]);
+            } else {
+                const shaded_vertex c = shade_color_and_depth(arrays, i, lit);
+                view = c.view;
+                for (int k = 0; k < 3; ++k) attr[varying::red + k] = static_cast<float>(c.color[k]);
+                attr[varying::depth] = static_cast<float>(c.depth);
+            }
+            const std::array<float, 4> pos = camera::clip(view, projection_);
+            im.prepare_gl_vertex(pos.data(), attr, state_.subpixel_bits, gl_vertices_[i]);
             vertex_flag_[i] = !(pos[3] > margin);
             if (extra) {
-                clip_vertices_[i] = v;
+                clip_space_vertex& v = clip_vertices_[i];
+                std::copy(pos.begin(), pos.end(), v.pos);
+                std::copy(attr, attr + varying::count, v.attr);
+                v.original = true;
             } else {
                 clip_position& p = clip_positions_[i];
-                std::copy(v.pos, v.pos + 4, p.pos);
-                std::copy(v.attr, v.attr + 4, p.attr);
+                std::copy(pos.begin(), pos.end(), p.pos);
+                std::copy(attr, attr + 4, p.attr);
             }
         }
     });
@@ -353,7 +364,7 @@ void render_engine::vertex_stage(const triangle_arrays& arrays, const lighting& 
 }
 
 view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
-                                        bool per_fragment, bool silhouette) const {
+                                        bool per_fragment) const {
     const v3 world = read_v3(arrays.positions + 3 * i);
     if (!finite(world)) throw std::invalid_argument("vertex " + std::to_string(i) + ": coordinates must be finite");
     const v3 view = camera_.to_view(world);
@@ -373,7 +384,7 @@ view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size
         const v3 n = lit.sha->unit_normals ? unit : given;  // the lighting's normal
         const v3 to_camera = camera_.to_camera(view);
         // The cartoon's silhouette term: how far the surface turns away from the camera.
-        if (silhouette) a[varying::rim] = 1.0 - unit.dot(to_camera);
+        a[varying::rim] = 1.0 - unit.dot(to_camera);
         if (per_fragment) {
             // The material colour stays; the normal and position go to the fragments.
             const double np[6] = {n.x, n.y, n.z, view.x, view.y, view.z};
@@ -386,6 +397,28 @@ view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size
     // Shaded where it is; drawn at its lab pixel (GL's reference snaps gl_Position the same way).
     const bool lab = state_.raster == raster_mode::lab;
     return {lab ? camera_.snap_to_pixel(view, clipper_.width, clipper_.height) : view, a};
+}
+
+render_engine::shaded_vertex render_engine::shade_color_and_depth(const triangle_arrays& arrays, std::size_t i,
+                                                                  const lighting& lit) const {
+    const v3 world = read_v3(arrays.positions + 3 * i);
+    if (!finite(world)) throw std::invalid_argument("vertex " + std::to_string(i) + ": coordinates must be finite");
+    const v3 view = camera_.to_view(world);
+    const std::uint8_t* c = arrays.colors + 3 * i;
+    shaded_vertex out{view,
+                      {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])},
+                      clipper_.window_depth ? camera::window_z(view, projection_) : view.z};
+    if (arrays.uvs != nullptr && !(std::isfinite(arrays.uvs[2 * i]) && std::isfinite(arrays.uvs[2 * i + 1])))
+        throw std::invalid_argument("vertex " + std::to_string(i) + ": texture coordinates must be finite");
+    if (lit.sha != nullptr && arrays.normals != nullptr) {
+        const v3 given = camera_.direction_to_view(read_v3(arrays.normals + 3 * i));
+        const v3 n = lit.sha->unit_normals ? given.normalized() : given;
+        const shaded_color s = shading(view, n, camera_.to_camera(view), {c[0], c[1], c[2]}, *lit.sha, lit.light);
+        out.color[0] = s.r;
+        out.color[1] = s.g;
+        out.color[2] = s.b;
+    }
+    return out;
 }
 
 // Primitive assembly (GL spec 10.1): the face's three vertices; a face colour is the material of its three

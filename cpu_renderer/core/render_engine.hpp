@@ -91,10 +91,18 @@ private:
     void draw_gl_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays, std::vector<float>* window);
     bool draw_gl_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     int thread_count() const;
-    // Vertex i in the camera's frame with its varyings; `silhouette`: with the cartoon's rim term (read only by a
-    // program of the facing term).
-    view_vertex shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit, bool per_fragment,
-                             bool silhouette = true) const;
+    // Vertex i in the camera's frame with its varyings.
+    view_vertex shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
+                             bool per_fragment) const;
+    // What shade_vertex computes of a vertex's position, colour and depth, by the same operations, without its record
+    // of every varying: all a draw whose fragments read colour and depth alone needs (a quarter of the vertex stage's
+    // instructions went to building and copying the record).
+    struct shaded_vertex {
+        v3 view;
+        double color[3];
+        double depth;
+    };
+    shaded_vertex shade_color_and_depth(const triangle_arrays& arrays, std::size_t i, const lighting& lit) const;
     void gl_vertex_stage(const image_drawable_zbuffer& im, const triangle_arrays& arrays, const lighting& lit,
                          bool per_fragment, bool extra);
     void assemble_face(const triangle_arrays& arrays, const std::vector<view_vertex>& vertices, std::size_t f,
