@@ -117,5 +117,17 @@ def test_raster_3d_clipping_keeps_the_pixels_a_larger_view_draws(xs: list, zs: l
 
     small, large = draw(SIDE, fov), draw(2 * SIDE, wide_fov)[SIDE // 2 : -SIDE // 2, SIDE // 2 : -SIDE // 2]
     # Vertices snap to 1/256 px (half-space) or to pixel centres (lab) in each view's own pixel grid; the
-    # grids coincide, so only sub-snap rounding of the clipped vertices may differ: allow a one-pixel rim.
-    assert (small ^ large).sum() <= max(2, (small | large).sum() // 50)
+    # grids coincide, so only sub-snap rounding of the clipped vertices may differ: a few pixels of the rim, or one
+    # whole row or column where an axis-aligned edge runs through pixel centres (a tie either view may break its
+    # own way: hypothesis found one at y = -6e-5 through the centre row). Never a pixel inside the shape.
+    differing = small ^ large
+    union = small | large
+    padded = np.pad(union, 1)
+    interior = union.copy()
+    for dy in (0, 1, 2):
+        for dx in (0, 1, 2):
+            interior &= padded[dy : dy + union.shape[0], dx : dx + union.shape[1]]
+    assert not (differing & interior).any()
+    ys, xs = np.nonzero(differing)
+    one_line = len(set(ys.tolist())) <= 1 or len(set(xs.tolist())) <= 1
+    assert one_line or differing.sum() <= max(2, union.sum() // 50)
