@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from typing import Any
 
 import numpy as np
@@ -17,8 +19,8 @@ from scenes import library_paths, load_scene
 SIDE = 64  # a power of two: window / 64 * 2 - 1 and back are exact in float32, so GL sees our positions exactly
 
 
-def coverage(window: np.ndarray, bits: int = 8) -> np.ndarray:
-    image = cr.ImageDrawable(SIDE)
+def coverage(window: np.ndarray, bits: int = 8, size: tuple[int, int] = (SIDE, SIDE)) -> np.ndarray:
+    image = cr.ImageDrawable(*size)
     image.triangle_window(window.tolist(), (0, 0, 0), (0, 0, 0), (0, 0, 0), bits)
     return np.asarray(image.primitive_ids == 0)
 
@@ -102,8 +104,13 @@ def test_halfspace_zero_area_and_subpixel_triangles() -> None:
     assert tiny.sum() == 1 and tiny[7, 7]
 
 
-@pytest.mark.gl
-def test_halfspace_vertex_swept_in_256ths_matches_gl_at_every_step(moderngl_renderer: Any) -> None:
+@contextmanager
+def _gl_coverage_of(
+    moderngl_renderer: Any, size: tuple[int, int] = (SIDE, SIDE)
+) -> Iterator[Callable[[np.ndarray], np.ndarray]]:
+    """window -> llvmpipe's coverage of that triangle (window coordinates, y down) in a W x H image."""
+    import moderngl
+
     ctx = moderngl_renderer.ctx
     with ctx:  # current for everything below (another library's context may be current in this process)
         program = ctx.program(
@@ -113,33 +120,99 @@ void main() { gl_Position = vec4(vec2(in_window.x, viewport.y - in_window.y) / v
             fragment_shader="""#version 330 core
 layout(location = 0) out int f_id; void main() { f_id = 1; }""",
         )
-        program["viewport"].value = (float(SIDE), float(SIDE))
-        target = ctx.renderbuffer((SIDE, SIDE), components=1, dtype="i4")
+        program["viewport"].value = (float(size[0]), float(size[1]))
+        target = ctx.renderbuffer(size, components=1, dtype="i4")
         fbo = ctx.framebuffer(color_attachments=[target])
+
+        def gl_coverage(window: np.ndarray) -> np.ndarray:
+            fbo.use()
+            fbo.clear(0.0, 0.0, 0.0, 0.0)
+            vbo = ctx.buffer(window.astype(np.float32).tobytes())
+            vao = ctx.vertex_array(program, [(vbo, "2f", "in_window")])
+            vao.render(moderngl.TRIANGLES)
+            vao.release()
+            vbo.release()
+            ids = np.frombuffer(fbo.read(components=1, dtype="i4", alignment=1), np.int32)
+            return np.asarray(ids.reshape(size[1], size[0])[::-1] > 0)
+
         try:
-            for base in ([(20.0, 12.0), (44.0, 30.0)], [(30.5, 50.5), (10.5, 20.5)]):
-                for step in range(2 * 256 + 1):  # two pixels, 1/256 at a time, through pixel centres and edges
-                    moving = (30.0 + step / 256.0, 30.25 + step / 512.0)
-                    window = np.array([base[0], moving, base[1]], np.float32)
-                    assert np.array_equal(coverage(window), _gl_coverage(ctx, program, fbo, window)), (base, step)
+            yield gl_coverage
         finally:
             fbo.release()
             target.release()
             program.release()
 
 
-def _gl_coverage(ctx: Any, program: Any, fbo: Any, window: np.ndarray) -> np.ndarray:
-    import moderngl
+@pytest.mark.gl
+def test_halfspace_vertex_swept_in_256ths_matches_gl_at_every_step(moderngl_renderer: Any) -> None:
+    with _gl_coverage_of(moderngl_renderer) as gl_coverage:
+        for base in ([(20.0, 12.0), (44.0, 30.0)], [(30.5, 50.5), (10.5, 20.5)]):
+            for step in range(2 * 256 + 1):  # two pixels, 1/256 at a time, through pixel centres and edges
+                moving = (30.0 + step / 256.0, 30.25 + step / 512.0)
+                window = np.array([base[0], moving, base[1]], np.float32)
+                assert np.array_equal(coverage(window), gl_coverage(window)), (base, step)
 
-    fbo.use()
-    fbo.clear(0.0, 0.0, 0.0, 0.0)
-    vbo = ctx.buffer(window.astype(np.float32).tobytes())
-    vao = ctx.vertex_array(program, [(vbo, "2f", "in_window")])
-    vao.render(moderngl.TRIANGLES)
-    vao.release()
-    vbo.release()
-    ids = np.frombuffer(fbo.read(components=1, dtype="i4", alignment=1), np.int32).reshape(SIDE, SIDE)
-    return np.asarray(ids[::-1] > 0)
+
+def _narrow_triangles(count: int, rng: np.random.Generator) -> list[np.ndarray]:
+    """Triangles whose pixel box is 1 to 9 columns wide and up to 40 rows tall (the walk's narrow boxes, a dense
+    mesh's faces), vertices on the 1/256 grid and a third of their coordinates on pixel centres (ties)."""
+    triangles = []
+    for _ in range(count):
+        width, height = rng.uniform(0.2, 8.9), rng.uniform(0.2, 40.0)
+        origin = rng.uniform([4.0, 4.0], [50.0, SIDE - 45.0])
+        corners = origin + rng.uniform(0.0, 1.0, (3, 2)) * [width, height]
+        corners = np.round(corners * 256) / 256
+        on_centre = rng.random((3, 2)) < 1 / 3
+        corners = np.where(on_centre, np.floor(corners) + 0.5, corners)
+        triangles.append(corners.astype(np.float32))
+    return triangles
+
+
+@pytest.mark.gl
+def test_halfspace_narrow_boxes_match_gl_triangle_by_triangle(moderngl_renderer: Any) -> None:
+    """The walk tests a box up to 8 columns wide a row at a time in 32-bit lanes: each of 600 narrow triangles, of
+    either winding, covers exactly llvmpipe's pixels (ties on pixel centres included)."""
+    rng = np.random.default_rng(13)
+    with _gl_coverage_of(moderngl_renderer) as gl_coverage:
+        for k, window in enumerate(_narrow_triangles(600, rng)):
+            assert np.array_equal(coverage(window), gl_coverage(window)), (k, window.tolist())
+
+
+@pytest.mark.parametrize("bits", [4, 8, 16])
+def test_halfspace_strip_of_slivers_covers_every_pixel_once(bits: int) -> None:
+    """The rectangle [20.5, 26.5] x [5, 61] cut into 42 slivers 6 pixels wide (a zigzag between its sides, at 1/256
+    offsets and through pixel centres) covers each of its 6 x 56 pixels exactly once: its left side's ties, not its
+    right side's, and every tie on a shared edge once. At 16 subpixel bits the slivers' edge functions pass 32 bits,
+    so the walk keeps them in 64."""
+    rng = np.random.default_rng(bits)
+    left, right = 20.5, 26.5
+    ys = np.sort(np.round(rng.uniform(5.0, 61.0, 40) * 256) / 256)
+    ys[::7] = np.floor(ys[::7]) + 0.5  # shared edges through pixel centres
+    ys = np.concatenate([[5.0, 5.0], ys, [61.0, 61.0]])
+    points = [(left if k % 2 == 0 else right, y) for k, y in enumerate(ys)]
+    hits = np.zeros((SIDE, SIDE), int)
+    for a, b, c in zip(points, points[1:], points[2:], strict=False):
+        hits += coverage(np.array([a, b, c], np.float32), bits)
+    expected = np.zeros((SIDE, SIDE), int)
+    expected[5:61, 20:26] = 1
+    assert np.array_equal(hits, expected), np.argwhere(hits != expected)[:5]
+
+
+@pytest.mark.gl
+def test_halfspace_tall_slivers_match_gl(moderngl_renderer: Any) -> None:
+    """Right triangles 8 pixel centres wide (8.96 px) and 4,300 to 6,000 rows tall: at the centre nearest the right
+    angle, the hypotenuse's edge function passes 2^31 (8 px x 4,300 px x 2^16), so the walk must keep their narrow
+    box in 64 bits (a bound of 2 W H < 2^33 instead of 2^31 draws holes there). llvmpipe's pixels exactly, in every
+    orientation."""
+    size = (16, 6144)
+    with _gl_coverage_of(moderngl_renderer, size) as gl_coverage:
+        for k, height in enumerate((4300.0, 5000.0, 6000.0)):
+            left, right, top = 3.52, 12.48, 2.0 + k
+            for corner_x, far_x in ((left, right), (right, left)):
+                for corner_y, far_y in ((top, top + height), (top + height, top)):
+                    window = np.array([(corner_x, corner_y), (far_x, corner_y), (corner_x, far_y)], np.float32)
+                    for triangle in (window, window[::-1]):
+                        assert np.array_equal(coverage(triangle, 8, size), gl_coverage(triangle)), triangle.tolist()
 
 
 TRIANGLE_SCENES = library_paths(["triangles", "interpolation", "zbuffer", "projection", "shading", "mesh", "extremes"])

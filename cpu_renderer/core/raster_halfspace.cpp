@@ -37,6 +37,9 @@ void halfspace_triangle::set_up(bool strict_ties) {
     // area, c_i) are then exact in 64 bits too.
     const std::int64_t limit = std::int64_t{1} << 30;
     fits_64_ = std::max({-lo_x, hi_x, -lo_y, hi_y}) < limit / 2;
+    // An edge function at a point p of the box is dcdx (x_i - p.x) - dcdy (y_i - p.y) (+1), its deltas at most the
+    // box's height H and width W: |E| <= 2 W H + 1, in 32 bits while 2 W H < 2^31 - 1 (a dense mesh's faces).
+    fits_32_ = fits_64_ && 2 * (hi_x - lo_x) * (hi_y - lo_y) < (std::int64_t{1} << 31) - 1;
     // The signed area of llvmpipe's calc_fixed_position; a clockwise triangle has v0 and v1 swapped.
     if (fits_64_)
         area_ = (fx_[0] - fx_[1]) * (fy_[2] - fy_[0]) - (fx_[2] - fx_[0]) * (fy_[0] - fy_[1]);

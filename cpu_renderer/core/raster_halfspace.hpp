@@ -7,6 +7,9 @@
 #include <cmath>
 #include <cstdint>
 #include <type_traits>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "exact_division.hpp"
 
@@ -88,6 +91,7 @@ private:
 
     int bits_;
     bool fits_64_ = false;
+    bool fits_32_ = false;
     std::int64_t fx_[3], fy_[3];  // snapped, oriented vertices
     int order_[3];
     int128 area_;
@@ -156,44 +160,32 @@ void covered_runs(const std::int64_t e[3], const std::int64_t step[3], const std
     }
 }
 
-// Whether the edge functions e_i - step_i k + row_i r of a box's columns k in [0, 8) and rows r in [0, rows) all lie
-// within 32 bits (they are linear, so their extremes are at the box's corners): small_box_runs then evaluates them
-// exactly.
-inline bool fits_32_bits(const std::int64_t e[3], const std::int64_t step[3], const std::int64_t row[3],
-                         std::int64_t rows) {
-    constexpr std::int64_t limit = std::int64_t{1} << 31;
-    for (int i = 0; i < 3; ++i) {
-        const std::int64_t ae = e[i] < 0 ? -e[i] : e[i], as = step[i] < 0 ? -step[i] : step[i],
-                           ar = row[i] < 0 ? -row[i] : row[i];
-        if (ae >= limit || as >= limit / 8 || ar >= limit || rows >= limit)
-            return false;  // each term first: no overflow
-        if (ae + 7 * as + (rows - 1) * ar >= limit) return false;
-    }
-    return true;
-}
-
 // The covered runs of rows y0..y1 of a box at most 8 columns wide (x1 - x0 < 8) whose edge functions fit 32 bits
-// (fits_32_bits), as run(y, first, end): each row's columns tested at once, four to a vector of 32-bit lanes (as
-// llvmpipe evaluates its small triangles), with no branch per pixel; the run spans the covered lanes, since a row
-// crosses a triangle in one run. The tiny faces of a dense mesh, whose few pixels a test each made a mispredicted
-// branch each.
+// (halfspace_triangle::fits_32_), as run(y, first, end): each row's columns tested at once, four to a vector of 32-bit
+// lanes (as llvmpipe evaluates its small triangles), with no branch per pixel; the run spans the covered lanes, since
+// a row crosses a triangle in one run. The tiny faces of a dense mesh, whose few pixels a test each made a
+// mispredicted branch each (a third of the armadillo's mispredictions).
 template <typename Run>
 void small_box_runs(const std::int64_t e[3], const std::int64_t step[3], const std::int64_t row[3], std::int64_t x0,
                     std::int64_t x1, std::int64_t y0, std::int64_t y1, Run& run) {
-    // Unsigned lanes wrap by definition; the values themselves fit 32 bits, so their signed reading is exact.
+    // Unsigned lanes wrap by definition (the lanes past x1 may); the box's own values fit 32 bits, so their signed
+    // reading is exact.
     typedef std::uint32_t u32x4 __attribute__((vector_size(16)));
     typedef std::int32_t i32x4 __attribute__((vector_size(16)));
     const auto covered_bits = [](const u32x4(&lanes)[3]) {
         const i32x4 in = (reinterpret_cast<const i32x4&>(lanes[0]) > 0) &
                          (reinterpret_cast<const i32x4&>(lanes[1]) > 0) &
                          (reinterpret_cast<const i32x4&>(lanes[2]) > 0);
+#if defined(__SSE2__)
+        return static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(reinterpret_cast<const __m128i&>(in))));
+#else
         return static_cast<unsigned>((in[0] & 1) | (in[1] & 2) | (in[2] & 4) | (in[3] & 8));
+#endif
     };
-    const u32x4 column = {0, 1, 2, 3};
     u32x4 left[3], right[3], up[3];  // columns x0 + k and x0 + 4 + k; a row's growth
     for (int i = 0; i < 3; ++i) {
-        const std::uint32_t s = static_cast<std::uint32_t>(step[i]);
-        left[i] = static_cast<std::uint32_t>(e[i]) - column * s;
+        const std::uint32_t s = static_cast<std::uint32_t>(step[i]), first = static_cast<std::uint32_t>(e[i]);
+        left[i] = u32x4{first, first - s, first - 2 * s, first - 3 * s};
         right[i] = left[i] - 4 * s;
         up[i] = u32x4{} + static_cast<std::uint32_t>(row[i]);
     }
@@ -233,7 +225,7 @@ void halfspace_triangle::walk(std::int64_t x0, std::int64_t x1, std::int64_t y0,
             detail::covered_runs(e, step, row, x0, x1, y0, y1, run);
             return;
         }
-        if (detail::fits_32_bits(e, step, row, y1 - y0 + 1)) {
+        if (fits_32_) {
             detail::small_box_runs(e, step, row, x0, x1, y0, y1, run);
             return;
         }
