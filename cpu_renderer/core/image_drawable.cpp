@@ -155,8 +155,8 @@ template <typename P>
 void image_drawable::scanline_triangle_columns(const P& program, const p2d u[3], const fragment_attributes* const a[3],
                                                triangle_fill fill, std::int32_t id, int col0, int col1,
                                                std::vector<scanline_column>& buffer) {
-    const int x_first = std::max({col0, std::min({u[0].x, u[1].x, u[2].x})});
-    const int x_last = std::min({col1, std::max({u[0].x, u[1].x, u[2].x})});
+    const int x_first = std::max(col0, min3(u[0].x, u[1].x, u[2].x));
+    const int x_last = std::min(col1, max3(u[0].x, u[1].x, u[2].x));
     if (x_first > x_last) return;
     // The set-up in the `scalar` knob's type; a zero-area triangle has no barycentric coordinates.
     const lab_setup<double> setup_d(u);
@@ -758,8 +758,8 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
                 const gl_vertex* const tv[3] = {&vertices[face[1]], &vertices[face[2]], &vertices[face[0]]};
                 // The rows the face can cover (halfspace_triangle's y range), before its set-up: most faces of a
                 // dense mesh reach one band, and the other threads leave them at once.
-                const std::int64_t lo_y = std::min({tv[0]->fy, tv[1]->fy, tv[2]->fy});
-                const std::int64_t hi_y = std::max({tv[0]->fy, tv[1]->fy, tv[2]->fy});
+                const std::int64_t lo_y = min3(tv[0]->fy, tv[1]->fy, tv[2]->fy);
+                const std::int64_t hi_y = max3(tv[0]->fy, tv[1]->fy, tv[2]->fy);
                 const std::int64_t one = std::int64_t{1} << bits;
                 const std::int64_t lo =
                     std::max<std::int64_t>(0, lo_y >= 0 ? (lo_y + one - 1) >> bits : -((-lo_y) >> bits));
@@ -844,8 +844,8 @@ void image_drawable::raster_lab_faces_in_bands(const screen_point* pixels, const
                 const p2d u[3] = {{int(pixels[face[0]].x), int(pixels[face[0]].y)},
                                   {int(pixels[face[1]].x), int(pixels[face[1]].y)},
                                   {int(pixels[face[2]].x), int(pixels[face[2]].y)}};
-                const std::int64_t lo = std::max({0, std::min({u[0].x, u[1].x, u[2].x})});
-                const std::int64_t hi = std::min({width() - 1, std::max({u[0].x, u[1].x, u[2].x})});
+                const std::int64_t lo = std::max(0, min3(u[0].x, u[1].x, u[2].x));
+                const std::int64_t hi = std::min(width() - 1, max3(u[0].x, u[1].x, u[2].x));
                 if (lo > hi) continue;
                 std::int64_t b = own.first(lo / band_size);
                 if (b * band_size > hi) continue;
@@ -902,8 +902,8 @@ void image_drawable::fill_deferred_columns() {
         const thread_bands own(bands, t, threads);
         with_program(program_, [&](const auto& program) {
             for (const deferred_scanline& d : deferred_scanlines_) {
-                const std::int64_t lo = std::max({0, std::min({d.u[0].x, d.u[1].x, d.u[2].x})});
-                const std::int64_t hi = std::min({width() - 1, std::max({d.u[0].x, d.u[1].x, d.u[2].x})});
+                const std::int64_t lo = std::max(0, min3(d.u[0].x, d.u[1].x, d.u[2].x));
+                const std::int64_t hi = std::min(width() - 1, max3(d.u[0].x, d.u[1].x, d.u[2].x));
                 if (lo > hi) continue;
                 const fragment_attributes* const pa[3] = {&d.a[0], &d.a[1], &d.a[2]};
                 for (std::int64_t b = own.first(lo / band_size); b * band_size <= hi; b += threads)

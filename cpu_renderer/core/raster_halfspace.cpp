@@ -24,19 +24,21 @@ halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel
 halfspace_triangle::halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], int subpixel_bits,
                                        bool strict_ties)
     : bits_(subpixel_bits) {
-    for (int k = 0; k < 3; ++k) fx_[k] = fx[k], fy_[k] = fy[k];
+    // Element by element: GCC made a loop of these two copies into two calls to memcpy.
+    fx_[0] = fx[0], fx_[1] = fx[1], fx_[2] = fx[2];
+    fy_[0] = fy[0], fy_[1] = fy[1], fy_[2] = fy[2];
     set_up(strict_ties);
 }
 
 void halfspace_triangle::set_up(bool strict_ties) {
     for (int k = 0; k < 3; ++k) order_[k] = k;
-    const std::int64_t lo_x = std::min({fx_[0], fx_[1], fx_[2]}), hi_x = std::max({fx_[0], fx_[1], fx_[2]});
-    const std::int64_t lo_y = std::min({fy_[0], fy_[1], fy_[2]}), hi_y = std::max({fy_[0], fy_[1], fy_[2]});
+    const std::int64_t lo_x = min3(fx_[0], fx_[1], fx_[2]), hi_x = max3(fx_[0], fx_[1], fx_[2]);
+    const std::int64_t lo_y = min3(fy_[0], fy_[1], fy_[2]), hi_y = max3(fy_[0], fy_[1], fy_[2]);
     // 64-bit evaluation is exact when every coordinate (and so every edge delta and pixel position in fixed
     // point) stays below 2^30: products below 2^61, sums of three below 2^63. The set-up's own products (the
     // area, c_i) are then exact in 64 bits too.
     const std::int64_t limit = std::int64_t{1} << 30;
-    fits_64_ = std::max({-lo_x, hi_x, -lo_y, hi_y}) < limit / 2;
+    fits_64_ = std::max(max3(-lo_x, hi_x, -lo_y), hi_y) < limit / 2;
     // An edge function at a point p of the box is dcdx (x_i - p.x) - dcdy (y_i - p.y) (+1), its deltas at most the
     // box's height H and width W: |E| <= 2 W H + 1, in 32 bits while 2 W H < 2^31 - 1 (a dense mesh's faces).
     fits_32_ = fits_64_ && 2 * (hi_x - lo_x) * (hi_y - lo_y) < (std::int64_t{1} << 31) - 1;
@@ -48,12 +50,16 @@ void halfspace_triangle::set_up(bool strict_ties) {
                 static_cast<int128>(fx_[2] - fx_[0]) * (fy_[0] - fy_[1]);
     // This area is positive for a clockwise triangle in the bottom-up frame (llvmpipe's "ccw" is y-down).
     clockwise_ = area_ > 0;
-    if (area_ < 0) {
-        std::swap(fx_[0], fx_[1]);
-        std::swap(fy_[0], fy_[1]);
-        std::swap(order_[0], order_[1]);
-        area_ = -area_;
-    }
+    // By selects, not a branch: a mesh's faces wind either way in no order a predictor learns.
+    const bool swap = area_ < 0;
+    const std::int64_t x0 = fx_[0], x1 = fx_[1], y0 = fy_[0], y1 = fy_[1];
+    fx_[0] = swap ? x1 : x0;
+    fx_[1] = swap ? x0 : x1;
+    fy_[0] = swap ? y1 : y0;
+    fy_[1] = swap ? y0 : y1;
+    order_[0] = swap ? 1 : 0;
+    order_[1] = swap ? 0 : 1;
+    area_ = swap ? -area_ : area_;
     // Edge i runs from vertex i to vertex i + 1 (do_triangle_ccw). GL's fill convention as llvmpipe applies it
     // (bottom_edge_rule 0 in GL's bottom-up window frame, measured): a centre exactly on a left edge, or on a
     // horizontal edge with the triangle above it (our rows: the triangle's bottom edge), is covered.
@@ -65,7 +71,8 @@ void halfspace_triangle::set_up(bool strict_ties) {
             c_[i] = dcdx_[i] * fx_[i] - dcdy_[i] * fy_[i];
         else
             c_[i] = static_cast<int128>(dcdx_[i]) * fx_[i] - static_cast<int128>(dcdy_[i]) * fy_[i];
-        if (!strict_ties && (dcdx_[i] < 0 || (dcdx_[i] == 0 && dcdy_[i] > 0))) c_[i] += 1;
+        // Bitwise, not short-circuit: a branch here was mispredicted on one face in three of a mesh.
+        c_[i] += static_cast<int>(!strict_ties & ((dcdx_[i] < 0) | ((dcdx_[i] == 0) & (dcdy_[i] > 0))));
     }
     // Pixel centres are at multiples of 2^bits: every centre inside lies in these ranges.
     x_min_ = ceil_shift(lo_x, bits_);

@@ -15,6 +15,17 @@
 
 namespace cpu_renderer {
 
+// The least and the greatest of three values by two selects each, without branches: std::min of an initializer list
+// compiles to a loop of branches, which a mesh's faces mispredicted (a quarter of the armadillo's mispredictions).
+template <typename T>
+constexpr T min3(T a, T b, T c) {
+    return std::min(std::min(a, b), c);
+}
+template <typename T>
+constexpr T max3(T a, T b, T c) {
+    return std::max(std::max(a, b), c);
+}
+
 __extension__ typedef __int128 int128;  // exact edge functions whatever the coordinates (GCC and Clang)
 
 // A triangle in GL window coordinates (x right, y up, pixel (i, j) centred at (i + 1/2, j + 1/2)), float32 as
@@ -49,8 +60,8 @@ public:
     // covers nothing there whatever its set-up, which is left undone (most faces of a dense mesh lie between centres).
     static bool misses_every_centre(const std::int64_t fx[3], const std::int64_t fy[3], int bits, std::int64_t width,
                                     std::int64_t height) {
-        const std::int64_t lo_x = std::min({fx[0], fx[1], fx[2]}), hi_x = std::max({fx[0], fx[1], fx[2]});
-        const std::int64_t lo_y = std::min({fy[0], fy[1], fy[2]}), hi_y = std::max({fy[0], fy[1], fy[2]});
+        const std::int64_t lo_x = min3(fx[0], fx[1], fx[2]), hi_x = max3(fx[0], fx[1], fx[2]);
+        const std::int64_t lo_y = min3(fy[0], fy[1], fy[2]), hi_y = max3(fy[0], fy[1], fy[2]);
         // Centre i lies at i << bits: the box holds one where ceil(lo / 2^bits) <= floor(hi / 2^bits), within the
         // image.
         const std::int64_t x0 = std::max<std::int64_t>(0, ceil_shift(lo_x, bits));
