@@ -6,17 +6,19 @@
 
 namespace cpu_renderer::detail {
 
-// floor(n / d) and its remainder in [0, d), for d > 0 and any sign of n.
+// floor(n / d) and its remainder in [0, d), for d > 0 and any sign of n. In 32 bits where both fit (the lab's pixel
+// coordinates, most faces' edges): on the Xeon measured, a chain of 64-bit divisions took 19 ns each, of 32-bit ones
+// 12.4 ns.
 inline void floor_div_mod(std::int64_t n, std::int64_t d, std::int64_t* q, std::int64_t* r) {
-    *q = n / d;
-    *r = n % d;
+    if (n == static_cast<std::int32_t>(n) && d == static_cast<std::int32_t>(d)) {
+        const std::int32_t n32 = static_cast<std::int32_t>(n), d32 = static_cast<std::int32_t>(d);
+        *q = n32 / d32;  // d > 0: no INT32_MIN / -1
+        *r = n32 % d32;
+    } else {
+        *q = n / d;
+        *r = n % d;
+    }
     if (*r < 0) *r += d, *q -= 1;
-}
-
-// floor(a / d) for d > 0.
-inline std::int64_t floor_div(std::int64_t a, std::int64_t d) {
-    const std::int64_t q = a / d;
-    return (a % d != 0 && a < 0) ? q - 1 : q;
 }
 
 // A quotient floor(n / d) kept while n grows by a fixed step (step = step_q d + step_r): exact integers.
