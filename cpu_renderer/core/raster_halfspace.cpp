@@ -31,7 +31,6 @@ halfspace_triangle::halfspace_triangle(const std::int64_t fx[3], const std::int6
 }
 
 void halfspace_triangle::set_up(bool strict_ties) {
-    for (int k = 0; k < 3; ++k) order_[k] = k;
     const std::int64_t lo_x = min3(fx_[0], fx_[1], fx_[2]), hi_x = max3(fx_[0], fx_[1], fx_[2]);
     const std::int64_t lo_y = min3(fy_[0], fy_[1], fy_[2]), hi_y = max3(fy_[0], fy_[1], fy_[2]);
     // 64-bit evaluation is exact when every coordinate (and so every edge delta and pixel position in fixed
@@ -57,8 +56,6 @@ void halfspace_triangle::set_up(bool strict_ties) {
     fx_[1] = swap ? x0 : x1;
     fy_[0] = swap ? y1 : y0;
     fy_[1] = swap ? y0 : y1;
-    order_[0] = swap ? 1 : 0;
-    order_[1] = swap ? 0 : 1;
     area_ = swap ? -area_ : area_;
     // Edge i runs from vertex i to vertex i + 1 (do_triangle_ccw). GL's fill convention as llvmpipe applies it
     // (bottom_edge_rule 0 in GL's bottom-up window frame, measured): a centre exactly on a left edge, or on a

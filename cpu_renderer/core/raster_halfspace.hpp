@@ -74,8 +74,6 @@ public:
     // Whether the snapped triangle winds clockwise in GL's window frame (y up): a back face under GL's default
     // glFrontFace(GL_CCW).
     bool clockwise() const { return clockwise_; }
-    // Which input vertex each oriented vertex is (a clockwise triangle has its first two swapped).
-    int source(int k) const { return order_[k]; }
     // The inclusive range of GL pixel columns and rows the snapped triangle can cover (not clipped).
     std::int64_t x_min() const { return x_min_; }
     std::int64_t x_max() const { return x_max_; }
@@ -104,7 +102,6 @@ private:
     bool fits_64_ = false;
     bool fits_32_ = false;
     std::int64_t fx_[3], fy_[3];  // snapped, oriented vertices
-    int order_[3];
     int128 area_;
     bool clockwise_ = false;
     int128 c_[3];
