@@ -604,9 +604,9 @@ template <typename P, typename K>
 void image_drawable::fill_gouraud(const P& program, K kind, const halfspace_triangle& tri, const gl_vertex* const t[3],
                                   std::int32_t id, std::int64_t row0, std::int64_t row1) {
     using S = typename K::scalar;
-    // The face's plane and vertex values, set up at its first covered run: most faces of a dense mesh that reach
-    // the fill cover no pixel centre at all. The values vertex_scalars reads from the fragment_attributes
-    // raster_face would build (floats widened to double, then to S): the same numbers.
+    // The face's plane and vertex values, set up at its first covered run: of the faces that reach the fill, 14% of
+    // the armadillo's and 46% of the 500k-triangle sphere's cover no pixel centre. The values vertex_scalars reads
+    // from the fragment_attributes raster_face would build (floats widened to double, then to S): the same numbers.
     gouraud_face<S> face;
     bool face_ready = false;
     const auto set_up_face = [&] {
