@@ -348,7 +348,7 @@ void image_drawable::prepare_gl_vertex(const float pos[4], const float color_and
 
 void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_vertex* const c[3],
                                  const triangle_setup& setup, std::int32_t id, std::vector<float>* clipped) {
-    if ((v[0]->mask | v[1]->mask | v[2]->mask) != 0 || !(v[0]->snappable && v[1]->snappable && v[2]->snappable)) {
+    if (needs_clipping(v)) {
         const clip_space_vertex copy[3] = {*c[0], *c[1], *c[2]};
         raster_triangle_clip(copy, setup, id, clipped);
         return;

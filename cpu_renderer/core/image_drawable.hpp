@@ -46,7 +46,15 @@ struct alignas(64) gl_vertex {
     float lab[4] = {};            // red, green, blue and the depth varying (GL's window z where the image tests it)
     float w = 1.0f;               // clip w
     bool snappable = false;       // halfspace_triangle::snappable(window x, y)
+    // Whether the vertex lies inside the view volume with window coordinates the half-space set-up takes: a face of
+    // three such vertices is rasterized as it is, any other one clipped first.
+    bool drawn_unclipped() const { return mask == 0 && snappable; }
 };
+
+// Whether face v needs clipping before it is rasterized (a vertex not drawn_unclipped).
+inline bool needs_clipping(const gl_vertex* const v[3]) {
+    return !(v[0]->drawn_unclipped() && v[1]->drawn_unclipped() && v[2]->drawn_unclipped());
+}
 
 class image_drawable : public image {
 public:

@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
+#include <type_traits>
 
 #include "fork_join.hpp"
 #include "prefetch.hpp"
@@ -174,35 +175,43 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
 void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const triangle_arrays& arrays,
                                     const lighting& lit, bool per_fragment, bool extra) {
     const float margin = static_cast<float>(clipper_.eye_margin());
-    parallel_runs(arrays.vertex_count, thread_count(), [&](std::size_t first, std::size_t last) {
-        for (std::size_t i = first; i < last; ++i) {
-            float attr[clip_space_vertex::attribute_count];
-            v3 view;
-            if (extra) {
-                const view_vertex c = shade_vertex(arrays, i, lit, per_fragment);
-                view = c.view;
-                for (int k = 0; k < varying::count; ++k) attr[k] = static_cast<float>(c.attributes[k]);
-            } else {
-                const shaded_vertex c = shade_color_and_depth(arrays, i, lit);
-                view = c.view;
-                for (int k = 0; k < 3; ++k) attr[varying::red + k] = static_cast<float>(c.color[k]);
-                attr[varying::depth] = static_cast<float>(c.depth);
+    // The choice of records made once per draw, not per vertex.
+    const auto stage = [&](auto every_varying) {
+        constexpr bool all = decltype(every_varying)::value;
+        parallel_runs(arrays.vertex_count, thread_count(), [&](std::size_t first, std::size_t last) {
+            for (std::size_t i = first; i < last; ++i) {
+                float attr[clip_space_vertex::attribute_count];
+                v3 view;
+                if constexpr (all) {
+                    const view_vertex c = shade_vertex(arrays, i, lit, per_fragment);
+                    view = c.view;
+                    for (int k = 0; k < varying::count; ++k) attr[k] = static_cast<float>(c.attributes[k]);
+                } else {
+                    const shaded_vertex c = shade_color_and_depth(arrays, i, lit);
+                    view = c.view;
+                    for (int k = 0; k < 3; ++k) attr[varying::red + k] = static_cast<float>(c.color[k]);
+                    attr[varying::depth] = static_cast<float>(c.depth);
+                }
+                const std::array<float, 4> pos = camera::clip(view, projection_);
+                im.prepare_gl_vertex(pos.data(), attr, state_.subpixel_bits, gl_vertices_[i]);
+                vertex_flag_[i] = !(pos[3] > margin);
+                if constexpr (all) {
+                    clip_space_vertex& v = clip_vertices_[i];
+                    std::copy(pos.begin(), pos.end(), v.pos);
+                    std::copy(attr, attr + varying::count, v.attr);
+                    v.original = true;
+                } else {
+                    clip_position& p = clip_positions_[i];
+                    std::copy(pos.begin(), pos.end(), p.pos);
+                    std::copy(attr, attr + 4, p.attr);
+                }
             }
-            const std::array<float, 4> pos = camera::clip(view, projection_);
-            im.prepare_gl_vertex(pos.data(), attr, state_.subpixel_bits, gl_vertices_[i]);
-            vertex_flag_[i] = !(pos[3] > margin);
-            if (extra) {
-                clip_space_vertex& v = clip_vertices_[i];
-                std::copy(pos.begin(), pos.end(), v.pos);
-                std::copy(attr, attr + varying::count, v.attr);
-                v.original = true;
-            } else {
-                clip_position& p = clip_positions_[i];
-                std::copy(pos.begin(), pos.end(), p.pos);
-                std::copy(attr, attr + 4, p.attr);
-            }
-        }
-    });
+        });
+    };
+    if (extra)
+        stage(std::true_type{});
+    else
+        stage(std::false_type{});
 }
 
 // Without a record: where no face needs clipping, outlines or varyings beyond colour and depth, each thread sets
@@ -213,7 +222,7 @@ bool render_engine::draw_gl_faces_in_bands(image_drawable_zbuffer& im, const tri
     const int threads = thread_count();
     if (record_outlines_ || im.reads_extra_varyings()) return false;
     for (const gl_vertex& v : gl_vertices_)
-        if (v.mask != 0 || !v.snappable) return false;
+        if (!v.drawn_unclipped()) return false;
     if (!indices_in_range(arrays)) return false;
     const triangle_setup setup{state_.fill, state_.subpixel_bits, state_.cull_back_faces, state_.strict_ties};
     im.raster_faces_in_bands(gl_vertices_.data(), arrays.faces, arrays.face_count, vertex_flag_.data(), setup, threads);
@@ -246,8 +255,7 @@ void render_engine::draw_gl_faces(image_drawable_zbuffer& im, const triangle_arr
         const clip_space_vertex* c[3] = {&expanded[0], &expanded[1], &expanded[2]};
         if (extra) {
             c[0] = &clip_vertices_[i0], c[1] = &clip_vertices_[i1], c[2] = &clip_vertices_[i2];
-        } else if ((v[0]->mask | v[1]->mask | v[2]->mask) != 0 ||
-                   !(v[0]->snappable && v[1]->snappable && v[2]->snappable)) {
+        } else if (needs_clipping(v)) {
             // Colour and depth are the varyings a face of such a draw reads.
             const std::size_t k[3] = {i0, i1, i2};
             for (int j = 0; j < 3; ++j) {
@@ -365,33 +373,27 @@ void render_engine::vertex_stage(const triangle_arrays& arrays, const lighting& 
 
 view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
                                         bool per_fragment) const {
-    const v3 world = read_v3(arrays.positions + 3 * i);
-    if (!finite(world)) throw std::invalid_argument("vertex " + std::to_string(i) + ": coordinates must be finite");
-    const v3 view = camera_.to_view(world);
-    const std::uint8_t* c = arrays.colors + 3 * i;
-    const double depth = clipper_.window_depth ? camera::window_z(view, projection_) : view.z;
-    fragment_attributes a = fragment_attributes::from({c[0], c[1], c[2]}, depth);
+    // The position, the colour (lit here unless the fragments light it) and the depth, then the other varyings.
+    const shaded_vertex s = shade_color_and_depth(arrays, i, per_fragment ? lighting{} : lit);
+    const v3& view = s.view;
+    fragment_attributes a;
+    for (int k = 0; k < 3; ++k) a[varying::red + k] = s.color[k];
+    a[varying::depth] = s.depth;
     a.w = camera_.projection == projection_kind::perspective ? view.z : 1.0;
     if (arrays.uvs != nullptr) {
         a[varying::tex_u] = arrays.uvs[2 * i];
         a[varying::tex_v] = arrays.uvs[2 * i + 1];
-        if (!std::isfinite(a[varying::tex_u]) || !std::isfinite(a[varying::tex_v]))
-            throw std::invalid_argument("vertex " + std::to_string(i) + ": texture coordinates must be finite");
     }
     if (lit.sha != nullptr && arrays.normals != nullptr) {
         const v3 given = camera_.direction_to_view(read_v3(arrays.normals + 3 * i));
         const v3 unit = given.normalized();
-        const v3 n = lit.sha->unit_normals ? unit : given;  // the lighting's normal
-        const v3 to_camera = camera_.to_camera(view);
         // The cartoon's silhouette term: how far the surface turns away from the camera.
-        a[varying::rim] = 1.0 - unit.dot(to_camera);
+        a[varying::rim] = 1.0 - unit.dot(camera_.to_camera(view));
         if (per_fragment) {
-            // The material colour stays; the normal and position go to the fragments.
+            // The material colour stays; the lighting's normal and the position go to the fragments.
+            const v3 n = lit.sha->unit_normals ? unit : given;
             const double np[6] = {n.x, n.y, n.z, view.x, view.y, view.z};
             for (int k = 0; k < 6; ++k) a[varying::normal_x + k] = np[k];
-        } else {
-            const shaded_color s = shading(view, n, to_camera, {c[0], c[1], c[2]}, *lit.sha, lit.light);
-            set_color(a, s.r, s.g, s.b);
         }
     }
     // Shaded where it is; drawn at its lab pixel (GL's reference snaps gl_Position the same way).

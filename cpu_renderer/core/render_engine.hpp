@@ -94,9 +94,9 @@ private:
     // Vertex i in the camera's frame with its varyings.
     view_vertex shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
                              bool per_fragment) const;
-    // What shade_vertex computes of a vertex's position, colour and depth, by the same operations, without its record
-    // of every varying: all a draw whose fragments read colour and depth alone needs (a quarter of the vertex stage's
-    // instructions went to building and copying the record).
+    // A vertex's position in the camera's frame, its colour (lit where lit.sha is set) and its depth, without a
+    // record of every varying: all a draw whose fragments read colour and depth alone needs (a quarter of the vertex
+    // stage's instructions went to building and copying the record); shade_vertex adds the other varyings.
     struct shaded_vertex {
         v3 view;
         double color[3];
