@@ -361,10 +361,10 @@ void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_v
     const gl_vertex* const t[3] = {v[1], v[2], v[0]};
     const clip_space_vertex* const tc[3] = {c[1], c[2], c[0]};
     const std::int64_t fx[3] = {t[0]->fx, t[1]->fx, t[2]->fx}, fy[3] = {t[0]->fy, t[1]->fy, t[2]->fy};
-    // A triangle between pixel centres (most of a dense mesh's) covers nothing: it is neither set up nor are its
-    // varyings read.
-    if (halfspace_triangle::misses_every_centre(fx, fy, setup.subpixel_bits, width(), height())) return;
-    const halfspace_triangle tri(fx, fy, setup.subpixel_bits, setup.strict_ties);
+    // A triangle whose box holds no pixel centre covers nothing: it is neither set up nor are its varyings read.
+    const snapped_box box(fx, fy, setup.subpixel_bits);
+    if (box.misses_image(width(), height())) return;
+    const halfspace_triangle tri(fx, fy, box, setup.subpixel_bits, setup.strict_ties);
     if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) return;
     const bool extra = reads_extra_varyings();
     if (!extra && !deferring_) {
@@ -756,21 +756,16 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
                 const std::int32_t* face = faces + 3 * f;
                 // Mesa's fan of a lone triangle: (v1, v2, v0), as raster_face.
                 const gl_vertex* const tv[3] = {&vertices[face[1]], &vertices[face[2]], &vertices[face[0]]};
-                // The rows the face can cover (halfspace_triangle's y range), before its set-up: most faces of a
-                // dense mesh reach one band, and the other threads leave them at once.
-                const std::int64_t lo_y = min3(tv[0]->fy, tv[1]->fy, tv[2]->fy);
-                const std::int64_t hi_y = max3(tv[0]->fy, tv[1]->fy, tv[2]->fy);
-                const std::int64_t one = std::int64_t{1} << bits;
-                const std::int64_t lo =
-                    std::max<std::int64_t>(0, lo_y >= 0 ? (lo_y + one - 1) >> bits : -((-lo_y) >> bits));
-                const std::int64_t hi =
-                    std::min<std::int64_t>(rows - 1, hi_y >= 0 ? hi_y >> bits : -((-hi_y + one - 1) >> bits));
+                const std::int64_t fx[3] = {tv[0]->fx, tv[1]->fx, tv[2]->fx}, fy[3] = {tv[0]->fy, tv[1]->fy, tv[2]->fy};
+                // The box found once: the rows the face can cover, before its set-up (most faces of a dense mesh
+                // reach one band, and the other threads leave them at once), its centres, and the set-up's bounds.
+                const snapped_box box(fx, fy, bits);
+                const std::int64_t lo = std::max<std::int64_t>(0, box.y_min), hi = std::min(rows - 1, box.y_max);
                 if (lo > hi) continue;
                 std::int64_t b = own.first(lo / band_size);
                 if (b * band_size > hi) continue;
-                const std::int64_t fx[3] = {tv[0]->fx, tv[1]->fx, tv[2]->fx}, fy[3] = {tv[0]->fy, tv[1]->fy, tv[2]->fy};
-                if (halfspace_triangle::misses_every_centre(fx, fy, bits, width(), rows)) continue;
-                const halfspace_triangle tri(fx, fy, bits, setup.strict_ties);
+                if (box.misses_image(width(), rows)) continue;
+                const halfspace_triangle tri(fx, fy, box, bits, setup.strict_ties);
                 if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) continue;
                 const bool behind = behind_eye[face[0]] || behind_eye[face[1]] || behind_eye[face[2]];
                 const std::int32_t id = first_id + static_cast<std::int32_t>(f);

@@ -18,21 +18,24 @@ halfspace_triangle::halfspace_triangle(const gl_window_triangle& t, int subpixel
         fx_[k] = snap(t.x[k], bits_);
         fy_[k] = snap(t.y[k], bits_);
     }
-    set_up(strict_ties);
+    set_up(snapped_box(fx_, fy_, bits_), strict_ties);
 }
 
 halfspace_triangle::halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], int subpixel_bits,
                                        bool strict_ties)
+    : halfspace_triangle(fx, fy, snapped_box(fx, fy, subpixel_bits), subpixel_bits, strict_ties) {}
+
+halfspace_triangle::halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], const snapped_box& box,
+                                       int subpixel_bits, bool strict_ties)
     : bits_(subpixel_bits) {
     // Element by element: GCC made a loop of these two copies into two calls to memcpy.
     fx_[0] = fx[0], fx_[1] = fx[1], fx_[2] = fx[2];
     fy_[0] = fy[0], fy_[1] = fy[1], fy_[2] = fy[2];
-    set_up(strict_ties);
+    set_up(box, strict_ties);
 }
 
-void halfspace_triangle::set_up(bool strict_ties) {
-    const std::int64_t lo_x = min3(fx_[0], fx_[1], fx_[2]), hi_x = max3(fx_[0], fx_[1], fx_[2]);
-    const std::int64_t lo_y = min3(fy_[0], fy_[1], fy_[2]), hi_y = max3(fy_[0], fy_[1], fy_[2]);
+void halfspace_triangle::set_up(const snapped_box& box, bool strict_ties) {
+    const std::int64_t lo_x = box.lo_x, hi_x = box.hi_x, lo_y = box.lo_y, hi_y = box.hi_y;
     // 64-bit evaluation is exact when every coordinate (and so every edge delta and pixel position in fixed
     // point) stays below 2^30: products below 2^61, sums of three below 2^63. The set-up's own products (the
     // area, c_i) are then exact in 64 bits too.
@@ -71,11 +74,11 @@ void halfspace_triangle::set_up(bool strict_ties) {
         // Bitwise, not short-circuit: a branch here was mispredicted on one face in three of a mesh.
         c_[i] += static_cast<int>(!strict_ties & ((dcdx_[i] < 0) | ((dcdx_[i] == 0) & (dcdy_[i] > 0))));
     }
-    // Pixel centres are at multiples of 2^bits: every centre inside lies in these ranges.
-    x_min_ = ceil_shift(lo_x, bits_);
-    x_max_ = floor_shift(hi_x, bits_);
-    y_min_ = ceil_shift(lo_y, bits_);
-    y_max_ = floor_shift(hi_y, bits_);
+    // Every centre inside lies in the box's ranges.
+    x_min_ = box.x_min;
+    x_max_ = box.x_max;
+    y_min_ = box.y_min;
+    y_max_ = box.y_max;
 }
 
 }  // namespace cpu_renderer

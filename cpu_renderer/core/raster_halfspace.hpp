@@ -26,6 +26,38 @@ constexpr T max3(T a, T b, T c) {
     return std::max(std::max(a, b), c);
 }
 
+// floor(v / 2^bits) and ceil(v / 2^bits): GCC and Clang shift signed values arithmetically (C++20's rule), so a
+// negative value's shift is its floor too.
+constexpr std::int64_t floor_shift(std::int64_t v, int bits) {
+    return v >> bits;
+}
+constexpr std::int64_t ceil_shift(std::int64_t v, int bits) {
+    return -((-v) >> bits);
+}
+
+// The box of a triangle's snapped vertices (fixed point, 2^bits to the pixel) and the pixel centres it holds, found
+// once per face for the culling tests and the set-up: centre i lies at i << bits, so the box holds columns x_min ..
+// x_max and rows y_min .. y_max (inclusive, not clipped to an image).
+struct snapped_box {
+    snapped_box(const std::int64_t fx[3], const std::int64_t fy[3], int bits)
+        : lo_x(min3(fx[0], fx[1], fx[2])),
+          hi_x(max3(fx[0], fx[1], fx[2])),
+          lo_y(min3(fy[0], fy[1], fy[2])),
+          hi_y(max3(fy[0], fy[1], fy[2])),
+          x_min(ceil_shift(lo_x, bits)),
+          x_max(floor_shift(hi_x, bits)),
+          y_min(ceil_shift(lo_y, bits)),
+          y_max(floor_shift(hi_y, bits)) {}
+    // Whether it holds no pixel centre of a W x H image: the triangle then covers nothing there whatever its set-up,
+    // which is left undone (a fifth of the 500k-triangle sphere's faces).
+    bool misses_image(std::int64_t width, std::int64_t height) const {
+        return std::max<std::int64_t>(0, x_min) > std::min(width - 1, x_max) ||
+               std::max<std::int64_t>(0, y_min) > std::min(height - 1, y_max);
+    }
+    std::int64_t lo_x, hi_x, lo_y, hi_y;
+    std::int64_t x_min, x_max, y_min, y_max;
+};
+
 __extension__ typedef __int128 int128;  // exact edge functions whatever the coordinates (GCC and Clang)
 
 // A triangle in GL window coordinates (x right, y up, pixel (i, j) centred at (i + 1/2, j + 1/2)), float32 as
@@ -45,6 +77,9 @@ public:
     halfspace_triangle(const gl_window_triangle& t, int subpixel_bits, bool strict_ties = false);
     // From vertices already snapped (snap() of window coordinates checked by snappable()): the same set-up.
     halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], int subpixel_bits, bool strict_ties = false);
+    // The same, with their box already found (snapped_box(fx, fy, subpixel_bits)).
+    halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], const snapped_box& box, int subpixel_bits,
+                       bool strict_ties = false);
 
     // Whether window coordinates are ones the constructor accepts (finite, within 1e9 pixels), and their snapped
     // fixed point (llvmpipe's: (v - 1/2) * 2^bits rounded to nearest even, in float32).
@@ -56,20 +91,6 @@ public:
         return static_cast<std::int64_t>(std::nearbyint(static_cast<double>(scaled)));
     }
 
-    // Whether snapped vertices span no pixel centre of a W x H image (their box holds none): the triangle then
-    // covers nothing there whatever its set-up, which is left undone (a fifth of the 500k-triangle sphere's faces).
-    static bool misses_every_centre(const std::int64_t fx[3], const std::int64_t fy[3], int bits, std::int64_t width,
-                                    std::int64_t height) {
-        const std::int64_t lo_x = min3(fx[0], fx[1], fx[2]), hi_x = max3(fx[0], fx[1], fx[2]);
-        const std::int64_t lo_y = min3(fy[0], fy[1], fy[2]), hi_y = max3(fy[0], fy[1], fy[2]);
-        // Centre i lies at i << bits: the box holds one where ceil(lo / 2^bits) <= floor(hi / 2^bits), within the
-        // image.
-        const std::int64_t x0 = std::max<std::int64_t>(0, ceil_shift(lo_x, bits));
-        const std::int64_t x1 = std::min<std::int64_t>(width - 1, floor_shift(hi_x, bits));
-        const std::int64_t y0 = std::max<std::int64_t>(0, ceil_shift(lo_y, bits));
-        const std::int64_t y1 = std::min<std::int64_t>(height - 1, floor_shift(hi_y, bits));
-        return x0 > x1 || y0 > y1;
-    }
     bool empty() const { return area_ == 0; }
     // Whether the snapped triangle winds clockwise in GL's window frame (y up): a back face under GL's default
     // glFrontFace(GL_CCW).
@@ -90,11 +111,7 @@ public:
     void rasterize_runs(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Run&& run) const;
 
 private:
-    // floor(v / 2^bits) and ceil(v / 2^bits): GCC and Clang shift signed values arithmetically (C++20's rule), so a
-    // negative value's shift is its floor too.
-    static std::int64_t floor_shift(std::int64_t v, int bits) { return v >> bits; }
-    static std::int64_t ceil_shift(std::int64_t v, int bits) { return -((-v) >> bits); }
-    void set_up(bool strict_ties);
+    void set_up(const snapped_box& box, bool strict_ties);
     template <typename Integer, typename Run>
     void walk(std::int64_t x0, std::int64_t x1, std::int64_t y0, std::int64_t y1, Run& run) const;
 
