@@ -371,29 +371,46 @@ void render_engine::vertex_stage(const triangle_arrays& arrays, const lighting& 
     });
 }
 
+[[gnu::always_inline]] inline v3 render_engine::view_position(const triangle_arrays& arrays, std::size_t i) const {
+    const v3 world = read_v3(arrays.positions + 3 * i);
+    if (!finite(world)) throw std::invalid_argument("vertex " + std::to_string(i) + ": coordinates must be finite");
+    if (arrays.uvs != nullptr && !(std::isfinite(arrays.uvs[2 * i]) && std::isfinite(arrays.uvs[2 * i + 1])))
+        throw std::invalid_argument("vertex " + std::to_string(i) + ": texture coordinates must be finite");
+    return camera_.to_view(world);
+}
+
+[[gnu::always_inline]] inline double render_engine::vertex_depth(const v3& view) const {
+    return clipper_.window_depth ? camera::window_z(view, projection_) : view.z;
+}
+
+[[gnu::always_inline]] inline v3 render_engine::view_normal(const triangle_arrays& arrays, std::size_t i) const {
+    return camera_.direction_to_view(read_v3(arrays.normals + 3 * i));
+}
+
 view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
                                         bool per_fragment) const {
-    // The position, the colour (lit here unless the fragments light it) and the depth, then the other varyings.
-    const shaded_vertex s = shade_color_and_depth(arrays, i, per_fragment ? lighting{} : lit);
-    const v3& view = s.view;
-    fragment_attributes a;
-    for (int k = 0; k < 3; ++k) a[varying::red + k] = s.color[k];
-    a[varying::depth] = s.depth;
+    const v3 view = view_position(arrays, i);
+    const std::uint8_t* c = arrays.colors + 3 * i;
+    fragment_attributes a = fragment_attributes::from({c[0], c[1], c[2]}, vertex_depth(view));
     a.w = camera_.projection == projection_kind::perspective ? view.z : 1.0;
     if (arrays.uvs != nullptr) {
         a[varying::tex_u] = arrays.uvs[2 * i];
         a[varying::tex_v] = arrays.uvs[2 * i + 1];
     }
     if (lit.sha != nullptr && arrays.normals != nullptr) {
-        const v3 given = camera_.direction_to_view(read_v3(arrays.normals + 3 * i));
+        const v3 given = view_normal(arrays, i);
         const v3 unit = given.normalized();
+        const v3 n = lit.sha->unit_normals ? unit : given;  // the lighting's normal
+        const v3 to_camera = camera_.to_camera(view);
         // The cartoon's silhouette term: how far the surface turns away from the camera.
-        a[varying::rim] = 1.0 - unit.dot(camera_.to_camera(view));
+        a[varying::rim] = 1.0 - unit.dot(to_camera);
         if (per_fragment) {
-            // The material colour stays; the lighting's normal and the position go to the fragments.
-            const v3 n = lit.sha->unit_normals ? unit : given;
+            // The material colour stays; the normal and position go to the fragments.
             const double np[6] = {n.x, n.y, n.z, view.x, view.y, view.z};
             for (int k = 0; k < 6; ++k) a[varying::normal_x + k] = np[k];
+        } else {
+            const shaded_color s = shading(view, n, to_camera, {c[0], c[1], c[2]}, *lit.sha, lit.light);
+            set_color(a, s.r, s.g, s.b);
         }
     }
     // Shaded where it is; drawn at its lab pixel (GL's reference snaps gl_Position the same way).
@@ -403,17 +420,12 @@ view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size
 
 render_engine::shaded_vertex render_engine::shade_color_and_depth(const triangle_arrays& arrays, std::size_t i,
                                                                   const lighting& lit) const {
-    const v3 world = read_v3(arrays.positions + 3 * i);
-    if (!finite(world)) throw std::invalid_argument("vertex " + std::to_string(i) + ": coordinates must be finite");
-    const v3 view = camera_.to_view(world);
+    const v3 view = view_position(arrays, i);
     const std::uint8_t* c = arrays.colors + 3 * i;
-    shaded_vertex out{view,
-                      {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])},
-                      clipper_.window_depth ? camera::window_z(view, projection_) : view.z};
-    if (arrays.uvs != nullptr && !(std::isfinite(arrays.uvs[2 * i]) && std::isfinite(arrays.uvs[2 * i + 1])))
-        throw std::invalid_argument("vertex " + std::to_string(i) + ": texture coordinates must be finite");
+    shaded_vertex out{
+        view, {static_cast<double>(c[0]), static_cast<double>(c[1]), static_cast<double>(c[2])}, vertex_depth(view)};
     if (lit.sha != nullptr && arrays.normals != nullptr) {
-        const v3 given = camera_.direction_to_view(read_v3(arrays.normals + 3 * i));
+        const v3 given = view_normal(arrays, i);
         const v3 n = lit.sha->unit_normals ? given.normalized() : given;
         const shaded_color s = shading(view, n, camera_.to_camera(view), {c[0], c[1], c[2]}, *lit.sha, lit.light);
         out.color[0] = s.r;

@@ -91,12 +91,18 @@ private:
     void draw_gl_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays, std::vector<float>* window);
     bool draw_gl_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     int thread_count() const;
+    // Vertex i's position in the camera's frame, its position and texture coordinates checked finite (naming it).
+    v3 view_position(const triangle_arrays& arrays, std::size_t i) const;
+    // The depth varying of a vertex at `view`: GL's window z, or the lab's view z.
+    double vertex_depth(const v3& view) const;
+    // Vertex i's normal in the camera's frame, as given (not normalised).
+    v3 view_normal(const triangle_arrays& arrays, std::size_t i) const;
     // Vertex i in the camera's frame with its varyings.
     view_vertex shade_vertex(const triangle_arrays& arrays, std::size_t i, const lighting& lit,
                              bool per_fragment) const;
-    // A vertex's position in the camera's frame, its colour (lit where lit.sha is set) and its depth, without a
-    // record of every varying: all a draw whose fragments read colour and depth alone needs (a quarter of the vertex
-    // stage's instructions went to building and copying the record); shade_vertex adds the other varyings.
+    // What shade_vertex computes of a vertex's position, colour and depth, by the same operations, without its record
+    // of every varying: all a draw whose fragments read colour and depth alone needs (a quarter of the vertex stage's
+    // instructions went to building and copying the record).
     struct shaded_vertex {
         v3 view;
         double color[3];
