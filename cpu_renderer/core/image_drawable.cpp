@@ -592,9 +592,10 @@ void image_drawable::scanline_specialised(const P& program, K kind, int x_first,
         if (low.line_index < 0) continue;
         const int x = x_first + static_cast<int>(k);
         const int y_first = std::max(0, low.u.y), y_last = std::min(height() - 1, high.u.y);
+        const lab_column_weights<S> column(static_cast<S>(x), setup.v);
         for (int y = y_first; y <= y_last; ++y) {
             S b[3];
-            lab_weights(static_cast<S>(x), static_cast<S>(y), setup.v, setup.denominator, b);
+            column.at(static_cast<S>(y), setup.denominator, b);
             barycentric_fragment(program, kind, b, lab, w, a, x, y, id);
         }
     }

@@ -55,14 +55,33 @@ fragment_attributes barycentric_varyings(S b[3], const fragment_attributes* cons
     return f;
 }
 
-// The lab's barycentric weights of pixel (x, y) in the triangle v = (A, B, C) as (x, y) pairs (lab 4.2):
-// determinant ratios over det(A - C, B - C), each computed on its own.
+// The lab's barycentric weights of the pixels (x, y) of column x in the triangle v = (A, B, C) as (x, y) pairs
+// (lab 4.2): determinant ratios over det(A - C, B - C), each computed on its own. The products that hold for the
+// whole column are computed once, by the same operations, so each pixel's weights are the same numbers.
+template <typename S>
+class lab_column_weights {
+public:
+    lab_column_weights(S x, const S v[6])
+        : by_(v[3]),
+          cy_(v[5]),
+          column_{(x - v[4]) * (v[3] - v[5]), (x - v[4]) * (v[5] - v[1]), (x - v[2]) * (v[1] - v[3])},
+          row_{v[2] - v[4], v[4] - v[0], v[0] - v[2]} {}
+    void at(S y, S denominator, S b[3]) const {
+        b[0] = (column_[0] - (y - cy_) * row_[0]) / denominator;
+        b[1] = (column_[1] - (y - cy_) * row_[1]) / denominator;
+        b[2] = (column_[2] - (y - by_) * row_[2]) / denominator;
+    }
+
+private:
+    S by_, cy_;
+    S column_[3];  // (x - cx)(by - cy), (x - cx)(cy - ay), (x - bx)(ay - by)
+    S row_[3];     // bx - cx, cx - ax, ax - bx: the factors of y - cy, y - cy and y - by
+};
+
+// The weights of one pixel (x, y).
 template <typename S>
 void lab_weights(S x, S y, const S v[6], S denominator, S b[3]) {
-    const S ax = v[0], ay = v[1], bx = v[2], by = v[3], cx = v[4], cy = v[5];
-    b[0] = ((x - cx) * (by - cy) - (y - cy) * (bx - cx)) / denominator;
-    b[1] = ((x - cx) * (cy - ay) - (y - cy) * (cx - ax)) / denominator;
-    b[2] = ((x - bx) * (ay - by) - (y - by) * (ax - bx)) / denominator;
+    lab_column_weights<S>(x, v).at(y, denominator, b);
 }
 
 // llvmpipe's weights of pixel centre (cx, cy) in the unsnapped float triangle v (lp_setup_tri.c's planes): two
