@@ -526,12 +526,14 @@ void image_drawable::barycentric_fragment(const P& program, K, typename K::scala
     }
     if constexpr (!K::lit && !K::textured && !P::uses_facing) {
         // Gouraud: the colour and the depth only, no fragment record.
-        const color c{to_channel(at(varying::red)), to_channel(at(varying::green)), to_channel(at(varying::blue))};
-        write(x, row, program.fragment(c, 1.0), id, K::affine_z ? z_affine : at(varying::depth));
+        write_shaded(x, row, id, K::affine_z ? z_affine : at(varying::depth), nullptr, [&] {
+            return program.fragment(
+                color{to_channel(at(varying::red)), to_channel(at(varying::green)), to_channel(at(varying::blue))},
+                1.0);
+        });
         return;
     }
     fragment_attributes f;
-    for (int i = varying::red; i <= varying::blue; ++i) f[i] = at(i);
     f[varying::depth] = K::affine_z ? z_affine : at(varying::depth);
     const double bd[3] = {static_cast<double>(b[0]), static_cast<double>(b[1]), static_cast<double>(b[2])};
     const auto extra = [&](int i) {
@@ -539,13 +541,16 @@ void image_drawable::barycentric_fragment(const P& program, K, typename K::scala
         for (int k = 0; k < 3; ++k) sum += bd[k] * (*a[k])[i];
         return sum;
     };
-    if constexpr (K::lit)
-        for (int i = varying::normal_x; i <= varying::position_z; ++i) f[i] = extra(i);
     if constexpr (K::textured)
         for (int i = varying::tex_u; i <= varying::tex_v; ++i) f[i] = extra(i);
-    if constexpr (P::uses_facing) f[varying::rim] = extra(varying::rim);
-    const color c = program.fragment(shader_.shade_as<K::lit, K::textured>(f), 1.0 - f[varying::rim]);
-    write(x, row, c, id, f[varying::depth], K::textured ? f.uv() : nullptr);
+    // The varyings only the colour reads, where the depth test passes.
+    write_shaded(x, row, id, f[varying::depth], K::textured ? f.uv() : nullptr, [&] {
+        for (int i = varying::red; i <= varying::blue; ++i) f[i] = at(i);
+        if constexpr (K::lit)
+            for (int i = varying::normal_x; i <= varying::position_z; ++i) f[i] = extra(i);
+        if constexpr (P::uses_facing) f[varying::rim] = extra(varying::rim);
+        return program.fragment(shader_.shade_as<K::lit, K::textured>(f), 1.0 - f[varying::rim]);
+    });
 }
 
 namespace {

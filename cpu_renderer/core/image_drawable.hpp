@@ -205,9 +205,16 @@ private:
     pixel_window window() const { return {0, 0, width() - 1, height() - 1}; }
     // The output merger (GL spec 17.3): the depth test where there is a z-buffer, then colour, id and (u, v).
     void write(int x, int y, const color& c, std::int32_t id, double z, const double* uv = nullptr) {
+        write_shaded(x, y, id, z, uv, [&] { return c; });
+    }
+    // The same with the depth test early (GL spec 14.9): the fragment's colour, shade(), computed only where the
+    // test passes. The same pixels as write(x, y, shade(), ...): no fragment program discards a fragment or sets
+    // its depth, and shading has no other effect (a third of the armadillo's fragments fail the test).
+    template <typename Shade>
+    void write_shaded(int x, int y, std::int32_t id, double z, const double* uv, Shade&& shade) {
         const std::size_t i = static_cast<std::size_t>(y) * width() + x;
         if (!depth_.empty() && !depth_.test_and_write(i, z)) return;
-        put(x, y, c);
+        put(x, y, shade());
         primitive_id_[i] = id;
         if (uv != nullptr && !texcoords_.empty()) {
             texcoords_[2 * i] = uv[0];
@@ -219,8 +226,9 @@ private:
     template <typename P>
     void shade_and_write(const P& program, int x, int y, const fragment_attributes& f, std::int32_t id,
                          const color* flat = nullptr) {
-        const color c = flat != nullptr ? *flat : shader_.shade(f);
-        write(x, y, program.fragment(c, 1.0 - f[varying::rim]), id, f[varying::depth], f.uv());
+        write_shaded(x, y, id, f[varying::depth], f.uv(), [&] {
+            return program.fragment(flat != nullptr ? *flat : shader_.shade(f), 1.0 - f[varying::rim]);
+        });
     }
 
     // The rasterizers with the programmable interpolation P compiled in (the public entry points choose P once
