@@ -7,6 +7,7 @@
 #include <string>
 #include <type_traits>
 
+#include "choose.hpp"
 #include "fork_join.hpp"
 #include "prefetch.hpp"
 
@@ -477,17 +478,6 @@ struct specialisation {
     using scalar = S;
     static constexpr bool perspective = Perspective, affine_z = AffineZ, lit = Lit, textured = Textured;
 };
-
-namespace {
-// next(std::true_type) or next(std::false_type) as value is: a run-time choice made a compile-time constant.
-template <typename Next>
-void choose(bool value, Next&& next) {
-    if (value)
-        next(std::true_type{});
-    else
-        next(std::false_type{});
-}
-}  // namespace
 
 template <typename F>
 bool image_drawable::with_specialisation(bool perspective, F&& f) const {

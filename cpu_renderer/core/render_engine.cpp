@@ -7,8 +7,8 @@
 #include <stdexcept>
 #include <string>
 #include <thread>
-#include <type_traits>
 
+#include "choose.hpp"
 #include "fork_join.hpp"
 #include "prefetch.hpp"
 
@@ -208,10 +208,7 @@ void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const tria
             }
         });
     };
-    if (extra)
-        stage(std::true_type{});
-    else
-        stage(std::false_type{});
+    choose(extra, stage);
 }
 
 // Without a record: where no face needs clipping, outlines or varyings beyond colour and depth, each thread sets
