@@ -65,6 +65,26 @@ def test_halfspace_grid_of_quads_tiles_the_plane() -> None:
     assert hits[5:58, 5:58].min() == 1  # the grid spans 4..58 at least; inside it no crack
 
 
+@pytest.mark.parametrize("bits", [4, 8, 16])
+@pytest.mark.parametrize("jitter", [0.0, 0.45])
+def test_halfspace_grid_of_one_pixel_quads_covers_each_centre_once(bits: int, jitter: float) -> None:
+    """A 20 x 20 grid of one-pixel quads whose corners lie on pixel centres, its inner corners jittered (up to
+    0.45 pixel, on the 1/256 grid) or not: every face's box holds at most 2 x 2 centres (the set-up's small-face
+    coverage, no walk), and without jitter every centre is a corner of six faces and on their edges. The square's
+    400 centres are covered once each (its left and bottom sides' ties, not its right and top ones'), none twice."""
+    rng = np.random.default_rng(bits)
+    corners = np.mgrid[0:21, 0:21].transpose(1, 2, 0).astype(np.float64) + 20.5
+    corners[1:-1, 1:-1] += np.round(rng.uniform(-jitter, jitter, (19, 19, 2)) * 256) / 256
+    hits = np.zeros((SIDE, SIDE), int)
+    for i in range(20):
+        for j in range(20):
+            a, b, c, d = corners[i, j], corners[i + 1, j], corners[i + 1, j + 1], corners[i, j + 1]
+            hits += coverage(np.array([a, b, c], np.float32), bits)
+            hits += coverage(np.array([a, c, d], np.float32), bits)
+    assert hits.max() == 1 and hits.sum() == 400
+    assert hits[21:41, 20:40].min() == 1  # the square [20.5, 40.5]^2, GL's bottom side (our row 40) excluded
+
+
 def test_halfspace_pixel_centres_on_edges_follow_gl_fill_rule() -> None:
     # A square whose edges pass through pixel centres: its left and bottom edges' pixels are drawn, its top and
     # right ones not (measured on llvmpipe; our rows, row 0 at the top).
@@ -175,6 +195,35 @@ def test_halfspace_narrow_boxes_match_gl_triangle_by_triangle(moderngl_renderer:
     rng = np.random.default_rng(13)
     with _gl_coverage_of(moderngl_renderer) as gl_coverage:
         for k, window in enumerate(_narrow_triangles(600, rng)):
+            assert np.array_equal(coverage(window), gl_coverage(window)), (k, window.tolist())
+
+
+def _small_triangles(count: int, rng: np.random.Generator) -> list[np.ndarray]:
+    """Triangles at most 1.95 pixels across (a box of at most 2 x 2 pixel centres: a dense mesh's faces), vertices
+    on the 1/256 grid, a third of their coordinates on pixel centres (ties), some across the image's sides."""
+    triangles = []
+    for k in range(count):
+        origin = rng.uniform(1.0, SIDE - 3.0, 2)
+        corners = origin + rng.uniform(0.0, 1.0, (3, 2)) * rng.uniform(0.05, 1.95, 2)
+        if k % 8 == 0:
+            # A right triangle over the left or bottom, right or top side, covering centres on both sides of it.
+            origin[k // 8 % 2] = rng.choice([-0.9, SIDE - 0.9]) + rng.uniform(0.0, 0.3)
+            legs = rng.uniform(1.5, 1.95, 2)
+            corners = origin + np.array([[0.0, 0.0], [legs[0], 0.0], [0.0, legs[1]]])[:: rng.choice([1, -1])]
+        corners = np.round(corners * 256) / 256
+        on_centre = rng.random((3, 2)) < 1 / 3
+        corners = np.where(on_centre, np.floor(corners) + 0.5, corners)
+        triangles.append(corners.astype(np.float32))
+    return triangles
+
+
+@pytest.mark.gl
+def test_halfspace_small_boxes_match_gl_triangle_by_triangle(moderngl_renderer: Any) -> None:
+    """A face whose box holds at most 2 x 2 centres has their coverage found by its set-up, not walked: each of 800
+    small triangles, of either winding, covers exactly llvmpipe's pixels (ties on pixel centres included)."""
+    rng = np.random.default_rng(29)
+    with _gl_coverage_of(moderngl_renderer) as gl_coverage:
+        for k, window in enumerate(_small_triangles(800, rng)):
             assert np.array_equal(coverage(window), gl_coverage(window)), (k, window.tolist())
 
 

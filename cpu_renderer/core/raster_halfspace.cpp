@@ -63,22 +63,43 @@ void halfspace_triangle::set_up(const snapped_box& box, bool strict_ties) {
     // Edge i runs from vertex i to vertex i + 1 (do_triangle_ccw). GL's fill convention as llvmpipe applies it
     // (bottom_edge_rule 0 in GL's bottom-up window frame, measured): a centre exactly on a left edge, or on a
     // horizontal edge with the triangle above it (our rows: the triangle's bottom edge), is covered.
+    std::int64_t c64[3];
     for (int i = 0; i < 3; ++i) {
         const int j = (i + 1) % 3;
         dcdx_[i] = fy_[i] - fy_[j];
         dcdy_[i] = fx_[i] - fx_[j];
-        if (fits_64_)
-            c_[i] = dcdx_[i] * fx_[i] - dcdy_[i] * fy_[i];
-        else
-            c_[i] = static_cast<int128>(dcdx_[i]) * fx_[i] - static_cast<int128>(dcdy_[i]) * fy_[i];
         // Bitwise, not short-circuit: a branch here was mispredicted on one face in three of a mesh.
-        c_[i] += static_cast<int>(!strict_ties & ((dcdx_[i] < 0) | ((dcdx_[i] == 0) & (dcdy_[i] > 0))));
+        const int tie = static_cast<int>(!strict_ties & ((dcdx_[i] < 0) | ((dcdx_[i] == 0) & (dcdy_[i] > 0))));
+        if (fits_64_) {
+            c64[i] = dcdx_[i] * fx_[i] - dcdy_[i] * fy_[i] + tie;
+            c_[i] = c64[i];
+        } else {
+            c_[i] = static_cast<int128>(dcdx_[i]) * fx_[i] - static_cast<int128>(dcdy_[i]) * fy_[i] + tie;
+        }
     }
     // Every centre inside lies in the box's ranges.
     x_min_ = box.x_min;
     x_max_ = box.x_max;
     y_min_ = box.y_min;
     y_max_ = box.y_max;
+    small_ = fits_64_ && x_max_ - x_min_ <= 1 && y_max_ - y_min_ <= 1;
+    if (!small_) return;
+    // The edge functions at the box's four centres as walk() evaluates them (exact in 64 bits here), less 1: a
+    // centre is covered where every one is >= 0, so the sign bits of their OR tell the centres that are not.
+    const std::int64_t one = std::int64_t{1} << bits_;
+    const std::int64_t px = x_min_ * one, py = y_min_ * one;
+    std::uint64_t outside[4] = {0, 0, 0, 0};  // centres (0, 0), (1, 0), (0, 1), (1, 1) of the box
+    for (int i = 0; i < 3; ++i) {
+        const std::int64_t e00 = c64[i] - 1 - dcdx_[i] * px + dcdy_[i] * py;
+        const std::int64_t e10 = e00 - dcdx_[i] * one, e01 = e00 + dcdy_[i] * one, e11 = e10 + dcdy_[i] * one;
+        outside[0] |= static_cast<std::uint64_t>(e00);
+        outside[1] |= static_cast<std::uint64_t>(e10);
+        outside[2] |= static_cast<std::uint64_t>(e01);
+        outside[3] |= static_cast<std::uint64_t>(e11);
+    }
+    // A centre outside the box is outside the triangle, so no bit of one is set.
+    small_mask_ = 15u & ~static_cast<unsigned>((outside[0] >> 63) | (outside[1] >> 63) << 1 | (outside[2] >> 63) << 2 |
+                                               (outside[3] >> 63) << 3);
 }
 
 }  // namespace cpu_renderer

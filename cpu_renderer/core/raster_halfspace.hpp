@@ -92,6 +92,9 @@ public:
     }
 
     bool empty() const { return area_ == 0; }
+    // Whether it is known, from the set-up alone, to cover no pixel centre: a small face (below) whose centres
+    // all fail an edge. Its fill is left undone.
+    bool covers_no_centre() const { return small_ && small_mask_ == 0; }
     // Whether the snapped triangle winds clockwise in GL's window frame (y up): a back face under GL's default
     // glFrontFace(GL_CCW).
     bool clockwise() const { return clockwise_; }
@@ -118,6 +121,11 @@ private:
     int bits_;
     bool fits_64_ = false;
     bool fits_32_ = false;
+    // A box of at most 2 x 2 pixel centres (fits_64_): its centres' coverage found by the set-up, bit 2 j + i for
+    // centre (x_min_ + i, y_min_ + j), and no walk. Nine faces in ten of the 500k-triangle sphere, a quarter of the
+    // armadillo's: a walk's set-up (its steps, vectors and row loop) cost more than testing their few centres.
+    bool small_ = false;
+    unsigned small_mask_ = 0;
     std::int64_t fx_[3], fy_[3];  // snapped, oriented vertices
     int128 area_;
     bool clockwise_ = false;
@@ -143,6 +151,15 @@ void halfspace_triangle::rasterize_runs(std::int64_t x0, std::int64_t x1, std::i
     if (y0 < y_min_) y0 = y_min_;
     if (y1 > y_max_) y1 = y_max_;
     if (x0 > x1 || y0 > y1) return;
+    if (small_) {
+        // Columns x0..x1 of the box's two: bit 0 is column x_min_, bit 1 column x_min_ + 1.
+        const unsigned columns = (x0 == x_min_ ? 1u : 0u) | (x1 > x_min_ ? 2u : 0u);
+        for (std::int64_t y = y0; y <= y1; ++y) {
+            const unsigned covered = (small_mask_ >> (2 * (y - y_min_))) & columns;
+            if (covered != 0) run(y, x_min_ + ((covered & 1u) ? 0 : 1), x_min_ + ((covered & 2u) ? 2 : 1));
+        }
+        return;
+    }
     // Snapped coordinates may reach 2^47 (16 subpixel bits, huge coordinates) and their products 2^94: those
     // triangles are evaluated in 128 bits. The usual ones (every coordinate and step below 2^30 in fixed point)
     // fit 64 bits exactly, which is markedly faster.
