@@ -173,6 +173,19 @@ def test_halfspace_vertex_swept_in_256ths_matches_gl_at_every_step(moderngl_rend
                 assert np.array_equal(coverage(window), gl_coverage(window)), (base, step)
 
 
+def _on_the_grid(corners: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """A triangle's corners rounded to the 1/256 grid, a third of their coordinates moved to pixel centres (ties)."""
+    corners = np.round(corners * 256) / 256
+    on_centre = rng.random((3, 2)) < 1 / 3
+    return np.where(on_centre, np.floor(corners) + 0.5, corners).astype(np.float32)
+
+
+def _each_matches_gl(moderngl_renderer: Any, triangles: list[np.ndarray]) -> None:
+    with _gl_coverage_of(moderngl_renderer) as gl_coverage:
+        for k, window in enumerate(triangles):
+            assert np.array_equal(coverage(window), gl_coverage(window)), (k, window.tolist())
+
+
 def _narrow_triangles(count: int, rng: np.random.Generator) -> list[np.ndarray]:
     """Triangles whose pixel box is 1 to 9 columns wide and up to 40 rows tall (the walk's narrow boxes, a dense
     mesh's faces), vertices on the 1/256 grid and a third of their coordinates on pixel centres (ties)."""
@@ -181,10 +194,7 @@ def _narrow_triangles(count: int, rng: np.random.Generator) -> list[np.ndarray]:
         width, height = rng.uniform(0.2, 8.9), rng.uniform(0.2, 40.0)
         origin = rng.uniform([4.0, 4.0], [50.0, SIDE - 45.0])
         corners = origin + rng.uniform(0.0, 1.0, (3, 2)) * [width, height]
-        corners = np.round(corners * 256) / 256
-        on_centre = rng.random((3, 2)) < 1 / 3
-        corners = np.where(on_centre, np.floor(corners) + 0.5, corners)
-        triangles.append(corners.astype(np.float32))
+        triangles.append(_on_the_grid(corners, rng))
     return triangles
 
 
@@ -192,10 +202,7 @@ def _narrow_triangles(count: int, rng: np.random.Generator) -> list[np.ndarray]:
 def test_halfspace_narrow_boxes_match_gl_triangle_by_triangle(moderngl_renderer: Any) -> None:
     """The walk tests a box up to 8 columns wide a row at a time in 32-bit lanes: each of 600 narrow triangles, of
     either winding, covers exactly llvmpipe's pixels (ties on pixel centres included)."""
-    rng = np.random.default_rng(13)
-    with _gl_coverage_of(moderngl_renderer) as gl_coverage:
-        for k, window in enumerate(_narrow_triangles(600, rng)):
-            assert np.array_equal(coverage(window), gl_coverage(window)), (k, window.tolist())
+    _each_matches_gl(moderngl_renderer, _narrow_triangles(600, np.random.default_rng(13)))
 
 
 def _small_triangles(count: int, rng: np.random.Generator) -> list[np.ndarray]:
@@ -210,10 +217,7 @@ def _small_triangles(count: int, rng: np.random.Generator) -> list[np.ndarray]:
             origin[k // 8 % 2] = rng.choice([-0.9, SIDE - 0.9]) + rng.uniform(0.0, 0.3)
             legs = rng.uniform(1.5, 1.95, 2)
             corners = origin + np.array([[0.0, 0.0], [legs[0], 0.0], [0.0, legs[1]]])[:: rng.choice([1, -1])]
-        corners = np.round(corners * 256) / 256
-        on_centre = rng.random((3, 2)) < 1 / 3
-        corners = np.where(on_centre, np.floor(corners) + 0.5, corners)
-        triangles.append(corners.astype(np.float32))
+        triangles.append(_on_the_grid(corners, rng))
     return triangles
 
 
@@ -221,10 +225,7 @@ def _small_triangles(count: int, rng: np.random.Generator) -> list[np.ndarray]:
 def test_halfspace_small_boxes_match_gl_triangle_by_triangle(moderngl_renderer: Any) -> None:
     """A face whose box holds at most 2 x 2 centres has their coverage found by its set-up, not walked: each of 800
     small triangles, of either winding, covers exactly llvmpipe's pixels (ties on pixel centres included)."""
-    rng = np.random.default_rng(29)
-    with _gl_coverage_of(moderngl_renderer) as gl_coverage:
-        for k, window in enumerate(_small_triangles(800, rng)):
-            assert np.array_equal(coverage(window), gl_coverage(window)), (k, window.tolist())
+    _each_matches_gl(moderngl_renderer, _small_triangles(800, np.random.default_rng(29)))
 
 
 @pytest.mark.parametrize("bits", [4, 8, 16])
