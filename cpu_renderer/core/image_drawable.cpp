@@ -366,7 +366,7 @@ void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_v
     const snapped_box box(fx, fy, setup.subpixel_bits);
     if (box.misses_image(width(), height())) return;
     const halfspace_triangle tri(fx, fy, box, setup.subpixel_bits, setup.strict_ties);
-    if (tri.empty() || tri.covers_no_centre() || (setup.cull_back_faces && tri.clockwise())) return;
+    if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) return;
     const bool extra = reads_extra_varyings();
     if (!extra && !deferring_) {
         fill_face_rows(tri, t, setup, id, 0, height() - 1, columns_);
@@ -762,7 +762,7 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
                 if (b * band_size > hi) continue;
                 if (box.misses_image(width(), rows)) continue;
                 const halfspace_triangle tri(fx, fy, box, bits, setup.strict_ties);
-                if (tri.empty() || tri.covers_no_centre() || (setup.cull_back_faces && tri.clockwise())) continue;
+                if (tri.empty() || (setup.cull_back_faces && tri.clockwise())) continue;
                 const bool behind = behind_eye[face[0]] || behind_eye[face[1]] || behind_eye[face[2]];
                 const std::int32_t id = first_id + static_cast<std::int32_t>(f);
                 for (; b * band_size <= hi; b += count)

@@ -72,8 +72,8 @@ struct gl_window_triangle {
 // pixel centre p (in fixed point) is covered when every E_i(p) > 0.
 class halfspace_triangle {
 public:
-    // Snaps and orients; empty() when the snapped triangle has zero area (GL draws nothing then). `strict_ties`:
-    // no fill rule, a centre exactly on an edge is never covered (render_state::strict_ties, a diagnostic).
+    // Snaps and orients; empty() when it can draw nothing (below). `strict_ties`: no fill rule, a centre exactly on
+    // an edge is never covered (render_state::strict_ties, a diagnostic).
     halfspace_triangle(const gl_window_triangle& t, int subpixel_bits, bool strict_ties = false);
     // From vertices already snapped (snap() of window coordinates checked by snappable()): the same set-up.
     halfspace_triangle(const std::int64_t fx[3], const std::int64_t fy[3], int subpixel_bits, bool strict_ties = false);
@@ -91,10 +91,9 @@ public:
         return static_cast<std::int64_t>(std::nearbyint(static_cast<double>(scaled)));
     }
 
-    bool empty() const { return area_ == 0; }
-    // Whether it is known, from the set-up alone, to cover no pixel centre: a small face (below) whose centres
-    // all fail an edge. Its fill is left undone.
-    bool covers_no_centre() const { return small_ && small_mask_ == 0; }
+    // Whether it draws nothing: the snapped triangle has zero area (GL draws nothing then), or it is a small face
+    // (below) that covers none of its box's centres. Its fill is left undone.
+    bool empty() const { return area_ == 0 || (small_ && small_mask_ == 0); }
     // Whether the snapped triangle winds clockwise in GL's window frame (y up): a back face under GL's default
     // glFrontFace(GL_CCW).
     bool clockwise() const { return clockwise_; }
