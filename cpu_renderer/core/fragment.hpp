@@ -44,6 +44,11 @@ struct shaded_color {
 // only; pow(0, 0) is 1.
 shaded_color shading(const v3& p, const v3& n, const v3& to_camera, const color& c, const shading_parameters& sha,
                      const light_parameters& light);
+// Its two scalar steps, for a vertex stage that computes the rest in SIMD lanes: the specular factor
+// max(0, <s, t>)^ns of `reflected` = max(0, <s, t>), and one channel of the colour from its terms.
+double specular_term(double reflected, const shading_parameters& sha);
+double shaded_channel(double material, double diffuse, double specular, double light_channel,
+                      const shading_parameters& sha);
 
 // The fragment stage's colour of a fragment (GL spec 15.2, the fragment shader's output): its interpolated colour,
 // or with per-fragment lighting the lab's model evaluated at its interpolated normal and position; then modulated
