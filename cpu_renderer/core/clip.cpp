@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace cpu_renderer {
 
@@ -199,7 +202,25 @@ viewport_transform viewport_transform::for_size(int width, int height) {
     return {{half_w, half_h, 0.5f}, {half_w, half_h, 0.5f}};
 }
 
+namespace {
+#if defined(__x86_64__) || defined(__i386__)
+// The fused transform compiled for FMA (the host has it, or `fused` would be false): std::fmaf is then one
+// instruction, not three calls to libm.
+[[gnu::target("fma")]] void apply_fused(const float scale[3], const float translate[3], const float pos[4],
+                                        float window[3]) {
+    const float oow = 1.0f / pos[3];
+    for (int i = 0; i < 3; ++i) window[i] = std::fmaf(pos[i] * oow, scale[i], translate[i]);
+}
+#endif
+}  // namespace
+
 void viewport_transform::apply(const float pos[4], float window[3], bool fused) const {
+#if defined(__x86_64__) || defined(__i386__)
+    if (fused) {
+        apply_fused(scale, translate, pos, window);
+        return;
+    }
+#endif
     const float oow = 1.0f / pos[3];
     for (int i = 0; i < 3; ++i) {
         const float divided = pos[i] * oow;
@@ -217,10 +238,27 @@ bool host_has_fma() {
 }
 
 unsigned clip_mask(const float pos[4]) {
+#if defined(__SSE2__)
+    // dot4 of four planes at once, a plane a lane, in dot4's order (so the same sums); then of the last two.
+    using float4 = float __attribute__((vector_size(16)));
+    const auto column = [](unsigned first, int k) {
+        const auto at = [&](unsigned i) { return i < 6 ? planes[i][k] : 0.0f; };
+        return float4{at(first), at(first + 1), at(first + 2), at(first + 3)};
+    };
+    const auto dots = [&](unsigned first) {
+        return pos[0] * column(first, 0) + pos[1] * column(first, 1) + pos[2] * column(first, 2) +
+               pos[3] * column(first, 3);
+    };
+    const float4 zero{};
+    const unsigned low = static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(__m128i(dots(0) < zero))));
+    const unsigned high = static_cast<unsigned>(_mm_movemask_ps(_mm_castsi128_ps(__m128i(dots(4) < zero))));
+    return low | (high & 3u) << 4;
+#else
     unsigned mask = 0;
     for (unsigned i = 0; i < 6; ++i)
         if (dot4(pos, planes[i]) < 0.0f) mask |= 1u << i;
     return mask;
+#endif
 }
 
 std::vector<clip_space_vertex> clip_triangle_like_mesa(const clip_space_vertex v[3], bool noperspective) {

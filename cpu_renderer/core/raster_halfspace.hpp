@@ -88,20 +88,38 @@ public:
     }
     static std::int64_t snap(float v, int bits) {
         const float scaled = (v - 0.5f) * static_cast<float>(std::int64_t{1} << bits);
+#if defined(__SSE2__) && defined(__x86_64__)
+        // cvtss2si rounds to nearest, ties to even (the default rounding mode), as nearbyint does, in one instruction
+        // instead of a call to libm (|scaled| < 2^47 here).
+        return _mm_cvtss_si64(_mm_set_ss(scaled));
+#else
         return static_cast<std::int64_t>(std::nearbyint(static_cast<double>(scaled)));
+#endif
     }
 
     // Whether it draws nothing: the snapped triangle has zero area (GL draws nothing then), or it is a small face
     // (below) that covers none of its box's centres. Its fill is left undone.
-    bool empty() const { return area_ == 0 || (small_ && small_mask_ == 0); }
+    bool empty() const {
+        return area_ == 0 || (small_ && small_mask_ == 0);
+    }
     // Whether the snapped triangle winds clockwise in GL's window frame (y up): a back face under GL's default
     // glFrontFace(GL_CCW).
-    bool clockwise() const { return clockwise_; }
+    bool clockwise() const {
+        return clockwise_;
+    }
     // The inclusive range of GL pixel columns and rows the snapped triangle can cover (not clipped).
-    std::int64_t x_min() const { return x_min_; }
-    std::int64_t x_max() const { return x_max_; }
-    std::int64_t y_min() const { return y_min_; }
-    std::int64_t y_max() const { return y_max_; }
+    std::int64_t x_min() const {
+        return x_min_;
+    }
+    std::int64_t x_max() const {
+        return x_max_;
+    }
+    std::int64_t y_min() const {
+        return y_min_;
+    }
+    std::int64_t y_max() const {
+        return y_max_;
+    }
 
     // Calls fragment(x, y_gl) for every covered pixel with x in [x0, x1], y_gl in [y0, y1], row by row upwards and
     // left to right in each row.
