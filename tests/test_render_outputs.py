@@ -3,6 +3,7 @@ either way (issue 13, point 2)."""
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import replace
 
 import numpy as np
@@ -92,6 +93,8 @@ def _lit_sphere(count: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndar
     vertices, faces, _ = sphere((count, count // 2))
     normals = vertices * np.linspace(0.5, 2.0, len(vertices))[:, None]  # of every length: normalised or not
     normals[::17] = 0.0  # and some zero (ambient only)
+    normals[5::29] = (np.inf, 0.0, 0.0)  # and a few not finite (NaN shading: black)
+    normals[7::31] = np.nan
     positions = vertices * 1.3 + np.array([0.4, -0.2, 2.2])  # partly outside the view and the near plane
     return positions, normals, faces, np.full((len(vertices), 3), (200, 90, 30), np.uint8)
 
@@ -108,12 +111,15 @@ def test_shared_vertices_draw_as_each_face_drawn_on_its_own(
     # GL's path shades a mesh's shared vertices once and keeps only what its faces read (the clip-space records of a
     # draw without extra varyings hold colour and depth alone); a mesh with face colours has each face's corners
     # shaded and clipped on their own instead. With every face coloured as its vertices, the two must draw the same
-    # picture bit for bit: lit or not, either depth, per vertex or fragment, on 1 or 2 threads, clipped or not.
+    # picture bit for bit: lit or not, either depth, per vertex or fragment, on 1 or 2 threads, clipped or not. The
+    # shared vertices are shaded two at a time in SIMD lanes, the faces' corners one at a time: an even and an odd
+    # count of vertices (762, 781) has the last one shaded on its own too.
     from cpu_renderer._core import DepthMode, LightParameters, Projection, ShadingMode, ShadingParameters
 
-    positions, normals, faces, colors = _lit_sphere(40)
     light = LightParameters((-2.0, -3.0, -1.0), (255, 230, 200))
-    for sha in (ShadingParameters(0.2, 0.7, 150.0, 9.0, unit_normals=unit_normals, saturate=saturate), None):
+    shadings = (ShadingParameters(0.2, 0.9, 400.0, 3.0, unit_normals=unit_normals, saturate=saturate), None)
+    for count, sha in itertools.product((40, 41), shadings):
+        positions, normals, faces, colors = _lit_sphere(count)
         pictures = []
         for face_colors in (None, np.full((len(faces), 3), (200, 90, 30), np.uint8)):
             state = RenderState()

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -11,6 +12,7 @@
 #include "choose.hpp"
 #include "fork_join.hpp"
 #include "prefetch.hpp"
+#include "v3_lanes.hpp"
 
 namespace cpu_renderer {
 
@@ -178,33 +180,32 @@ void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const tria
     // The choice of records made once per draw, not per vertex.
     const auto stage = [&](auto every_varying) {
         constexpr bool all = decltype(every_varying)::value;
+        // Vertex i's records from its position in the camera's frame and its varyings (`attr`, in float).
+        // Vertex i's records from its clip position and its varyings (`attr`), in float.
+        const auto store = [&](std::size_t i, const float* pos, const float* attr) {
+            im.prepare_gl_vertex(pos, attr, state_.subpixel_bits, gl_vertices_[i]);
+            vertex_flag_[i] = !(pos[3] > margin);
+            if constexpr (all) {
+                clip_space_vertex& v = clip_vertices_[i];
+                std::copy(pos, pos + 4, v.pos);
+                std::copy(attr, attr + varying::count, v.attr);
+                v.original = true;
+            } else {
+                clip_position& p = clip_positions_[i];
+                std::copy(pos, pos + 4, p.pos);
+                std::copy(attr, attr + 4, p.attr);
+            }
+        };
         parallel_runs(arrays.vertex_count, thread_count(), [&](std::size_t first, std::size_t last) {
-            for (std::size_t i = first; i < last; ++i) {
-                float attr[clip_space_vertex::attribute_count];
-                v3 view;
-                if constexpr (all) {
+            if constexpr (all) {
+                for (std::size_t i = first; i < last; ++i) {
                     const view_vertex c = shade_vertex(arrays, i, lit, per_fragment);
-                    view = c.view;
+                    float attr[clip_space_vertex::attribute_count];
                     for (int k = 0; k < varying::count; ++k) attr[k] = static_cast<float>(c.attributes[k]);
-                } else {
-                    const shaded_vertex c = shade_color_and_depth(arrays, i, lit);
-                    view = c.view;
-                    for (int k = 0; k < 3; ++k) attr[varying::red + k] = static_cast<float>(c.color[k]);
-                    attr[varying::depth] = static_cast<float>(c.depth);
+                    store(i, camera::clip(c.view, projection_).data(), attr);
                 }
-                const std::array<float, 4> pos = camera::clip(view, projection_);
-                im.prepare_gl_vertex(pos.data(), attr, state_.subpixel_bits, gl_vertices_[i]);
-                vertex_flag_[i] = !(pos[3] > margin);
-                if constexpr (all) {
-                    clip_space_vertex& v = clip_vertices_[i];
-                    std::copy(pos.begin(), pos.end(), v.pos);
-                    std::copy(attr, attr + varying::count, v.attr);
-                    v.original = true;
-                } else {
-                    clip_position& p = clip_positions_[i];
-                    std::copy(pos.begin(), pos.end(), p.pos);
-                    std::copy(attr, attr + 4, p.attr);
-                }
+            } else {
+                shade_colors_and_depths(arrays, first, last, lit, store);
             }
         });
     };
@@ -368,12 +369,16 @@ void render_engine::vertex_stage(const triangle_arrays& arrays, const lighting& 
     });
 }
 
-[[gnu::always_inline]] inline v3 render_engine::view_position(const triangle_arrays& arrays, std::size_t i) const {
-    const v3 world = read_v3(arrays.positions + 3 * i);
-    if (!finite(world)) throw std::invalid_argument("vertex " + std::to_string(i) + ": coordinates must be finite");
+[[gnu::always_inline]] inline void render_engine::check_vertex(const triangle_arrays& arrays, std::size_t i) const {
+    if (!finite(read_v3(arrays.positions + 3 * i)))
+        throw std::invalid_argument("vertex " + std::to_string(i) + ": coordinates must be finite");
     if (arrays.uvs != nullptr && !(std::isfinite(arrays.uvs[2 * i]) && std::isfinite(arrays.uvs[2 * i + 1])))
         throw std::invalid_argument("vertex " + std::to_string(i) + ": texture coordinates must be finite");
-    return camera_.to_view(world);
+}
+
+[[gnu::always_inline]] inline v3 render_engine::view_position(const triangle_arrays& arrays, std::size_t i) const {
+    check_vertex(arrays, i);
+    return camera_.to_view(read_v3(arrays.positions + 3 * i));
 }
 
 [[gnu::always_inline]] inline double render_engine::vertex_depth(const v3& view) const {
@@ -430,6 +435,111 @@ render_engine::shaded_vertex render_engine::shade_color_and_depth(const triangle
         out.color[2] = s.b;
     }
     return out;
+}
+
+namespace {
+// shading() of two vertices in SIMD lanes, with the draw's constants in lanes once: the same operations in the same
+// order, so the same values. pow stays scalar; so does each channel's wrap where the colours do not saturate.
+class lanes_lighting {
+public:
+    lanes_lighting(const camera& cam, const lighting& lit)
+        : sha_(*lit.sha),
+          right_(v3x2::broadcast(cam.right)),
+          down_(v3x2::broadcast(cam.down)),
+          forward_(v3x2::broadcast(cam.forward)),
+          light_(v3x2::broadcast(lit.light.light_position)),
+          orthographic_(cam.projection == projection_kind::orthographic),
+          view_axis_(v3x2::broadcast(cam.to_camera(v3{}))),  // an orthographic camera's, for every point
+          ambient_(broadcast(sha_.ambient)),
+          diffuse_(broadcast(sha_.diffuse)),
+          specular_(broadcast(sha_.specular)) {
+        const color& c = lit.light.light_color;
+        const int channels[3] = {c.r, c.g, c.b};
+        for (int j = 0; j < 3; ++j) {
+            light_channel_[j] = channels[j];
+            light_unit_[j] = broadcast(channels[j] / 255.0);
+        }
+    }
+
+    // The colours of the two vertices at `view` of world normals `normal` (material in, shaded out).
+    void shade(const v3x2& view, const v3x2& normal, double2 color[3]) const {
+        const v3x2 given{normal.dot(right_), normal.dot(down_), normal.dot(forward_)};
+        const v3x2 n = sha_.unit_normals ? given.normalized() : given;
+        const v3x2 to_camera = orthographic_ ? view_axis_ : (-view).normalized();
+        const v3x2 u_light = (light_ - view).normalized();
+        const double2 n_dot_light = n.dot(u_light);
+        const v3x2 mirrored = n * (2.0 * n_dot_light) - u_light;
+        const double2 diffuse = max_zero(n_dot_light), reflected = max_zero(mirrored.dot(to_camera));
+        const double2 specular{specular_term(reflected[0], sha_), specular_term(reflected[1], sha_)};
+        if (!sha_.saturate) {
+            for (int k = 0; k < 2; ++k)
+                for (int j = 0; j < 3; ++j)
+                    color[j][k] = shaded_channel(color[j][k], diffuse[k], specular[k], light_channel_[j], sha_);
+            return;
+        }
+        // shaded_channel's value, NaN as 0, clamped to 0..255.
+        const double2 diffuse_factor = diffuse_ * diffuse, specular_factor = specular_ * specular;
+        const double2 zero = broadcast(0.0), full = broadcast(255.0);
+        for (int j = 0; j < 3; ++j) {
+            const double2 value = ambient_ * color[j] + diffuse_factor * color[j] + specular_factor * light_unit_[j];
+            const double2 number = value == value ? value : zero;
+            color[j] = number < zero ? zero : (full < number ? full : number);
+        }
+    }
+
+private:
+    const shading_parameters& sha_;
+    v3x2 right_, down_, forward_, light_;
+    bool orthographic_;
+    v3x2 view_axis_;
+    double2 ambient_, diffuse_, specular_;
+    int light_channel_[3];
+    double2 light_unit_[3];
+};
+}  // namespace
+
+// shade_color_and_depth and camera::clip of vertices first..last - 1, two at a time in SIMD lanes (v3_lanes.hpp):
+// the same values, for about half the instructions. store(i, clip position, colour and depth) takes each in turn,
+// in float; a vertex is checked before the next, as one at a time.
+template <typename Store>
+void render_engine::shade_colors_and_depths(const triangle_arrays& arrays, std::size_t first, std::size_t last,
+                                            const lighting& lit, Store&& store) const {
+    const v3x2 eye = v3x2::broadcast(camera_.eye), right = v3x2::broadcast(camera_.right),
+               down = v3x2::broadcast(camera_.down), forward = v3x2::broadcast(camera_.forward);
+    const bool shaded = lit.sha != nullptr && arrays.normals != nullptr;
+    const std::optional<lanes_lighting> lighting_lanes =
+        shaded ? std::optional<lanes_lighting>(std::in_place, camera_, lit) : std::nullopt;
+    const double* m = projection_.data();
+    std::size_t i = first;
+    for (; i + 1 < last; i += 2) {
+        check_vertex(arrays, i);
+        check_vertex(arrays, i + 1);
+        const v3x2 world = v3x2::load(arrays.positions + 3 * i) - eye;
+        const v3x2 view{world.dot(right), world.dot(down), world.dot(forward)};
+        double2 depth = view.z;
+        if (clipper_.window_depth) {  // camera::window_z
+            const double2 z_clip = m[10] * -view.z + m[11], w_clip = m[14] * -view.z + m[15];
+            depth = 0.5 * (z_clip / w_clip) + 0.5;
+        }
+        const std::uint8_t* c = arrays.colors + 3 * i;
+        double2 color[3] = {{double(c[0]), double(c[3])}, {double(c[1]), double(c[4])}, {double(c[2]), double(c[5])}};
+        if (shaded) lighting_lanes->shade(view, v3x2::load(arrays.normals + 3 * i), color);
+        double2 clip[4];  // camera::clip: the projection times (x, -y, -z, 1)
+        for (int r = 0; r < 4; ++r)
+            clip[r] = m[4 * r] * view.x + m[4 * r + 1] * -view.y + m[4 * r + 2] * -view.z + m[4 * r + 3] * 1.0;
+        for (int k = 0; k < 2; ++k) {
+            const float pos[4] = {static_cast<float>(clip[0][k]), static_cast<float>(clip[1][k]),
+                                  static_cast<float>(clip[2][k]), static_cast<float>(clip[3][k])};
+            const float attr[4] = {static_cast<float>(color[0][k]), static_cast<float>(color[1][k]),
+                                   static_cast<float>(color[2][k]), static_cast<float>(depth[k])};
+            store(i + static_cast<std::size_t>(k), pos, attr);
+        }
+    }
+    if (i == last) return;
+    const shaded_vertex c = shade_color_and_depth(arrays, i, lit);
+    const float attr[4] = {static_cast<float>(c.color[0]), static_cast<float>(c.color[1]),
+                           static_cast<float>(c.color[2]), static_cast<float>(c.depth)};
+    store(i, camera::clip(c.view, projection_).data(), attr);
 }
 
 // Primitive assembly (GL spec 10.1): the face's three vertices; a face colour is the material of its three

@@ -91,7 +91,9 @@ private:
     void draw_gl_faces(image_drawable_zbuffer& im, const triangle_arrays& arrays, std::vector<float>* window);
     bool draw_gl_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays);
     int thread_count() const;
-    // Vertex i's position in the camera's frame, its position and texture coordinates checked finite (naming it).
+    // Throws std::invalid_argument, naming vertex i, unless its position and texture coordinates are finite.
+    void check_vertex(const triangle_arrays& arrays, std::size_t i) const;
+    // Vertex i's position in the camera's frame, checked finite.
     v3 view_position(const triangle_arrays& arrays, std::size_t i) const;
     // The depth varying of a vertex at `view`: GL's window z, or the lab's view z.
     double vertex_depth(const v3& view) const;
@@ -109,6 +111,10 @@ private:
         double depth;
     };
     shaded_vertex shade_color_and_depth(const triangle_arrays& arrays, std::size_t i, const lighting& lit) const;
+    // The same, and the clip position, of vertices first..last - 1, each handed to store(i, pos, colour and depth).
+    template <typename Store>
+    void shade_colors_and_depths(const triangle_arrays& arrays, std::size_t first, std::size_t last,
+                                 const lighting& lit, Store&& store) const;
     void gl_vertex_stage(const image_drawable_zbuffer& im, const triangle_arrays& arrays, const lighting& lit,
                          bool per_fragment, bool extra);
     void assemble_face(const triangle_arrays& arrays, const std::vector<view_vertex>& vertices, std::size_t f,
