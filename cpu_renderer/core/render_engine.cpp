@@ -417,7 +417,7 @@ view_vertex render_engine::shade_vertex(const triangle_arrays& arrays, std::size
     }
     // Shaded where it is; drawn at its lab pixel (GL's reference snaps gl_Position the same way).
     const bool lab = state_.raster == raster_mode::lab;
-    return {lab ? camera_.snap_to_pixel(view, clipper_.width, clipper_.height) : view, a};
+    return {lab ? camera_.snap_to_pixel(view, clipper_.width, clipper_.height, clipper_.focal) : view, a};
 }
 
 render_engine::shaded_vertex render_engine::shade_color_and_depth(const triangle_arrays& arrays, std::size_t i,

@@ -59,10 +59,13 @@ v3 camera::project(const v3& view, int width, int height, double f) const {
 }
 
 v3 camera::snap_to_pixel(const v3& view, int width, int height) const {
+    return snap_to_pixel(view, width, height, focal_pixels(height));
+}
+
+v3 camera::snap_to_pixel(const v3& view, int width, int height, double f) const {
     if (projection == projection_kind::perspective && !(view.z > 0.0)) return view;
-    const v3 w = project(view, width, height);
+    const v3 w = project(view, width, height, f);
     if (!std::isfinite(w.x) || !std::isfinite(w.y) || std::fabs(w.x) > 1e15 || std::fabs(w.y) > 1e15) return view;
-    const double f = focal_pixels(height);
     const double cx = 0.5 * width + 0.5, cy = 0.5 * height + 0.5;
     const double px = std::floor(w.x) + 0.5, py = std::floor(w.y) + 0.5;
     const double scale = projection == projection_kind::perspective ? view.z / f : 1.0 / f;

@@ -50,6 +50,8 @@ struct camera {
     // clipping) keeps the clipped edges on the same lines GL clips. Points with z <= 0 (perspective) have no
     // pixel and are returned as they are.
     v3 snap_to_pixel(const v3& view, int width, int height) const;
+    // The same with focal_pixels(height) computed once (the engine's vertex stage: a tangent a vertex less).
+    v3 snap_to_pixel(const v3& view, int width, int height, double focal) const;
     // GL's projection matrix of this camera (row-major), for GL's eye space, which is the lab's frame with y and
     // z reversed; the principal point at the centre of pixel (W/2, H/2) as in project().
     std::array<double, 16> gl_projection(int width, int height) const;
