@@ -198,12 +198,11 @@ void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const tria
         };
         parallel_runs(arrays.vertex_count, thread_count(), [&](std::size_t first, std::size_t last) {
             if constexpr (all) {
-                for (std::size_t i = first; i < last; ++i) {
-                    const view_vertex c = shade_vertex(arrays, i, lit, per_fragment);
+                shade_vertices(arrays, first, last, lit, per_fragment, [&](std::size_t i, const view_vertex& c) {
                     float attr[clip_space_vertex::attribute_count];
                     for (int k = 0; k < varying::count; ++k) attr[k] = static_cast<float>(c.attributes[k]);
                     store(i, camera::clip(c.view, projection_).data(), attr);
-                }
+                });
             } else {
                 shade_colors_and_depths(arrays, first, last, lit, store);
             }
@@ -365,7 +364,8 @@ void render_engine::draw_lab_faces_deferred(image_drawable_zbuffer& im, const tr
 void render_engine::vertex_stage(const triangle_arrays& arrays, const lighting& lit, bool per_fragment) {
     vertices_.resize(arrays.vertex_count);
     parallel_runs(arrays.vertex_count, thread_count(), [&](std::size_t first, std::size_t last) {
-        for (std::size_t i = first; i < last; ++i) vertices_[i] = shade_vertex(arrays, i, lit, per_fragment);
+        shade_vertices(arrays, first, last, lit, per_fragment,
+                       [&](std::size_t i, const view_vertex& record) { vertices_[i] = record; });
     });
 }
 
@@ -461,11 +461,14 @@ public:
         }
     }
 
-    // The colours of the two vertices at `view` of world normals `normal` (material in, shaded out).
-    void shade(const v3x2& view, const v3x2& normal, double2 color[3]) const {
-        const v3x2 given{normal.dot(right_), normal.dot(down_), normal.dot(forward_)};
-        const v3x2 n = sha_.unit_normals ? given.normalized() : given;
-        const v3x2 to_camera = orthographic_ ? view_axis_ : (-view).normalized();
+    bool unit_normals() const { return sha_.unit_normals; }
+    // A world normal in the camera's frame (as given, not normalised).
+    v3x2 view_normal(const v3x2& normal) const { return {normal.dot(right_), normal.dot(down_), normal.dot(forward_)}; }
+    // camera::to_camera: the unit vector towards the camera.
+    v3x2 to_camera(const v3x2& view) const { return orthographic_ ? view_axis_ : (-view).normalized(); }
+
+    // The colours of the two vertices at `view` of lighting normals `n` (material in, shaded out).
+    void shade(const v3x2& view, const v3x2& n, const v3x2& to_camera, double2 color[3]) const {
         const v3x2 u_light = (light_ - view).normalized();
         const double2 n_dot_light = n.dot(u_light);
         const v3x2 mirrored = n * (2.0 * n_dot_light) - u_light;
@@ -523,7 +526,11 @@ void render_engine::shade_colors_and_depths(const triangle_arrays& arrays, std::
         }
         const std::uint8_t* c = arrays.colors + 3 * i;
         double2 color[3] = {{double(c[0]), double(c[3])}, {double(c[1]), double(c[4])}, {double(c[2]), double(c[5])}};
-        if (shaded) lighting_lanes->shade(view, v3x2::load(arrays.normals + 3 * i), color);
+        if (shaded) {
+            const v3x2 given = lighting_lanes->view_normal(v3x2::load(arrays.normals + 3 * i));
+            const v3x2 n = lighting_lanes->unit_normals() ? given.normalized() : given;
+            lighting_lanes->shade(view, n, lighting_lanes->to_camera(view), color);
+        }
         double2 clip[4];  // camera::clip: the projection times (x, -y, -z, 1)
         for (int r = 0; r < 4; ++r)
             clip[r] = m[4 * r] * view.x + m[4 * r + 1] * -view.y + m[4 * r + 2] * -view.z + m[4 * r + 3] * 1.0;
@@ -540,6 +547,71 @@ void render_engine::shade_colors_and_depths(const triangle_arrays& arrays, std::
     const float attr[4] = {static_cast<float>(c.color[0]), static_cast<float>(c.color[1]),
                            static_cast<float>(c.color[2]), static_cast<float>(c.depth)};
     store(i, camera::clip(c.view, projection_).data(), attr);
+}
+
+// shade_vertex of vertices first..last - 1, two at a time in SIMD lanes as shade_colors_and_depths: the same
+// records, each handed to store(i, record); a vertex is checked before the next, as one at a time.
+template <typename Store>
+void render_engine::shade_vertices(const triangle_arrays& arrays, std::size_t first, std::size_t last,
+                                   const lighting& lit, bool per_fragment, Store&& store) const {
+    const v3x2 eye = v3x2::broadcast(camera_.eye), right = v3x2::broadcast(camera_.right),
+               down = v3x2::broadcast(camera_.down), forward = v3x2::broadcast(camera_.forward);
+    const bool shaded = lit.sha != nullptr && arrays.normals != nullptr;
+    const std::optional<lanes_lighting> lighting_lanes =
+        shaded ? std::optional<lanes_lighting>(std::in_place, camera_, lit) : std::nullopt;
+    const bool perspective = camera_.projection == projection_kind::perspective;
+    const bool lab = state_.raster == raster_mode::lab;
+    const double* m = projection_.data();
+    std::size_t i = first;
+    for (; i + 1 < last; i += 2) {
+        check_vertex(arrays, i);
+        check_vertex(arrays, i + 1);
+        const v3x2 world = v3x2::load(arrays.positions + 3 * i) - eye;
+        const v3x2 view{world.dot(right), world.dot(down), world.dot(forward)};
+        double2 depth = view.z;
+        if (clipper_.window_depth) {  // camera::window_z
+            const double2 z_clip = m[10] * -view.z + m[11], w_clip = m[14] * -view.z + m[15];
+            depth = 0.5 * (z_clip / w_clip) + 0.5;
+        }
+        const std::uint8_t* c = arrays.colors + 3 * i;
+        double2 color[3] = {{double(c[0]), double(c[3])}, {double(c[1]), double(c[4])}, {double(c[2]), double(c[5])}};
+        view_vertex record[2];
+        for (int k = 0; k < 2; ++k) {
+            fragment_attributes& a = record[k].attributes;
+            a[varying::depth] = depth[k];
+            a.w = perspective ? view.z[k] : 1.0;
+            const std::size_t v = i + static_cast<std::size_t>(k);
+            if (arrays.uvs != nullptr) {
+                a[varying::tex_u] = arrays.uvs[2 * v];
+                a[varying::tex_v] = arrays.uvs[2 * v + 1];
+            }
+        }
+        if (shaded) {
+            const v3x2 given = lighting_lanes->view_normal(v3x2::load(arrays.normals + 3 * i));
+            const v3x2 unit = given.normalized();
+            const v3x2 n = lighting_lanes->unit_normals() ? unit : given;  // the lighting's normal
+            const v3x2 to_camera = lighting_lanes->to_camera(view);
+            // The cartoon's silhouette term: how far the surface turns away from the camera.
+            const double2 rim = 1.0 - unit.dot(to_camera);
+            if (!per_fragment) lighting_lanes->shade(view, n, to_camera, color);
+            for (int k = 0; k < 2; ++k) {
+                fragment_attributes& a = record[k].attributes;
+                a[varying::rim] = rim[k];
+                if (!per_fragment) continue;
+                // The material colour stays; the normal and position go to the fragments.
+                const double np[6] = {n.x[k], n.y[k], n.z[k], view.x[k], view.y[k], view.z[k]};
+                for (int j = 0; j < 6; ++j) a[varying::normal_x + j] = np[j];
+            }
+        }
+        for (int k = 0; k < 2; ++k) {
+            for (int j = 0; j < 3; ++j) record[k].attributes[varying::red + j] = color[j][k];
+            // Shaded where it is; drawn at its lab pixel (GL's reference snaps gl_Position the same way).
+            const v3 at = view.lane(k);
+            record[k].view = lab ? camera_.snap_to_pixel(at, clipper_.width, clipper_.height, clipper_.focal) : at;
+            store(i + static_cast<std::size_t>(k), record[k]);
+        }
+    }
+    if (i < last) store(i, shade_vertex(arrays, i, lit, per_fragment));
 }
 
 // Primitive assembly (GL spec 10.1): the face's three vertices; a face colour is the material of its three

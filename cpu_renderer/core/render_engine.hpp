@@ -111,6 +111,10 @@ private:
         double depth;
     };
     shaded_vertex shade_color_and_depth(const triangle_arrays& arrays, std::size_t i, const lighting& lit) const;
+    // shade_vertex of vertices first..last - 1, each handed to store(i, record).
+    template <typename Store>
+    void shade_vertices(const triangle_arrays& arrays, std::size_t first, std::size_t last, const lighting& lit,
+                        bool per_fragment, Store&& store) const;
     // The same, and the clip position, of vertices first..last - 1, each handed to store(i, pos, colour and depth).
     template <typename Store>
     void shade_colors_and_depths(const triangle_arrays& arrays, std::size_t first, std::size_t last,
