@@ -100,3 +100,38 @@ def test_the_vertex_stage_on_threads_names_the_first_bad_vertex(raster: RasterMo
         with pytest.raises(ValueError, match=r"^vertex 700: coordinates must be finite"):
             engine.render_triangles(image, positions, colors, faces)
         assert (image.primitive_ids == -1).all()
+
+
+@pytest.mark.parametrize("raster", [RasterMode.LAB, RasterMode.HALFSPACE])
+@pytest.mark.parametrize("bad_index", [-1, 400, 2**31 - 1])
+def test_a_face_out_of_range_draws_the_faces_before_it_then_names_it(raster: RasterMode, bad_index: int) -> None:
+    # Each thread finds the bad face on its own walk (the half-space bands check every face as they go): whatever
+    # the number of threads, the faces before it are drawn, it is named, and the image is the one a draw of the
+    # faces before it gives, with the failing face's id taken, as face by face (outlines recorded).
+    rng = np.random.default_rng(11)
+    count = 300
+    positions = np.column_stack([rng.uniform(-3, 3, count), rng.uniform(-3, 3, count), rng.uniform(3.0, 5.0, count)])
+    colors = rng.integers(0, 256, (count, 3), dtype=np.uint8)
+    faces = rng.integers(0, count, (count, 3), dtype=np.int32)
+    bad = 150
+    faces[bad, 1] = bad_index
+    faces[bad + 20, 0] = -7  # a later bad face is never reached
+    first, _ = engine_and_image(raster, 1, 96, 80)
+    expected = ImageDrawableZBuffer(96, 80)
+    expected.set_state(first.state)
+    first.render_triangles(expected, positions, colors, faces[:bad])
+    pictures = []
+    for threads, record in ((1, False), (2, False), (3, False), (2, True)):
+        engine, image = engine_and_image(raster, threads, 96, 80)
+        engine.record_outlines = record
+        with pytest.raises(ValueError, match=rf"^face {bad}: vertex index {bad_index} out of range 0..{count - 1}$"):
+            engine.render_triangles(image, positions, colors, faces)
+        pictures.append((image.pixels.tobytes(), image.depth.tobytes(), image.primitive_ids.tobytes()))
+        # The next primitive drawn (a triangle in front of the mesh) takes the id after the failing face's.
+        near = np.array([[-1.0, -1.0, 1.5], [1.0, -1.0, 1.5], [0.0, 1.0, 1.5]])
+        engine.render_triangles(image, near, colors[:3], np.array([[0, 1, 2]], np.int32))
+        assert image.primitive_ids.max() == bad + 1
+    assert (expected.primitive_ids >= 0).sum() > 1000
+    assert all(
+        p == (expected.pixels.tobytes(), expected.depth.tobytes(), expected.primitive_ids.tobytes()) for p in pictures
+    )

@@ -731,8 +731,10 @@ private:
 };
 }  // namespace
 
-void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std::int32_t* faces, std::size_t face_count,
-                                           const unsigned char* behind_eye, const triangle_setup& setup, int threads) {
+std::size_t image_drawable::raster_faces_in_bands(const gl_vertex* vertices, std::size_t vertex_count,
+                                                  const std::int32_t* faces, std::size_t face_count,
+                                                  const unsigned char* behind_eye, const triangle_setup& setup,
+                                                  int threads) {
     const std::int32_t first_id = next_id_;
     next_id_ += static_cast<std::int32_t>(face_count);
     const int saved_threads = threads_;
@@ -740,16 +742,29 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
     const int bits = setup.subpixel_bits;
     const std::int64_t rows = height();
     const std::int64_t bands = (rows + band_size - 1) / band_size;
+    // An index is in range below this, compared unsigned (a negative one is then at least 2^31).
+    const std::uint32_t indices = static_cast<std::uint32_t>(std::min<std::size_t>(vertex_count, std::size_t{1} << 31));
+    std::vector<std::size_t> stopped_at(static_cast<std::size_t>(std::max(1, threads)), face_count);
     run_threads(bands, [&](std::int64_t t, std::int64_t count) {
         std::vector<column_ends> columns;
         const thread_bands own(bands, t, count);
         with_face_fill(setup, [&](const auto& fill_rows) {
             for (std::size_t f = 0; f < face_count; ++f) {
-                if (f + face_prefetch_distance < face_count)
-                    for (int k = 0; k < 3; ++k)
-                        prefetch_record(vertices,
-                                        static_cast<std::size_t>(faces[3 * (f + face_prefetch_distance) + k]));
                 const std::int32_t* face = faces + 3 * f;
+                // Every thread checks every face it walks, so each stops at the first face out of range having drawn
+                // the faces before it in its bands: the picture one thread draws before it names that face.
+                if (!(static_cast<std::uint32_t>(face[0]) < indices && static_cast<std::uint32_t>(face[1]) < indices &&
+                      static_cast<std::uint32_t>(face[2]) < indices)) {
+                    stopped_at[static_cast<std::size_t>(t)] = f;
+                    break;
+                }
+                if (f + face_prefetch_distance < face_count)
+                    for (int k = 0; k < 3; ++k) {
+                        // (A record past the end is only prefetched, never read: the face that names it stops the
+                        // walk.)
+                        const auto i = static_cast<std::uint32_t>(faces[3 * (f + face_prefetch_distance) + k]);
+                        if (i < indices) prefetch_record(vertices, i);
+                    }
                 // Mesa's fan of a lone triangle: (v1, v2, v0), as raster_face.
                 const gl_vertex* const tv[3] = {&vertices[face[1]], &vertices[face[2]], &vertices[face[0]]};
                 const std::int64_t fx[3] = {tv[0]->fx, tv[1]->fx, tv[2]->fx}, fy[3] = {tv[0]->fy, tv[1]->fy, tv[2]->fy};
@@ -772,6 +787,10 @@ void image_drawable::raster_faces_in_bands(const gl_vertex* vertices, const std:
         });
     });
     threads_ = saved_threads;
+    const std::size_t stop = *std::min_element(stopped_at.begin(), stopped_at.end());
+    // As one face at a time: the failing face took its id.
+    if (stop < face_count) next_id_ = first_id + static_cast<std::int32_t>(stop) + 1;
+    return stop;
 }
 
 // The fill of raster_faces_in_bands' faces chosen once per draw, not per face: body(fill_rows), where

@@ -117,10 +117,12 @@ public:
     // varyings colour and depth only (reads_extra_varyings() false), drawn under ids next_primitive_id() + f.
     // Each of `threads` threads walks every face in draw order and sets up and fills those that reach its bands of
     // rows, so the picture is the same for any number of threads; the vertex records are shared and read only.
-    // face[f] indexes `vertices`, checked by the caller; behind_eye[i]: vertex i is behind the eye margin (the
-    // face is then interpolated perspective-correctly).
-    void raster_faces_in_bands(const gl_vertex* vertices, const std::int32_t* faces, std::size_t face_count,
-                               const unsigned char* behind_eye, const triangle_setup& setup, int threads);
+    // behind_eye[i]: vertex i is behind the eye margin (the face is then interpolated perspective-correctly).
+    // Returns face_count, or the first face with an index outside 0..vertex_count - 1: the faces before it are
+    // drawn (and it has taken its id), as one face at a time; the caller names it.
+    std::size_t raster_faces_in_bands(const gl_vertex* vertices, std::size_t vertex_count, const std::int32_t* faces,
+                                      std::size_t face_count, const unsigned char* behind_eye,
+                                      const triangle_setup& setup, int threads);
     // The same for the lab's scanline (issue 13, point 4): faces of vertices all inside the view volume, at their
     // lab pixels (pixels[i], integers at pixel centres) with their varyings (vertices[i].attributes), drawn under
     // ids next_primitive_id() + f with `fill`, perspective-correctly, or not at all as kind[f] says. Each thread

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <atomic>
 #include <cmath>
 #include <limits>
 #include <optional>
@@ -177,6 +178,7 @@ void render_engine::draw_halfspace_faces(image_drawable_zbuffer& im, const trian
 void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const triangle_arrays& arrays,
                                     const lighting& lit, bool per_fragment, bool extra) {
     const float margin = static_cast<float>(clipper_.eye_margin());
+    std::atomic<bool> to_clip{false};
     // The choice of records made once per draw, not per vertex.
     const auto stage = [&](auto every_varying) {
         constexpr bool all = decltype(every_varying)::value;
@@ -184,6 +186,8 @@ void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const tria
         // Vertex i's records from its clip position and its varyings (`attr`), in float.
         const auto store = [&](std::size_t i, const float* pos, const float* attr) {
             im.prepare_gl_vertex(pos, attr, state_.subpixel_bits, gl_vertices_[i]);
+            // Rare, so a relaxed store seldom made: a draw with a vertex to clip draws face by face.
+            if (!gl_vertices_[i].drawn_unclipped()) to_clip.store(true, std::memory_order_relaxed);
             vertex_flag_[i] = !(pos[3] > margin);
             if constexpr (all) {
                 clip_space_vertex& v = clip_vertices_[i];
@@ -209,20 +213,21 @@ void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const tria
         });
     };
     choose(extra, stage);
+    vertices_to_clip_ = to_clip.load(std::memory_order_relaxed);
 }
 
 // Without a record: where no face needs clipping, outlines or varyings beyond colour and depth, each thread sets
 // up and fills the faces that reach its bands (image_drawable::raster_faces_in_bands, its fill chosen once per
-// draw), one thread too (5% fewer instructions than the serial path). False where it does not apply (a face to
-// clip, or of an index out of range: the serial path draws the faces before it and names it).
+// draw), one thread too (5% fewer instructions than the serial path). False where it does not apply (a vertex to
+// clip, found by the vertex stage). A face with an index out of range is found by the threads' walk, in parallel,
+// not by a serial pass before it: the faces before it are drawn, then it is named, as face by face.
 bool render_engine::draw_gl_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
     const int threads = thread_count();
-    if (record_outlines_ || im.reads_extra_varyings()) return false;
-    for (const gl_vertex& v : gl_vertices_)
-        if (!v.drawn_unclipped()) return false;
-    if (!indices_in_range(arrays)) return false;
+    if (record_outlines_ || im.reads_extra_varyings() || vertices_to_clip_) return false;
     const triangle_setup setup{state_.fill, state_.subpixel_bits, state_.cull_back_faces, state_.strict_ties};
-    im.raster_faces_in_bands(gl_vertices_.data(), arrays.faces, arrays.face_count, vertex_flag_.data(), setup, threads);
+    const std::size_t stop = im.raster_faces_in_bands(gl_vertices_.data(), arrays.vertex_count, arrays.faces,
+                                                      arrays.face_count, vertex_flag_.data(), setup, threads);
+    if (stop < arrays.face_count) checked_face(arrays, stop);  // throws, naming it
     return true;
 }
 

@@ -154,6 +154,7 @@ private:
         float attr[4];
     };
     std::vector<clip_position> clip_positions_;
+    bool vertices_to_clip_ = false;           // gl_vertex_stage's: a vertex of the draw is not drawn_unclipped()
     std::vector<unsigned char> vertex_flag_;  // half-space: behind the eye margin; lab: inside the view volume
     std::vector<screen_point> pixels_;
     std::vector<image_drawable::lab_face> face_kind_;  // the lab's banded path: each face's fill, or culled
