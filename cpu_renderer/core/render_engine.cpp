@@ -504,6 +504,55 @@ private:
     int light_channel_[3];
     double2 light_unit_[3];
 };
+
+// The draw's lighting in lanes, where its vertices are lit.
+std::optional<lanes_lighting> lighting_in_lanes(const camera& cam, const lighting& lit, const triangle_arrays& arrays) {
+    if (lit.sha == nullptr || arrays.normals == nullptr) return std::nullopt;
+    return std::optional<lanes_lighting>(std::in_place, cam, lit);
+}
+
+// Two vertices in the camera's frame, with their depth varying and material colour, in lanes.
+struct vertex_pair {
+    v3x2 view;
+    double2 depth;
+    double2 color[3];
+};
+
+// The camera's transforms of two vertices at a time, its constants in lanes once per run.
+class lanes_camera {
+public:
+    lanes_camera(const camera& cam, const std::array<double, 16>& projection, bool window_depth)
+        : eye_(v3x2::broadcast(cam.eye)),
+          right_(v3x2::broadcast(cam.right)),
+          down_(v3x2::broadcast(cam.down)),
+          forward_(v3x2::broadcast(cam.forward)),
+          m_(projection.data()),
+          window_depth_(window_depth) {}
+
+    // Vertices i and i + 1: camera::to_view, the depth varying (camera::window_z, or the view z) and the colour.
+    vertex_pair at(const triangle_arrays& arrays, std::size_t i) const {
+        const v3x2 world = v3x2::load(arrays.positions + 3 * i) - eye_;
+        vertex_pair p{{world.dot(right_), world.dot(down_), world.dot(forward_)}, {}, {}};
+        p.depth = p.view.z;
+        if (window_depth_) {
+            const double2 z_clip = m_[10] * -p.view.z + m_[11], w_clip = m_[14] * -p.view.z + m_[15];
+            p.depth = 0.5 * (z_clip / w_clip) + 0.5;
+        }
+        const std::uint8_t* c = arrays.colors + 3 * i;
+        for (int j = 0; j < 3; ++j) p.color[j] = double2{double(c[j]), double(c[3 + j])};
+        return p;
+    }
+    // camera::clip: the projection times (x, -y, -z, 1).
+    void clip(const v3x2& view, double2 out[4]) const {
+        for (int r = 0; r < 4; ++r)
+            out[r] = m_[4 * r] * view.x + m_[4 * r + 1] * -view.y + m_[4 * r + 2] * -view.z + m_[4 * r + 3] * 1.0;
+    }
+
+private:
+    v3x2 eye_, right_, down_, forward_;
+    const double* m_;
+    bool window_depth_;
+};
 }  // namespace
 
 // shade_color_and_depth and camera::clip of vertices first..last - 1, two at a time in SIMD lanes (v3_lanes.hpp):
@@ -512,38 +561,26 @@ private:
 template <typename Store>
 void render_engine::shade_colors_and_depths(const triangle_arrays& arrays, std::size_t first, std::size_t last,
                                             const lighting& lit, Store&& store) const {
-    const v3x2 eye = v3x2::broadcast(camera_.eye), right = v3x2::broadcast(camera_.right),
-               down = v3x2::broadcast(camera_.down), forward = v3x2::broadcast(camera_.forward);
-    const bool shaded = lit.sha != nullptr && arrays.normals != nullptr;
-    const std::optional<lanes_lighting> lighting_lanes =
-        shaded ? std::optional<lanes_lighting>(std::in_place, camera_, lit) : std::nullopt;
-    const double* m = projection_.data();
+    const lanes_camera lanes(camera_, projection_, clipper_.window_depth);
+    const std::optional<lanes_lighting> lighting_lanes = lighting_in_lanes(camera_, lit, arrays);
     std::size_t i = first;
     for (; i + 1 < last; i += 2) {
-        check_vertex(arrays, i);
-        check_vertex(arrays, i + 1);
-        const v3x2 world = v3x2::load(arrays.positions + 3 * i) - eye;
-        const v3x2 view{world.dot(right), world.dot(down), world.dot(forward)};
-        double2 depth = view.z;
-        if (clipper_.window_depth) {  // camera::window_z
-            const double2 z_clip = m[10] * -view.z + m[11], w_clip = m[14] * -view.z + m[15];
-            depth = 0.5 * (z_clip / w_clip) + 0.5;
-        }
-        const std::uint8_t* c = arrays.colors + 3 * i;
-        double2 color[3] = {{double(c[0]), double(c[3])}, {double(c[1]), double(c[4])}, {double(c[2]), double(c[5])}};
-        if (shaded) {
+        for (const std::size_t k : {i, i + 1}) check_vertex(arrays, k);
+        vertex_pair pair = lanes.at(arrays, i);
+        const v3x2& view = pair.view;
+        double2* color = pair.color;
+        if (lighting_lanes) {
             const v3x2 given = lighting_lanes->view_normal(v3x2::load(arrays.normals + 3 * i));
             const v3x2 n = lighting_lanes->unit_normals() ? given.normalized() : given;
             lighting_lanes->shade(view, n, lighting_lanes->to_camera(view), color);
         }
-        double2 clip[4];  // camera::clip: the projection times (x, -y, -z, 1)
-        for (int r = 0; r < 4; ++r)
-            clip[r] = m[4 * r] * view.x + m[4 * r + 1] * -view.y + m[4 * r + 2] * -view.z + m[4 * r + 3] * 1.0;
+        double2 clip[4];
+        lanes.clip(view, clip);
         for (int k = 0; k < 2; ++k) {
             const float pos[4] = {static_cast<float>(clip[0][k]), static_cast<float>(clip[1][k]),
                                   static_cast<float>(clip[2][k]), static_cast<float>(clip[3][k])};
             const float attr[4] = {static_cast<float>(color[0][k]), static_cast<float>(color[1][k]),
-                                   static_cast<float>(color[2][k]), static_cast<float>(depth[k])};
+                                   static_cast<float>(color[2][k]), static_cast<float>(pair.depth[k])};
             store(i + static_cast<std::size_t>(k), pos, attr);
         }
     }
@@ -559,31 +596,20 @@ void render_engine::shade_colors_and_depths(const triangle_arrays& arrays, std::
 template <typename Store>
 void render_engine::shade_vertices(const triangle_arrays& arrays, std::size_t first, std::size_t last,
                                    const lighting& lit, bool per_fragment, Store&& store) const {
-    const v3x2 eye = v3x2::broadcast(camera_.eye), right = v3x2::broadcast(camera_.right),
-               down = v3x2::broadcast(camera_.down), forward = v3x2::broadcast(camera_.forward);
-    const bool shaded = lit.sha != nullptr && arrays.normals != nullptr;
-    const std::optional<lanes_lighting> lighting_lanes =
-        shaded ? std::optional<lanes_lighting>(std::in_place, camera_, lit) : std::nullopt;
+    const lanes_camera lanes(camera_, projection_, clipper_.window_depth);
+    const std::optional<lanes_lighting> lighting_lanes = lighting_in_lanes(camera_, lit, arrays);
     const bool perspective = camera_.projection == projection_kind::perspective;
     const bool lab = state_.raster == raster_mode::lab;
-    const double* m = projection_.data();
     std::size_t i = first;
     for (; i + 1 < last; i += 2) {
-        check_vertex(arrays, i);
-        check_vertex(arrays, i + 1);
-        const v3x2 world = v3x2::load(arrays.positions + 3 * i) - eye;
-        const v3x2 view{world.dot(right), world.dot(down), world.dot(forward)};
-        double2 depth = view.z;
-        if (clipper_.window_depth) {  // camera::window_z
-            const double2 z_clip = m[10] * -view.z + m[11], w_clip = m[14] * -view.z + m[15];
-            depth = 0.5 * (z_clip / w_clip) + 0.5;
-        }
-        const std::uint8_t* c = arrays.colors + 3 * i;
-        double2 color[3] = {{double(c[0]), double(c[3])}, {double(c[1]), double(c[4])}, {double(c[2]), double(c[5])}};
+        for (const std::size_t k : {i, i + 1}) check_vertex(arrays, k);
+        vertex_pair pair = lanes.at(arrays, i);
+        const v3x2& view = pair.view;
+        double2* color = pair.color;
         view_vertex record[2];
         for (int k = 0; k < 2; ++k) {
             fragment_attributes& a = record[k].attributes;
-            a[varying::depth] = depth[k];
+            a[varying::depth] = pair.depth[k];
             a.w = perspective ? view.z[k] : 1.0;
             const std::size_t v = i + static_cast<std::size_t>(k);
             if (arrays.uvs != nullptr) {
@@ -591,7 +617,7 @@ void render_engine::shade_vertices(const triangle_arrays& arrays, std::size_t fi
                 a[varying::tex_v] = arrays.uvs[2 * v + 1];
             }
         }
-        if (shaded) {
+        if (lighting_lanes) {
             const v3x2 given = lighting_lanes->view_normal(v3x2::load(arrays.normals + 3 * i));
             const v3x2 unit = given.normalized();
             const v3x2 n = lighting_lanes->unit_normals() ? unit : given;  // the lighting's normal
