@@ -333,20 +333,6 @@ void image_drawable::raster_triangle_clip_with(const P& program, const clip_spac
     }
 }
 
-void image_drawable::prepare_gl_vertex(const float pos[4], const float color_and_depth[4], int subpixel_bits,
-                                       gl_vertex& out) const {
-    out.mask = clip_mask(pos);
-    viewport_transform::for_size(width(), height()).apply(pos, out.window, host_has_fma());
-    for (int i = varying::red; i <= varying::depth; ++i) out.lab[i] = color_and_depth[i];
-    if (affine_depth()) out.lab[varying::depth] = out.window[2];
-    out.w = pos[3];
-    out.snappable = halfspace_triangle::snappable(out.window[0], out.window[1]);
-    if (out.snappable) {
-        out.fx = halfspace_triangle::snap(out.window[0], subpixel_bits);
-        out.fy = halfspace_triangle::snap(out.window[1], subpixel_bits);
-    }
-}
-
 void image_drawable::raster_face(const gl_vertex* const v[3], const clip_space_vertex* const c[3],
                                  const triangle_setup& setup, std::int32_t id, std::vector<float>* clipped) {
     if (needs_clipping(v)) {

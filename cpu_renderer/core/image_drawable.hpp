@@ -110,7 +110,39 @@ public:
     // through raster_triangle_clip. Identical results.
     // A vertex of the draw (not one the clipper made) from its clip position and its colour and depth (varying::red
     // to varying::depth).
-    void prepare_gl_vertex(const float pos[4], const float color_and_depth[4], int subpixel_bits, gl_vertex& out) const;
+    void prepare_gl_vertex(const float pos[4], const float color_and_depth[4], int subpixel_bits,
+                           gl_vertex& out) const {
+        vertex_preparer(subpixel_bits)(pos, color_and_depth, out);
+    }
+    // The same with what it needs of the image found once per draw (the vertex stage's loop prepares every vertex):
+    // the viewport, whether llvmpipe fuses it on this host, whether the depth tested is GL's window z. Inline.
+    class gl_vertex_preparer {
+    public:
+        gl_vertex_preparer(const image_drawable& im, int subpixel_bits)
+            : viewport_(viewport_transform::for_size(im.width(), im.height())),
+              fused_(host_has_fma()),
+              window_depth_(im.affine_depth()),
+              bits_(subpixel_bits) {}
+        void operator()(const float pos[4], const float color_and_depth[4], gl_vertex& out) const {
+            out.mask = clip_mask(pos);
+            viewport_.apply(pos, out.window, fused_);
+            for (int i = varying::red; i <= varying::depth; ++i) out.lab[i] = color_and_depth[i];
+            if (window_depth_) out.lab[varying::depth] = out.window[2];
+            out.w = pos[3];
+            out.snappable = halfspace_triangle::snappable(out.window[0], out.window[1]);
+            if (out.snappable) {
+                out.fx = halfspace_triangle::snap(out.window[0], bits_);
+                out.fy = halfspace_triangle::snap(out.window[1], bits_);
+            }
+        }
+
+    private:
+        viewport_transform viewport_;
+        bool fused_;
+        bool window_depth_;
+        int bits_;
+    };
+    gl_vertex_preparer vertex_preparer(int subpixel_bits) const { return {*this, subpixel_bits}; }
     void raster_face(const gl_vertex* const v[3], const clip_space_vertex* const c[3], const triangle_setup& setup,
                      std::int32_t id, std::vector<float>* clipped = nullptr);
     // Threads without a record (issue 13, point 4): faces of vertices all inside the view volume (no clipping) and

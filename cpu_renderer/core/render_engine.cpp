@@ -179,13 +179,14 @@ void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const tria
                                     const lighting& lit, bool per_fragment, bool extra) {
     const float margin = static_cast<float>(clipper_.eye_margin());
     std::atomic<bool> to_clip{false};
+    const image_drawable::gl_vertex_preparer prepare = im.vertex_preparer(state_.subpixel_bits);
     // The choice of records made once per draw, not per vertex.
     const auto stage = [&](auto every_varying) {
         constexpr bool all = decltype(every_varying)::value;
         // Vertex i's records from its position in the camera's frame and its varyings (`attr`, in float).
         // Vertex i's records from its clip position and its varyings (`attr`), in float.
         const auto store = [&](std::size_t i, const float* pos, const float* attr) {
-            im.prepare_gl_vertex(pos, attr, state_.subpixel_bits, gl_vertices_[i]);
+            prepare(pos, attr, gl_vertices_[i]);
             // Rare, so a relaxed store seldom made: a draw with a vertex to clip draws face by face.
             if (!gl_vertices_[i].drawn_unclipped()) to_clip.store(true, std::memory_order_relaxed);
             vertex_flag_[i] = !(pos[3] > margin);
