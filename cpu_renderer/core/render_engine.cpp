@@ -50,18 +50,6 @@ void parallel_runs(std::size_t n, int threads, Body&& body, std::size_t min_run 
     fork_join(runs, [&](std::size_t r) { body(n * r / runs, n * (r + 1) / runs); });
 }
 
-// Whether every face's indices name a vertex: their range in one pass without branches, which GCC vectorises (a test
-// per index took 24 instructions a face).
-bool indices_in_range(const triangle_arrays& arrays) {
-    if (arrays.face_count == 0) return true;
-    std::int32_t lowest = arrays.faces[0], highest = arrays.faces[0];
-    for (std::size_t k = 0; k < 3 * arrays.face_count; ++k) {
-        lowest = std::min(lowest, arrays.faces[k]);
-        highest = std::max(highest, arrays.faces[k]);
-    }
-    return lowest >= 0 && static_cast<std::size_t>(highest) < arrays.vertex_count;
-}
-
 void set_color(fragment_attributes& a, double r, double g, double b) {
     a[varying::red] = r;
     a[varying::green] = g;
@@ -306,18 +294,27 @@ void render_engine::draw_lab_faces(image_drawable_zbuffer& im, const triangle_ar
 // Threads without a record for the lab's scanline (as draw_gl_faces_in_bands): where no face needs clipping or
 // outlines, each face's fill (or its culling) is found once, then each thread fills the faces that reach its bands
 // of columns. False where it does not apply (one thread; a face to clip, or of an index out of range: the other path
-// draws the faces before it and names it).
+// draws the faces before it and names it), found by the threads that find the faces' fills, not by a serial pass.
 bool render_engine::draw_lab_faces_in_bands(image_drawable_zbuffer& im, const triangle_arrays& arrays) {
     const int threads = thread_count();
     if (threads < 2 || record_outlines_) return false;
-    if (!indices_in_range(arrays)) return false;
-    for (std::size_t k = 0; k < 3 * arrays.face_count; ++k)
-        if (!vertex_flag_[static_cast<std::size_t>(arrays.faces[k])]) return false;
     const bool perspective = camera_.projection == projection_kind::perspective;
+    // An index is in range below this, compared unsigned (a negative one is then at least 2^31).
+    const auto indices = static_cast<std::uint32_t>(std::min<std::size_t>(arrays.vertex_count, std::size_t{1} << 31));
+    std::atomic<bool> face_by_face{false};
     face_kind_.resize(arrays.face_count);
     parallel_runs(arrays.face_count, threads, [&](std::size_t first, std::size_t last) {
         for (std::size_t f = first; f < last; ++f) {
             const std::int32_t* face = arrays.faces + 3 * f;
+            bool drawable = true;
+            for (int k = 0; k < 3; ++k) {
+                const auto i = static_cast<std::uint32_t>(face[k]);
+                drawable = drawable && i < indices && vertex_flag_[i];
+            }
+            if (!drawable) {  // rare: a relaxed store, and the run's other faces are no longer needed
+                face_by_face.store(true, std::memory_order_relaxed);
+                return;
+            }
             const view_vertex* t[3] = {&vertices_[static_cast<std::size_t>(face[0])],
                                        &vertices_[static_cast<std::size_t>(face[1])],
                                        &vertices_[static_cast<std::size_t>(face[2])]};
@@ -330,6 +327,7 @@ bool render_engine::draw_lab_faces_in_bands(image_drawable_zbuffer& im, const tr
                                          : image_drawable::lab_face::as_state;
         }
     });
+    if (face_by_face.load(std::memory_order_relaxed)) return false;
     im.raster_lab_faces_in_bands(pixels_.data(), vertices_.data(), arrays.faces, arrays.face_count, face_kind_.data(),
                                  state_.fill, threads);
     return true;
