@@ -728,8 +728,7 @@ std::size_t image_drawable::raster_faces_in_bands(const gl_vertex* vertices, std
     const int bits = setup.subpixel_bits;
     const std::int64_t rows = height();
     const std::int64_t bands = (rows + band_size - 1) / band_size;
-    // An index is in range below this, compared unsigned (a negative one is then at least 2^31).
-    const std::uint32_t indices = static_cast<std::uint32_t>(std::min<std::size_t>(vertex_count, std::size_t{1} << 31));
+    const vertex_indices indices(vertex_count);
     std::vector<std::size_t> stopped_at(static_cast<std::size_t>(std::max(1, threads)), face_count);
     run_threads(bands, [&](std::int64_t t, std::int64_t count) {
         std::vector<column_ends> columns;
@@ -739,17 +738,15 @@ std::size_t image_drawable::raster_faces_in_bands(const gl_vertex* vertices, std
                 const std::int32_t* face = faces + 3 * f;
                 // Every thread checks every face it walks, so each stops at the first face out of range having drawn
                 // the faces before it in its bands: the picture one thread draws before it names that face.
-                if (!(static_cast<std::uint32_t>(face[0]) < indices && static_cast<std::uint32_t>(face[1]) < indices &&
-                      static_cast<std::uint32_t>(face[2]) < indices)) {
+                if (!indices.name_all(face)) {
                     stopped_at[static_cast<std::size_t>(t)] = f;
                     break;
                 }
                 if (f + face_prefetch_distance < face_count)
                     for (int k = 0; k < 3; ++k) {
-                        // (A record past the end is only prefetched, never read: the face that names it stops the
-                        // walk.)
-                        const auto i = static_cast<std::uint32_t>(faces[3 * (f + face_prefetch_distance) + k]);
-                        if (i < indices) prefetch_record(vertices, i);
+                        // (Not an index out of range: the walk stops at its face.)
+                        const std::int32_t i = faces[3 * (f + face_prefetch_distance) + k];
+                        if (indices.names(i)) prefetch_record(vertices, static_cast<std::size_t>(i));
                     }
                 // Mesa's fan of a lone triangle: (v1, v2, v0), as raster_face.
                 const gl_vertex* const tv[3] = {&vertices[face[1]], &vertices[face[2]], &vertices[face[0]]};

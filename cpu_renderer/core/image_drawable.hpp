@@ -5,6 +5,7 @@
 // buffer (lab 2.2.7, question 6). The knobs are one render_state.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <cstdint>
 #include <memory>
@@ -49,6 +50,20 @@ struct alignas(64) gl_vertex {
     // Whether the vertex lies inside the view volume with window coordinates the half-space set-up takes: a face of
     // three such vertices is rasterized as it is, any other one clipped first.
     bool drawn_unclipped() const { return mask == 0 && snappable; }
+};
+
+// Which indices name a vertex of an array of `vertex_count`: compared unsigned against at most 2^31, so that a
+// negative index (then at least 2^31) fails the same one test.
+class vertex_indices {
+public:
+    explicit vertex_indices(std::size_t vertex_count)
+        : bound_(static_cast<std::uint32_t>(std::min<std::size_t>(vertex_count, std::size_t{1} << 31))) {}
+    bool names(std::int32_t i) const { return static_cast<std::uint32_t>(i) < bound_; }
+    // All three of a face's, without a branch between them.
+    bool name_all(const std::int32_t face[3]) const { return names(face[0]) & names(face[1]) & names(face[2]); }
+
+private:
+    std::uint32_t bound_;
 };
 
 // Whether face v needs clipping before it is rasterized (a vertex not drawn_unclipped).
@@ -105,17 +120,10 @@ public:
     // (GL frame).
     void raster_triangle_clip(const clip_space_vertex v[3], const triangle_setup& setup, std::int32_t id,
                               std::vector<float>* clipped = nullptr);
-    // The same for vertices prepared once per draw (prepare_gl_vertex, at this image's size and subpixel bits): a
-    // face inside the view volume is snapped from its vertices' fixed point, culled, then filled; the others go
-    // through raster_triangle_clip. Identical results.
     // A vertex of the draw (not one the clipper made) from its clip position and its colour and depth (varying::red
-    // to varying::depth).
-    void prepare_gl_vertex(const float pos[4], const float color_and_depth[4], int subpixel_bits,
-                           gl_vertex& out) const {
-        vertex_preparer(subpixel_bits)(pos, color_and_depth, out);
-    }
-    // The same with what it needs of the image found once per draw (the vertex stage's loop prepares every vertex):
-    // the viewport, whether llvmpipe fuses it on this host, whether the depth tested is GL's window z. Inline.
+    // to varying::depth), with what it needs of the image found once per draw (the vertex stage's loop prepares
+    // every vertex inline): the viewport, whether llvmpipe fuses it on this host, whether the depth tested is GL's
+    // window z.
     class gl_vertex_preparer {
     public:
         gl_vertex_preparer(const image_drawable& im, int subpixel_bits)
@@ -143,6 +151,9 @@ public:
         int bits_;
     };
     gl_vertex_preparer vertex_preparer(int subpixel_bits) const { return {*this, subpixel_bits}; }
+    // The same for vertices so prepared, at this image's size and subpixel bits: a face inside the view volume is
+    // snapped from its vertices' fixed point, culled, then filled; the others go through raster_triangle_clip.
+    // Identical results.
     void raster_face(const gl_vertex* const v[3], const clip_space_vertex* const c[3], const triangle_setup& setup,
                      std::int32_t id, std::vector<float>* clipped = nullptr);
     // Threads without a record (issue 13, point 4): faces of vertices all inside the view volume (no clipping) and

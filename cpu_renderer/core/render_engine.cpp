@@ -171,7 +171,6 @@ void render_engine::gl_vertex_stage(const image_drawable_zbuffer& im, const tria
     // The choice of records made once per draw, not per vertex.
     const auto stage = [&](auto every_varying) {
         constexpr bool all = decltype(every_varying)::value;
-        // Vertex i's records from its position in the camera's frame and its varyings (`attr`, in float).
         // Vertex i's records from its clip position and its varyings (`attr`), in float.
         const auto store = [&](std::size_t i, const float* pos, const float* attr) {
             prepare(pos, attr, gl_vertices_[i]);
@@ -299,19 +298,15 @@ bool render_engine::draw_lab_faces_in_bands(image_drawable_zbuffer& im, const tr
     const int threads = thread_count();
     if (threads < 2 || record_outlines_) return false;
     const bool perspective = camera_.projection == projection_kind::perspective;
-    // An index is in range below this, compared unsigned (a negative one is then at least 2^31).
-    const auto indices = static_cast<std::uint32_t>(std::min<std::size_t>(arrays.vertex_count, std::size_t{1} << 31));
+    const vertex_indices indices(arrays.vertex_count);
     std::atomic<bool> face_by_face{false};
     face_kind_.resize(arrays.face_count);
     parallel_runs(arrays.face_count, threads, [&](std::size_t first, std::size_t last) {
         for (std::size_t f = first; f < last; ++f) {
             const std::int32_t* face = arrays.faces + 3 * f;
-            bool drawable = true;
-            for (int k = 0; k < 3; ++k) {
-                const auto i = static_cast<std::uint32_t>(face[k]);
-                drawable = drawable && i < indices && vertex_flag_[i];
-            }
-            if (!drawable) {  // rare: a relaxed store, and the run's other faces are no longer needed
+            const auto inside = [&](int k) { return vertex_flag_[static_cast<std::size_t>(face[k])] != 0; };
+            if (!(indices.name_all(face) && inside(0) && inside(1) &&
+                  inside(2))) {  // rare: a relaxed store, and the run's other faces are no longer needed
                 face_by_face.store(true, std::memory_order_relaxed);
                 return;
             }
